@@ -1,0 +1,149 @@
+// math.constant, math.gain, math.sum: the exemplars of the block pattern used across the library.
+#include <cmath>
+
+#include "basic.hpp"
+
+namespace plcrt::basic {
+namespace {
+
+class Constant final : public Block {
+ public:
+  Constant(const ParamSet& p, const BlockContext&, Diagnostics&) : value_(p.vec("value")) {
+    add_output("y", static_cast<int>(value_.size()));
+  }
+  BlockStatus output(const ScanInfo&, In, ConstState, Out y, std::span<double>) const override {
+    for (std::size_t i = 0; i < value_.size(); ++i) y[0][i] = value_[i];
+    return BlockStatus::Ok;
+  }
+  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
+    if (name != "value" || v.vec.size() != value_.size()) return Block::tune(name, v, d);
+    value_ = v.vec;
+    return true;
+  }
+
+ private:
+  std::vector<double> value_;
+};
+
+// y = K u. K scalar (with `width`), a vector (element-wise) or a matrix (y = K u, sizes from K).
+class Gain final : public Block {
+ public:
+  Gain(const ParamSet& p, const BlockContext& c, Diagnostics& d) : k_(p.mat("k")) {
+    const int width = static_cast<int>(p.integer("width"));
+    if (k_.rows == 1 && k_.cols == 1) {
+      mode_ = Mode::Scalar;
+      n_in_ = n_out_ = width;
+    } else if (k_.rows == 1 && p.text("mode") == "elementwise") {
+      mode_ = Mode::Elementwise;
+      n_in_ = n_out_ = k_.cols;
+    } else {
+      mode_ = Mode::Matrix;
+      n_in_ = k_.cols;
+      n_out_ = k_.rows;
+    }
+    if (mode_ != Mode::Scalar && p.integer("width") != 1 && p.integer("width") != n_in_)
+      d.error(p.mark("width"), blk::where(c) + ": 'width' " + std::to_string(width) + " does not match gain k with " +
+                                   std::to_string(n_in_) + " columns; leave width out for a vector or matrix gain");
+    add_input("u", n_in_);
+    add_output("y", n_out_);
+  }
+  BlockStatus output(const ScanInfo&, In u, ConstState, Out y, std::span<double>) const override {
+    const auto& in = u[0];
+    auto& out = y[0];
+    switch (mode_) {
+      case Mode::Scalar:
+        for (int i = 0; i < n_in_; ++i) out[static_cast<std::size_t>(i)] = k_.data[0] * in[static_cast<std::size_t>(i)];
+        break;
+      case Mode::Elementwise:
+        for (int i = 0; i < n_in_; ++i) out[static_cast<std::size_t>(i)] = k_.data[static_cast<std::size_t>(i)] * in[static_cast<std::size_t>(i)];
+        break;
+      case Mode::Matrix:
+        for (int r = 0; r < n_out_; ++r) {
+          double s = 0;
+          for (int cc = 0; cc < n_in_; ++cc) s += k_(r, cc) * in[static_cast<std::size_t>(cc)];
+          out[static_cast<std::size_t>(r)] = s;
+        }
+        break;
+    }
+    return BlockStatus::Ok;
+  }
+  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
+    if (name != "k" || v.mat.rows != k_.rows || v.mat.cols != k_.cols) {
+      d.error(v.mark, "gain 'k' can change while running only with the same shape (" + std::to_string(k_.rows) + "x" +
+                          std::to_string(k_.cols) + ")");
+      return false;
+    }
+    k_ = v.mat;
+    return true;
+  }
+
+ private:
+  enum class Mode { Scalar, Elementwise, Matrix };
+  Matrix k_;
+  Mode mode_ = Mode::Scalar;
+  int n_in_ = 1, n_out_ = 1;
+};
+
+// y = sum_i s_i u_i, signs from a string like "+-+".
+class Sum final : public Block {
+ public:
+  Sum(const ParamSet& p, const BlockContext& c, Diagnostics& d) {
+    const std::string& s = p.text("signs");
+    if (s.empty()) d.error(p.mark("signs"), blk::where(c) + ": 'signs' is empty; expected one '+' or '-' per input, like \"+-\"");
+    for (char ch : s) {
+      if (ch != '+' && ch != '-') {
+        d.error(p.mark("signs"), blk::where(c) + ": 'signs' may hold only '+' and '-', found '" + std::string(1, ch) + "'");
+        return;
+      }
+      signs_.push_back(ch == '+' ? 1.0 : -1.0);
+    }
+    width_ = static_cast<int>(p.integer("width"));
+    for (std::size_t i = 0; i < signs_.size(); ++i) add_input("u" + std::to_string(i + 1), width_);
+    add_output("y", width_);
+  }
+  BlockStatus output(const ScanInfo&, In u, ConstState, Out y, std::span<double>) const override {
+    for (int e = 0; e < width_; ++e) {
+      double acc = 0;
+      for (std::size_t i = 0; i < signs_.size(); ++i) acc += signs_[i] * u[i][static_cast<std::size_t>(e)];
+      y[0][static_cast<std::size_t>(e)] = acc;
+    }
+    return BlockStatus::Ok;
+  }
+
+ private:
+  std::vector<double> signs_;
+  int width_ = 1;
+};
+
+}  // namespace
+
+void register_math_core(Registry& r) {
+  r.add({.name = "math.constant",
+         .summary = "A constant value (scalar or vector).",
+         .doc = "y = value. Tunable: the value may change while running (same size).",
+         .reference = "-",
+         .params = {vector_param("value", "1", "the value; its length sets the width").tune()},
+         .example = {{"value", "[1, 2]"}},
+         .factory = blk::factory<Constant>()});
+  r.add({.name = "math.gain",
+         .summary = "y = k u with a scalar, element-wise vector or matrix gain.",
+         .doc = "A scalar k multiplies every element of u (width elements). A matrix k (list of rows) gives "
+                "y = k u with u of k's column count and y of its row count. A single row with mode: elementwise "
+                "multiplies element by element.",
+         .reference = "-",
+         .params = {matrix_param("k", "1", "gain: number, row, or matrix (list of rows)").tune(),
+                    int_param("width", "width of u and y for a scalar gain").def("1").at_least(1),
+                    enum_param("mode", {"matrix", "elementwise"}, "how a single-row k applies").def("matrix")},
+         .example = {{"k", "[[1, 2], [3, 4]]"}},
+         .factory = blk::factory<Gain>()});
+  r.add({.name = "math.sum",
+         .summary = "Signed sum of its inputs: y = s1 u1 + s2 u2 + ...",
+         .doc = "One input per character of `signs` ('+' or '-'), named u1, u2, ...; all of `width` elements.",
+         .reference = "-",
+         .params = {string_param("signs", "one '+' or '-' per input").def("++"),
+                    int_param("width", "width of every input and of y").def("1").at_least(1)},
+         .example = {{"signs", "+-"}},
+         .factory = blk::factory<Sum>()});
+}
+
+}  // namespace plcrt::basic

@@ -1,0 +1,96 @@
+#pragma once
+// A compiled diagram: blocks built, ports resolved, sizes checked, loops rejected, a fixed
+// execution order, one signal arena. Immutable after compilation except for tunables.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "plcrt/runtime/block.hpp"
+#include "plcrt/runtime/io_module.hpp"
+#include "plcrt/runtime/registry.hpp"
+#include "plcrt/runtime/spec.hpp"
+
+namespace plcrt {
+
+struct SignalInfo {
+  std::string name;    // "block.port"
+  int block = -1;      // index into blocks()
+  int port = -1;
+  int offset = 0;      // into the signal arena
+  int size = 1;
+  std::string unit;
+};
+
+struct CompiledBlock {
+  std::string name;
+  std::string type;
+  SourceMark mark;
+  std::unique_ptr<Block> block;
+  ParamSet params;
+  int task = 0;            // index into tasks()
+  int divisor = 1;         // task period / base period
+  // Resolved wiring: for each input port, the signal index that drives it.
+  std::vector<int> input_signal;
+  std::vector<int> output_signal;
+  int state_real_offset = 0, state_word_offset = 0, work_offset = 0;
+  int file_order = 0;
+  int module = -1;         // >= 0: this is the port block of modules()[module]
+};
+
+struct TaskInfo {
+  std::string name;
+  double period = 0;
+  int divisor = 1;
+};
+
+class Diagram {
+ public:
+  const std::string& name() const { return name_; }
+  double base_period() const { return base_period_; }
+  const std::vector<CompiledBlock>& blocks() const { return blocks_; }
+  std::vector<CompiledBlock>& blocks() { return blocks_; }
+  const std::vector<TaskInfo>& tasks() const { return tasks_; }
+  const std::vector<SignalInfo>& signals() const { return signals_; }
+  // Execution order: indices into blocks().
+  const std::vector<int>& order() const { return order_; }
+  int arena_size() const { return arena_size_; }
+  int state_reals() const { return state_reals_; }
+  int state_words() const { return state_words_; }
+  int work_reals() const { return work_reals_; }
+  // I/O modules, owned by the diagram; each has a port block (CompiledBlock::module).
+  const std::vector<std::unique_ptr<IoModule>>& modules() const { return modules_; }
+
+  int find_block(const std::string& name) const;  // -1 when absent
+  // "block.port", "block" (single output) or "block.port[i]": signal index and element (-1 =
+  // whole port). Returns false with a message listing the choices.
+  bool resolve_signal(const std::string& ref, int& signal, int& element, std::string& error) const;
+
+ private:
+  friend class Compiler;
+  std::string name_;
+  double base_period_ = 0.001;
+  std::vector<CompiledBlock> blocks_;
+  std::vector<TaskInfo> tasks_;
+  std::vector<SignalInfo> signals_;
+  std::vector<int> order_;
+  std::unordered_map<std::string, int> by_name_;
+  std::vector<std::unique_ptr<IoModule>> modules_;
+  int arena_size_ = 0, state_reals_ = 0, state_words_ = 0, work_reals_ = 0;
+};
+
+class Compiler {
+ public:
+  explicit Compiler(const Registry& reg, const IoRegistry* io = nullptr) : reg_(reg), io_(io) {}
+  // Builds the diagram, or returns nullptr with every problem in `diag`.
+  std::unique_ptr<Diagram> compile(const DiagramSpec& spec, Diagnostics& diag) const;
+
+ private:
+  const Registry& reg_;
+  const IoRegistry* io_;
+};
+
+}  // namespace plcrt

@@ -1,0 +1,109 @@
+#pragma once
+// Block parameters: each block type declares its parameters once (name, kind, SI unit, default,
+// documentation, structural or tunable, bounds); the diagram's values are converted against that
+// declaration into a ParamSet, reporting every problem, before the block's factory sees them.
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "plcrt/runtime/diagnostics.hpp"
+#include "plcrt/runtime/node.hpp"
+
+namespace plcrt {
+
+enum class ParamKind {
+  Real,     // a number, with unit
+  Int,      // an integer
+  Bool,     // true / false
+  String,   // free text (a file name, a label)
+  Enum,     // one of `choices`
+  Vector,   // list of numbers (each with unit), or a single number = vector of one
+  Matrix,   // list of rows (lists of numbers); a vector is taken as one row; a number as 1x1
+  Tree,     // structured data the block reads itself (a rule base, a network)
+};
+const char* param_kind_name(ParamKind k);
+
+struct Matrix {
+  int rows = 0, cols = 0;
+  std::vector<double> data;  // row-major
+  double operator()(int r, int c) const { return data[static_cast<std::size_t>(r * cols + c)]; }
+};
+
+struct ParamValue {
+  ParamKind kind = ParamKind::Real;
+  double real = 0.0;
+  long long integer = 0;
+  bool boolean = false;
+  std::string text;              // String, Enum
+  std::vector<double> vec;       // Vector
+  Matrix mat;                    // Matrix
+  std::shared_ptr<const Node> tree;  // Tree (and the source of every value, for marks)
+  SourceMark mark;
+  std::string str() const;       // diagram syntax, SI units
+};
+
+struct ParamSpec {
+  std::string name;
+  ParamKind kind = ParamKind::Real;
+  std::string unit = "1";       // SI unit of Real/Vector/Matrix values
+  std::string doc;
+  std::optional<std::string> default_text;  // in diagram syntax; absent = required
+  bool tunable = false;         // may change while running (else structural)
+  std::optional<double> min, max;           // inclusive bounds on Real/Int/each element
+  bool min_exclusive = false;
+  std::vector<std::string> choices;         // Enum
+
+  // Builder-style setters keep block registration readable.
+  ParamSpec& def(std::string t) { default_text = std::move(t); return *this; }
+  ParamSpec& tune() { tunable = true; return *this; }
+  ParamSpec& range(double lo, double hi) { min = lo; max = hi; return *this; }
+  ParamSpec& at_least(double lo) { min = lo; return *this; }
+  ParamSpec& above(double lo) { min = lo; min_exclusive = true; return *this; }
+  ParamSpec& at_most(double hi) { max = hi; return *this; }
+};
+
+ParamSpec real_param(std::string name, std::string unit, std::string doc);
+ParamSpec int_param(std::string name, std::string doc);
+ParamSpec bool_param(std::string name, std::string doc);
+ParamSpec string_param(std::string name, std::string doc);
+ParamSpec enum_param(std::string name, std::vector<std::string> choices, std::string doc);
+ParamSpec vector_param(std::string name, std::string unit, std::string doc);
+ParamSpec matrix_param(std::string name, std::string unit, std::string doc);
+ParamSpec tree_param(std::string name, std::string doc);
+
+// The converted parameters of one block instance. Accessors assume the value exists with the
+// declared kind (conversion guaranteed it); they never throw in a scan (they are not called there).
+class ParamSet {
+ public:
+  void put(const std::string& name, ParamValue v) { values_[name] = std::move(v); }
+  bool has(const std::string& name) const { return values_.count(name) != 0; }
+  const ParamValue& get(const std::string& name) const;
+  double real(const std::string& name) const { return get(name).real; }
+  long long integer(const std::string& name) const { return get(name).integer; }
+  bool boolean(const std::string& name) const { return get(name).boolean; }
+  const std::string& text(const std::string& name) const { return get(name).text; }
+  const std::vector<double>& vec(const std::string& name) const { return get(name).vec; }
+  const Matrix& mat(const std::string& name) const { return get(name).mat; }
+  const Node& tree(const std::string& name) const { return *get(name).tree; }
+  const SourceMark& mark(const std::string& name) const { return get(name).mark; }
+  // The directory of the diagram file, for blocks that load tables by relative path.
+  std::string base_dir;
+  const std::map<std::string, ParamValue>& values() const { return values_; }
+
+ private:
+  std::map<std::string, ParamValue> values_;
+};
+
+// Converts one value node against its spec. Reports into `diag`; returns false on error.
+bool convert_param(const ParamSpec& spec, const Node& value, ParamValue& out, Diagnostics& diag);
+
+// Converts the given name -> node map against the specs: unknown names (with suggestion),
+// missing required ones, kind and unit and bound errors, all reported. Defaults fill the rest.
+// `where` names the block for messages ("block 'pid' (control.pid)").
+bool build_params(const std::vector<ParamSpec>& specs, const std::vector<Node::Entry>& given,
+                  const SourceMark& block_mark, const std::string& where, ParamSet& out,
+                  Diagnostics& diag);
+
+}  // namespace plcrt

@@ -1,0 +1,39 @@
+#pragma once
+// Quantities with units in diagram text: "1 ms", "670 mm", "6 bar", "24 degC", "3.5 kgf" or plain
+// SI numbers. Every parameter declares the unit it takes (its SI unit, like "s", "m", "Pa", "K",
+// "rad", "m/s", "N*s/m", or "1" for dimensionless); a quantity converts to that SI unit and its
+// dimension is checked. Temperatures are kelvin in SI; "degC" is an affine unit that converts
+// (only when alone, not inside a compound like "degC/s").
+#include <array>
+#include <optional>
+#include <string>
+
+namespace plcrt {
+
+// Exponents of m, kg, s, A, K, mol, cd, rad (rad kept apart so that "deg" cannot slip into a
+// length; a plain number is accepted for a rad parameter).
+struct Dimension {
+  std::array<int, 8> e{};
+  bool operator==(const Dimension&) const = default;
+  std::string str() const;
+};
+
+struct UnitValue {
+  double scale = 1.0;   // SI = scale * value + offset
+  double offset = 0.0;
+  Dimension dim;
+};
+
+// Parses a unit expression ("mm", "m/s^2", "N*s/m", "bar", "1"). nullopt when unknown; `error`
+// then says which symbol.
+std::optional<UnitValue> parse_unit(const std::string& unit, std::string* error = nullptr);
+
+// Parses "number [unit]" and converts it to the SI unit `target`. A bare number is taken as SI.
+// On failure returns false and writes a message (what was found, what was expected).
+bool parse_quantity(const std::string& text, const std::string& target, double& si_value,
+                    std::string& error);
+
+// Human list of units accepted for a target, e.g. for "s": "s, ms, us, ns, min, h".
+std::string unit_examples(const std::string& target);
+
+}  // namespace plcrt

@@ -1,0 +1,75 @@
+#include "plcrt/runtime/block.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace plcrt {
+
+const char* block_status_name(BlockStatus s) {
+  switch (s) {
+    case BlockStatus::Ok: return "ok";
+    case BlockStatus::NonFiniteInput: return "non-finite input";
+    case BlockStatus::NonFiniteOutput: return "non-finite output";
+    case BlockStatus::DomainError: return "input outside the block's domain";
+    case BlockStatus::NumericalFailure: return "numerical failure";
+    case BlockStatus::Tripped: return "tripped";
+  }
+  return "?";
+}
+
+int Block::input_index(const std::string& name) const {
+  for (std::size_t i = 0; i < inputs_.size(); ++i) if (inputs_[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+int Block::output_index(const std::string& name) const {
+  for (std::size_t i = 0; i < outputs_.size(); ++i) if (outputs_[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+bool Block::feedthrough(int out, int in) const {
+  auto it = feed_.find(out);
+  if (it == feed_.end()) return true;
+  return std::find(it->second.begin(), it->second.end(), in) != it->second.end();
+}
+
+bool Block::any_feedthrough(int in) const {
+  for (std::size_t o = 0; o < outputs_.size(); ++o) if (feedthrough(static_cast<int>(o), in)) return true;
+  return false;
+}
+
+void Block::initialize(State s) const {
+  std::fill(s.x.begin(), s.x.end(), 0.0);
+  std::fill(s.w.begin(), s.w.end(), 0);
+}
+
+void Block::update(const ScanInfo&, In, State) const {}
+
+bool Block::tune(const std::string& name, const ParamValue&, Diagnostics& diag) {
+  diag.error({}, "parameter '" + name + "' of this block cannot be changed while running");
+  return false;
+}
+
+int Block::add_input(std::string name, int size, std::string unit, std::string doc) {
+  inputs_.push_back({std::move(name), size, std::move(unit), std::move(doc)});
+  return static_cast<int>(inputs_.size()) - 1;
+}
+int Block::add_output(std::string name, int size, std::string unit, std::string doc) {
+  outputs_.push_back({std::move(name), size, std::move(unit), std::move(doc)});
+  return static_cast<int>(outputs_.size()) - 1;
+}
+void Block::set_feedthrough(int out, std::vector<int> ins) { feed_[out] = std::move(ins); }
+void Block::set_no_feedthrough() {
+  for (std::size_t o = 0; o < outputs_.size(); ++o) feed_[static_cast<int>(o)] = {};
+}
+
+bool all_finite(std::span<const double> v) {
+  for (double d : v) if (!std::isfinite(d)) return false;
+  return true;
+}
+bool all_finite(In u) {
+  for (auto s : u) if (!all_finite(s)) return false;
+  return true;
+}
+
+
+}  // namespace plcrt

@@ -1,0 +1,457 @@
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <queue>
+#include <unordered_map>
+
+#include "plcrt/runtime/diagram.hpp"
+
+namespace plcrt {
+
+int Diagram::find_block(const std::string& name) const {
+  auto it = by_name_.find(name);
+  return it == by_name_.end() ? -1 : it->second;
+}
+
+bool Diagram::resolve_signal(const std::string& ref_in, int& signal, int& element, std::string& error) const {
+  std::string ref = ref_in;
+  element = -1;
+  auto lb = ref.find('[');
+  if (lb != std::string::npos) {
+    if (ref.back() != ']') {
+      error = "malformed signal '" + ref_in + "'; expected block.port[index]";
+      return false;
+    }
+    std::string idx = ref.substr(lb + 1, ref.size() - lb - 2);
+    char* end = nullptr;
+    long v = std::strtol(idx.c_str(), &end, 10);
+    if (idx.empty() || *end != '\0' || v < 0) {
+      error = "malformed index in '" + ref_in + "'; expected a non-negative integer";
+      return false;
+    }
+    element = static_cast<int>(v);
+    ref = ref.substr(0, lb);
+  }
+  // Block names may contain '/' (sub-diagram instances) but not '.'; the port follows the last '.'.
+  auto dot = ref.rfind('.');
+  std::string bname = dot == std::string::npos ? ref : ref.substr(0, dot);
+  std::string pname = dot == std::string::npos ? std::string() : ref.substr(dot + 1);
+  int b = find_block(bname);
+  if (b < 0) {
+    std::vector<std::string> names;
+    for (const auto& cb : blocks_) names.push_back(cb.name);
+    std::string sug = closest_match(bname, names);
+    error = "unknown block '" + bname + "' in signal '" + ref_in + "'" + (sug.empty() ? "" : "; did you mean '" + sug + "'?");
+    return false;
+  }
+  const auto& cb = blocks_[static_cast<std::size_t>(b)];
+  const auto& outs = cb.block->outputs();
+  int p = -1;
+  if (pname.empty()) {
+    if (outs.size() != 1) {
+      std::vector<std::string> pn;
+      for (const auto& o : outs) pn.push_back(o.name);
+      error = "block '" + bname + "' has " + std::to_string(outs.size()) + " outputs; name one: " + quoted_list(pn);
+      return false;
+    }
+    p = 0;
+  } else {
+    p = cb.block->output_index(pname);
+    if (p < 0) {
+      std::vector<std::string> pn;
+      for (const auto& o : outs) pn.push_back(o.name);
+      error = "block '" + bname + "' (" + cb.type + ") has no output '" + pname + "'; outputs: " + quoted_list(pn, " and ");
+      return false;
+    }
+  }
+  signal = cb.output_signal[static_cast<std::size_t>(p)];
+  const auto& si = signals_[static_cast<std::size_t>(signal)];
+  if (element >= si.size) {
+    error = "index " + std::to_string(element) + " out of range in '" + ref_in + "'; '" + si.name + "' has " +
+            std::to_string(si.size) + " element" + (si.size == 1 ? "" : "s");
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+bool valid_name(const std::string& n) {
+  if (n.empty()) return false;
+  if (!(std::isalpha(static_cast<unsigned char>(n[0])) || n[0] == '_')) return false;
+  for (char c : n)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/' || c == '-')) return false;
+  return true;
+}
+
+std::string describe(const CompiledBlock& b) { return "'" + b.name + "' (" + b.type + ")"; }
+
+// The port block of an I/O module: inputs = the module's output channels (driven by the
+// diagram), outputs = its input channels (written by the module in read()). It computes nothing
+// and has no direct feedthrough: values cross it only at the scan boundaries.
+class IoPortBlock final : public Block {
+ public:
+  explicit IoPortBlock(const IoModule& m) {
+    for (const auto& c : m.channels()) {
+      if (c.dir == Direction::Output) add_input(c.name, c.size, c.unit, c.doc);
+      else add_output(c.name, c.size, c.unit, c.doc);
+    }
+    set_no_feedthrough();
+  }
+  BlockStatus output(const ScanInfo&, In, ConstState, Out, std::span<double>) const override { return BlockStatus::Ok; }
+};
+
+}  // namespace
+
+std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics& diag) const {
+  const std::size_t errors_before = diag.error_count();
+  auto d = std::make_unique<Diagram>();
+  d->name_ = spec.name;
+  d->base_period_ = spec.base_period;
+  if (!(spec.base_period > 0) || !std::isfinite(spec.base_period)) {
+    diag.error(spec.period_mark, "the base period must be a positive duration, found " + std::to_string(spec.base_period));
+    return nullptr;
+  }
+
+  // Tasks.
+  d->tasks_.push_back({"base", spec.base_period, 1});
+  std::unordered_map<std::string, int> task_index{{"base", 0}};
+  for (const auto& t : spec.tasks) {
+    double ratio = t.period / spec.base_period;
+    double r = std::round(ratio);
+    if (!(t.period > 0) || r < 1 || std::abs(ratio - r) > 1e-9 * std::max(1.0, ratio)) {
+      diag.error(t.mark, "task '" + t.name + "': period " + std::to_string(t.period) +
+                             " s is not a positive integer multiple of the base period " + std::to_string(spec.base_period) + " s");
+      continue;
+    }
+    if (task_index.count(t.name)) {
+      diag.error(t.mark, "task '" + t.name + "' declared twice");
+      continue;
+    }
+    task_index[t.name] = static_cast<int>(d->tasks_.size());
+    d->tasks_.push_back({t.name, t.period, static_cast<int>(r)});
+  }
+
+  // Blocks.
+  std::unordered_map<std::string, int> index;
+  index.reserve(spec.blocks.size() * 2);
+  std::vector<const BlockSpec*> built_from;
+  std::vector<std::string> all_types = reg_.names();
+  int order_in_file = 0;
+  for (const auto& bs : spec.blocks) {
+    ++order_in_file;
+    if (!valid_name(bs.name)) {
+      diag.error(bs.mark, "invalid block name '" + bs.name + "'; expected letters, digits, '_' or '-', starting with a letter or '_'");
+      continue;
+    }
+    if (index.count(bs.name)) {
+      diag.error(bs.mark, "block '" + bs.name + "' defined twice");
+      continue;
+    }
+    const BlockType* bt = reg_.find(bs.type);
+    if (!bt) {
+      std::string sug = closest_match(bs.type, all_types);
+      diag.error(bs.type_mark.known() ? bs.type_mark : bs.mark,
+                 "unknown block type '" + bs.type + "'" + (sug.empty() ? "" : "; did you mean '" + sug + "'?") +
+                     " (`plcrt blocks` lists all " + std::to_string(all_types.size()) + " types)");
+      index[bs.name] = -1;
+      continue;
+    }
+    int task = 0;
+    if (!bs.task.empty()) {
+      auto it = task_index.find(bs.task);
+      if (it == task_index.end()) {
+        std::vector<std::string> tn;
+        for (const auto& t : d->tasks_) tn.push_back(t.name);
+        diag.error(bs.task_mark, "block '" + bs.name + "': unknown task '" + bs.task + "'; tasks: " + quoted_list(tn, " and "));
+      } else {
+        task = it->second;
+      }
+    }
+    ParamSet ps;
+    ps.base_dir = bs.base_dir;
+    std::string where = "block '" + bs.name + "' (" + bs.type + ")";
+    if (!build_params(bt->params, bs.params, bs.mark, where, ps, diag)) {
+      index[bs.name] = -1;
+      continue;
+    }
+    BlockContext ctx{bs.name, bs.mark, spec.base_period, d->tasks_[static_cast<std::size_t>(task)].period};
+    Diagnostics local;
+    std::unique_ptr<Block> blk;
+    blk = bt->factory(ps, ctx, local);
+    diag.append(local);
+    if (!blk || local.has_errors()) {
+      if (!local.has_errors()) diag.error(bs.mark, where + ": could not be built");
+      index[bs.name] = -1;
+      continue;
+    }
+    CompiledBlock cb;
+    cb.name = bs.name;
+    cb.type = bs.type;
+    cb.mark = bs.mark;
+    cb.block = std::move(blk);
+    cb.params = std::move(ps);
+    cb.task = task;
+    cb.divisor = d->tasks_[static_cast<std::size_t>(task)].divisor;
+    cb.file_order = order_in_file;
+    index[bs.name] = static_cast<int>(d->blocks_.size());
+    d->by_name_[bs.name] = static_cast<int>(d->blocks_.size());
+    d->blocks_.push_back(std::move(cb));
+    built_from.push_back(&bs);
+  }
+
+  // I/O modules: built from the I/O registry, each represented by its port block.
+  for (const auto& ms : spec.modules) {
+    ++order_in_file;
+    if (!valid_name(ms.name)) {
+      diag.error(ms.mark, "invalid module name '" + ms.name + "'; expected letters, digits, '_' or '-'");
+      continue;
+    }
+    if (index.count(ms.name)) {
+      diag.error(ms.mark, "'" + ms.name + "' names both a block and an I/O module (or two modules); names must be unique");
+      continue;
+    }
+    const IoModuleType* mt = io_ ? io_->find(ms.type) : nullptr;
+    if (!mt) {
+      std::vector<std::string> names = io_ ? io_->names() : std::vector<std::string>{};
+      std::string sug = closest_match(ms.type, names);
+      diag.error(ms.type_mark.known() ? ms.type_mark : ms.mark,
+                 "unknown I/O module type '" + ms.type + "'" + (sug.empty() ? "" : "; did you mean '" + sug + "'?") +
+                     " (`plcrt modules` lists all " + std::to_string(names.size()) + " types)");
+      index[ms.name] = -1;
+      continue;
+    }
+    if (!ms.task.empty()) diag.error(ms.task_mark, "I/O module '" + ms.name + "': modules run at the base rate; remove 'task'");
+    ParamSet ps;
+    ps.base_dir = ms.base_dir;
+    std::string where = "I/O module '" + ms.name + "' (" + ms.type + ")";
+    if (!build_params(mt->params, ms.params, ms.mark, where, ps, diag)) {
+      index[ms.name] = -1;
+      continue;
+    }
+    IoContext ctx{ms.name, ms.mark, spec.base_period, ms.base_dir};
+    Diagnostics local;
+    std::unique_ptr<IoModule> mod = mt->factory(ps, ctx, local);
+    diag.append(local);
+    if (!mod || local.has_errors()) {
+      if (!local.has_errors()) diag.error(ms.mark, where + ": could not be built");
+      index[ms.name] = -1;
+      continue;
+    }
+    CompiledBlock cb;
+    cb.name = ms.name;
+    cb.type = ms.type;
+    cb.mark = ms.mark;
+    cb.block = std::make_unique<IoPortBlock>(*mod);
+    cb.params = std::move(ps);
+    cb.file_order = order_in_file;
+    cb.module = static_cast<int>(d->modules_.size());
+    d->modules_.push_back(std::move(mod));
+    index[ms.name] = static_cast<int>(d->blocks_.size());
+    d->by_name_[ms.name] = static_cast<int>(d->blocks_.size());
+    d->blocks_.push_back(std::move(cb));
+    built_from.push_back(&ms);
+  }
+
+  // Signals, one per output port (arena offsets are assigned after ordering).
+  for (std::size_t b = 0; b < d->blocks_.size(); ++b) {
+    auto& cb = d->blocks_[b];
+    for (std::size_t p = 0; p < cb.block->outputs().size(); ++p) {
+      const auto& o = cb.block->outputs()[p];
+      cb.output_signal.push_back(static_cast<int>(d->signals_.size()));
+      d->signals_.push_back({cb.name + "." + o.name, static_cast<int>(b), static_cast<int>(p), 0, o.size, o.unit});
+    }
+    cb.input_signal.assign(cb.block->inputs().size(), -1);
+  }
+
+  // Wiring.
+  for (std::size_t b = 0; b < d->blocks_.size(); ++b) {
+    auto& cb = d->blocks_[b];
+    const BlockSpec& bs = *built_from[b];
+    const auto& ins = cb.block->inputs();
+    std::vector<std::string> in_names;
+    for (const auto& i : ins) in_names.push_back(i.name);
+    std::vector<const InputSpec*> driver(ins.size(), nullptr);
+    for (const auto& is : bs.inputs) {
+      int port = -1;
+      if (!is.port.empty()) {
+        port = cb.block->input_index(is.port);
+        if (port < 0) {
+          std::string sug = closest_match(is.port, in_names);
+          diag.error(is.source.mark, "block " + describe(cb) + " has no input '" + is.port + "'" +
+                                         (sug.empty() ? "" : "; did you mean '" + sug + "'?") + "; inputs: " +
+                                         (in_names.empty() ? std::string("none") : quoted_list(in_names, " and ")));
+          continue;
+        }
+      } else {
+        if (is.index < 0 || static_cast<std::size_t>(is.index) >= ins.size()) {
+          diag.error(is.source.mark, "block " + describe(cb) + " has " + std::to_string(ins.size()) + " input" +
+                                         (ins.size() == 1 ? "" : "s") + " (" +
+                                         (in_names.empty() ? std::string("none") : quoted_list(in_names, " and ")) +
+                                         "); input #" + std::to_string(is.index + 1) + " is one too many");
+          continue;
+        }
+        port = is.index;
+      }
+      if (driver[static_cast<std::size_t>(port)]) {
+        diag.error(is.source.mark, "input '" + ins[static_cast<std::size_t>(port)].name + "' of block " + describe(cb) +
+                                       " is driven twice: by '" + driver[static_cast<std::size_t>(port)]->source.str() +
+                                       "' (at " + driver[static_cast<std::size_t>(port)]->source.mark.str() + ") and by '" +
+                                       is.source.str() + "'");
+        continue;
+      }
+      driver[static_cast<std::size_t>(port)] = &is;
+      // Resolve the source.
+      auto it = index.find(is.source.block);
+      if (it == index.end()) {
+        std::vector<std::string> names;
+        for (const auto& x : spec.blocks) names.push_back(x.name);
+        for (const auto& x : spec.modules) names.push_back(x.name);
+        std::string sug = closest_match(is.source.block, names);
+        diag.error(is.source.mark, "input '" + ins[static_cast<std::size_t>(port)].name + "' of block '" + cb.name +
+                                       "' refers to unknown block '" + is.source.block + "'" +
+                                       (sug.empty() ? "" : "; did you mean '" + sug + "'?"));
+        continue;
+      }
+      if (it->second < 0) continue;  // the source block failed; already reported
+      std::string err;
+      int sig = -1, elem = -1;
+      if (!d->resolve_signal(is.source.str(), sig, elem, err)) {
+        diag.error(is.source.mark, "input '" + ins[static_cast<std::size_t>(port)].name + "' of block '" + cb.name + "': " + err);
+        continue;
+      }
+      const auto& si = d->signals_[static_cast<std::size_t>(sig)];
+      int want = ins[static_cast<std::size_t>(port)].size;
+      if (si.size != want) {
+        diag.error(is.source.mark, "size mismatch: '" + si.name + "' has " + std::to_string(si.size) + " element" +
+                                       (si.size == 1 ? "" : "s") + " but input '" + ins[static_cast<std::size_t>(port)].name +
+                                       "' of block " + describe(cb) + " takes " + std::to_string(want));
+        continue;
+      }
+      const auto& src = d->blocks_[static_cast<std::size_t>(si.block)];
+      if (src.task != cb.task && !src.block->is_rate_transition() && !cb.block->is_rate_transition()) {
+        diag.error(is.source.mark, "rate crossing without a rate transition: '" + si.name + "' (task '" +
+                                       d->tasks_[static_cast<std::size_t>(src.task)].name + "') drives block '" + cb.name +
+                                       "' (task '" + d->tasks_[static_cast<std::size_t>(cb.task)].name +
+                                       "'); put a rate.hold or rate.delay block between them");
+        continue;
+      }
+      cb.input_signal[static_cast<std::size_t>(port)] = sig;
+    }
+    for (std::size_t p = 0; p < ins.size(); ++p) {
+      if (!driver[p]) {
+        diag.error(cb.mark, "input '" + ins[p].name + "' of block " + describe(cb) + " is not connected" +
+                                " (size " + std::to_string(ins[p].size) + ")");
+      }
+    }
+  }
+  if (diag.error_count() != errors_before) return nullptr;
+
+  // Execution order: Kahn's algorithm over direct-feedthrough edges, ties by file order.
+  const std::size_t n = d->blocks_.size();
+  std::vector<std::vector<int>> succ(n);
+  std::vector<int> indeg(n, 0);
+  for (std::size_t b = 0; b < n; ++b) {
+    const auto& cb = d->blocks_[b];
+    for (std::size_t p = 0; p < cb.input_signal.size(); ++p) {
+      if (!cb.block->any_feedthrough(static_cast<int>(p))) continue;
+      int src = d->signals_[static_cast<std::size_t>(cb.input_signal[p])].block;
+      succ[static_cast<std::size_t>(src)].push_back(static_cast<int>(b));
+      ++indeg[b];
+    }
+  }
+  // Blocks are stored in file order, so the index is the tie-breaker.
+  std::priority_queue<int, std::vector<int>, std::greater<int>> ready;
+  for (std::size_t b = 0; b < n; ++b) if (indeg[b] == 0) ready.push(static_cast<int>(b));
+  std::vector<int> indeg_left = indeg;
+  while (!ready.empty()) {
+    int b = ready.top();
+    ready.pop();
+    d->order_.push_back(b);
+    for (int s : succ[static_cast<std::size_t>(b)]) if (--indeg_left[static_cast<std::size_t>(s)] == 0) ready.push(s);
+  }
+  if (d->order_.size() != n) {
+    // Every block left is on or behind a cycle. Report each cycle once: walk back from the first
+    // remaining block along remaining predecessors until a block repeats.
+    std::vector<char> done(n, 0), left(n, 0);
+    for (std::size_t b = 0; b < n; ++b) left[b] = indeg_left[b] > 0;
+    for (int b : d->order_) left[static_cast<std::size_t>(b)] = 0;
+    // Predecessor on a cycle: any remaining feedthrough source.
+    auto pred = [&](int b, int& via_port) -> int {
+      const auto& cb = d->blocks_[static_cast<std::size_t>(b)];
+      for (std::size_t p = 0; p < cb.input_signal.size(); ++p) {
+        if (!cb.block->any_feedthrough(static_cast<int>(p))) continue;
+        int src = d->signals_[static_cast<std::size_t>(cb.input_signal[p])].block;
+        if (left[static_cast<std::size_t>(src)]) { via_port = static_cast<int>(p); return src; }
+      }
+      return -1;
+    };
+    int reported = 0;
+    for (std::size_t start = 0; start < n && reported < 5; ++start) {
+      if (!left[start] || done[start]) continue;
+      std::vector<int> path;
+      std::vector<int> ports;
+      std::unordered_map<int, std::size_t> pos;
+      int b = static_cast<int>(start);
+      while (b >= 0 && !pos.count(b)) {
+        pos[b] = path.size();
+        path.push_back(b);
+        int via = -1;
+        int p = pred(b, via);
+        ports.push_back(via);
+        b = p;
+      }
+      for (int x : path) done[static_cast<std::size_t>(x)] = 1;
+      if (b < 0) continue;
+      // path[pos[b]..] is the cycle in reverse (each element's predecessor follows it).
+      std::vector<int> cyc(path.begin() + static_cast<long>(pos[b]), path.end());
+      std::vector<int> cports(ports.begin() + static_cast<long>(pos[b]), ports.end());
+      std::reverse(cyc.begin(), cyc.end());
+      std::reverse(cports.begin(), cports.end());
+      // Now cyc[i] feeds cyc[i+1] (through input port cports[i+1] of cyc[i+1]); rotate so that
+      // the first block in file order leads.
+      std::size_t lead = static_cast<std::size_t>(std::min_element(cyc.begin(), cyc.end()) - cyc.begin());
+      std::rotate(cyc.begin(), cyc.begin() + static_cast<long>(lead), cyc.end());
+      std::rotate(cports.begin(), cports.begin() + static_cast<long>(lead), cports.end());
+      std::string msg = "algebraic loop through " + std::to_string(cyc.size()) + " block" + (cyc.size() == 1 ? "" : "s") + ": ";
+      for (std::size_t i = 0; i < cyc.size(); ++i) {
+        const auto& cb = d->blocks_[static_cast<std::size_t>(cyc[i])];
+        const auto& nx = d->blocks_[static_cast<std::size_t>(cyc[(i + 1) % cyc.size()])];
+        int port = cports[(i + 1) % cyc.size()];
+        int sig = nx.input_signal[static_cast<std::size_t>(port)];
+        msg += describe(cb) + " --" + d->signals_[static_cast<std::size_t>(sig)].name + "--> " +
+               nx.name + "." + nx.block->inputs()[static_cast<std::size_t>(port)].name;
+        msg += (i + 1 < cyc.size()) ? ", " : "";
+      }
+      msg += "; every block on it feeds its input straight through: break the loop with a block that holds state "
+             "(discrete.unit_delay, discrete.integrator, or a plant)";
+      diag.error(d->blocks_[static_cast<std::size_t>(cyc[0])].mark, msg);
+      ++reported;
+    }
+    return nullptr;
+  }
+
+  // Arenas, laid out in execution order for locality.
+  int off = 0, xr = 0, xw = 0, wk = 0;
+  for (int b : d->order_) {
+    auto& cb = d->blocks_[static_cast<std::size_t>(b)];
+    for (int s : cb.output_signal) {
+      d->signals_[static_cast<std::size_t>(s)].offset = off;
+      off += d->signals_[static_cast<std::size_t>(s)].size;
+    }
+    cb.state_real_offset = xr;
+    cb.state_word_offset = xw;
+    cb.work_offset = wk;
+    xr += cb.block->state_reals();
+    xw += cb.block->state_words();
+    wk = std::max(wk, cb.block->work_reals());  // scratch is shared: blocks run one at a time
+  }
+  for (auto& cb : d->blocks_) cb.work_offset = 0;
+  d->arena_size_ = off;
+  d->state_reals_ = xr;
+  d->state_words_ = xw;
+  d->work_reals_ = wk;
+  return d;
+}
+
+}  // namespace plcrt

@@ -1,0 +1,322 @@
+#include "plcrt/runtime/param.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "plcrt/runtime/units.hpp"
+
+namespace plcrt {
+
+const char* param_kind_name(ParamKind k) {
+  switch (k) {
+    case ParamKind::Real: return "number";
+    case ParamKind::Int: return "integer";
+    case ParamKind::Bool: return "boolean";
+    case ParamKind::String: return "string";
+    case ParamKind::Enum: return "choice";
+    case ParamKind::Vector: return "vector";
+    case ParamKind::Matrix: return "matrix";
+    case ParamKind::Tree: return "table";
+  }
+  return "?";
+}
+
+static ParamSpec make(std::string name, ParamKind k, std::string unit, std::string doc) {
+  ParamSpec s;
+  s.name = std::move(name);
+  s.kind = k;
+  s.unit = std::move(unit);
+  s.doc = std::move(doc);
+  return s;
+}
+ParamSpec real_param(std::string n, std::string u, std::string d) { return make(std::move(n), ParamKind::Real, std::move(u), std::move(d)); }
+ParamSpec int_param(std::string n, std::string d) { return make(std::move(n), ParamKind::Int, "1", std::move(d)); }
+ParamSpec bool_param(std::string n, std::string d) { return make(std::move(n), ParamKind::Bool, "1", std::move(d)); }
+ParamSpec string_param(std::string n, std::string d) { return make(std::move(n), ParamKind::String, "1", std::move(d)); }
+ParamSpec enum_param(std::string n, std::vector<std::string> c, std::string d) {
+  auto s = make(std::move(n), ParamKind::Enum, "1", std::move(d));
+  s.choices = std::move(c);
+  return s;
+}
+ParamSpec vector_param(std::string n, std::string u, std::string d) { return make(std::move(n), ParamKind::Vector, std::move(u), std::move(d)); }
+ParamSpec matrix_param(std::string n, std::string u, std::string d) { return make(std::move(n), ParamKind::Matrix, std::move(u), std::move(d)); }
+ParamSpec tree_param(std::string n, std::string d) { return make(std::move(n), ParamKind::Tree, "1", std::move(d)); }
+
+static std::string fmt_num(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  // Shortest form that round-trips: try increasing precision.
+  for (int p = 1; p <= 17; ++p) {
+    std::ostringstream t;
+    t.precision(p);
+    t << v;
+    if (std::stod(t.str()) == v) return t.str();
+  }
+  return os.str();
+}
+
+std::string ParamValue::str() const {
+  std::ostringstream os;
+  switch (kind) {
+    case ParamKind::Real: return fmt_num(real);
+    case ParamKind::Int: return std::to_string(integer);
+    case ParamKind::Bool: return boolean ? "true" : "false";
+    case ParamKind::String:
+    case ParamKind::Enum: return text;
+    case ParamKind::Vector:
+      os << "[";
+      for (std::size_t i = 0; i < vec.size(); ++i) os << (i ? ", " : "") << fmt_num(vec[i]);
+      os << "]";
+      return os.str();
+    case ParamKind::Matrix:
+      os << "[";
+      for (int r = 0; r < mat.rows; ++r) {
+        os << (r ? ", " : "") << "[";
+        for (int c = 0; c < mat.cols; ++c) os << (c ? ", " : "") << fmt_num(mat(r, c));
+        os << "]";
+      }
+      os << "]";
+      return os.str();
+    case ParamKind::Tree: return "{...}";
+  }
+  return "";
+}
+
+const ParamValue& ParamSet::get(const std::string& name) const {
+  auto it = values_.find(name);
+  if (it == values_.end()) {
+    static const ParamValue empty;
+    return empty;
+  }
+  return it->second;
+}
+
+namespace {
+
+// A tiny reader for default values written in diagram flow syntax: scalars, [lists], {} .
+// Defaults are written by block authors, so this only needs what they use.
+struct FlowReader {
+  const std::string& s;
+  std::size_t i = 0;
+  SourceMark mark;
+  bool ok = true;
+  void ws() { while (i < s.size() && (s[i] == ' ' || s[i] == '\t')) ++i; }
+  Node value() {
+    ws();
+    if (i < s.size() && s[i] == '[') {
+      ++i;
+      Node l = Node::list(mark);
+      ws();
+      if (i < s.size() && s[i] == ']') { ++i; return l; }
+      while (ok) {
+        l.push(value());
+        ws();
+        if (i < s.size() && s[i] == ',') { ++i; continue; }
+        if (i < s.size() && s[i] == ']') { ++i; break; }
+        ok = false;
+      }
+      return l;
+    }
+    if (s.compare(i, 2, "{}") == 0) { i += 2; return Node::map(mark); }
+    std::size_t b = i;
+    while (i < s.size() && s[i] != ',' && s[i] != ']') ++i;
+    std::string t = s.substr(b, i - b);
+    while (!t.empty() && t.back() == ' ') t.pop_back();
+    if (t == "~" || t == "null") return Node();
+    bool quoted = t.size() >= 2 && (t.front() == '"' || t.front() == '\'') && t.back() == t.front();
+    if (quoted) t = t.substr(1, t.size() - 2);
+    return Node::scalar(t, mark, quoted);
+  }
+};
+
+bool read_real(const ParamSpec& spec, const Node& n, double& v, Diagnostics& diag, const std::string& what) {
+  if (!n.is_scalar()) {
+    diag.error(n.mark(), "parameter '" + spec.name + "': expected " + what + ", found a " + n.kind_name());
+    return false;
+  }
+  std::string err;
+  if (!parse_quantity(n.text(), spec.unit, v, err)) {
+    diag.error(n.mark(), "parameter '" + spec.name + "': " + err);
+    return false;
+  }
+  return true;
+}
+
+bool check_bounds(const ParamSpec& spec, double v, const SourceMark& m, Diagnostics& diag) {
+  if (spec.min && (spec.min_exclusive ? !(v > *spec.min) : !(v >= *spec.min))) {
+    diag.error(m, "parameter '" + spec.name + "': " + fmt_num(v) + " is out of range; expected " +
+                      (spec.min_exclusive ? "> " : ">= ") + fmt_num(*spec.min) +
+                      (spec.unit == "1" ? "" : " " + spec.unit));
+    return false;
+  }
+  if (spec.max && !(v <= *spec.max)) {
+    diag.error(m, "parameter '" + spec.name + "': " + fmt_num(v) + " is out of range; expected <= " +
+                      fmt_num(*spec.max) + (spec.unit == "1" ? "" : " " + spec.unit));
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool parse_flow(const std::string& text, const SourceMark& mark, Node& out) {
+  FlowReader r{text, 0, mark};
+  out = r.value();
+  r.ws();
+  return r.ok && r.i == text.size();
+}
+
+bool convert_param(const ParamSpec& spec, const Node& n, ParamValue& out, Diagnostics& diag) {
+  out = ParamValue();
+  out.kind = spec.kind;
+  out.mark = n.mark();
+  const std::size_t before = diag.error_count();
+  switch (spec.kind) {
+    case ParamKind::Real:
+      if (read_real(spec, n, out.real, diag, "a number" + std::string(spec.unit == "1" ? "" : " in " + spec.unit)))
+        check_bounds(spec, out.real, n.mark(), diag);
+      break;
+    case ParamKind::Int:
+      if (!n.as_int(out.integer)) {
+        diag.error(n.mark(), "parameter '" + spec.name + "': expected an integer, found " +
+                                 (n.is_scalar() ? "'" + n.text() + "'" : std::string("a ") + n.kind_name()));
+      } else {
+        check_bounds(spec, static_cast<double>(out.integer), n.mark(), diag);
+      }
+      break;
+    case ParamKind::Bool:
+      if (!n.as_bool(out.boolean))
+        diag.error(n.mark(), "parameter '" + spec.name + "': expected true or false, found " +
+                                 (n.is_scalar() ? "'" + n.text() + "'" : std::string("a ") + n.kind_name()));
+      break;
+    case ParamKind::String:
+      if (!n.is_scalar()) diag.error(n.mark(), "parameter '" + spec.name + "': expected a string, found a " + n.kind_name());
+      else out.text = n.text();
+      break;
+    case ParamKind::Enum:
+      if (!n.is_scalar()) {
+        diag.error(n.mark(), "parameter '" + spec.name + "': expected one of " + quoted_list(spec.choices) + ", found a " + n.kind_name());
+      } else {
+        bool found = false;
+        for (const auto& c : spec.choices) found = found || c == n.text();
+        if (!found) {
+          std::string sug = closest_match(n.text(), spec.choices);
+          diag.error(n.mark(), "parameter '" + spec.name + "': unknown choice '" + n.text() + "'; expected " +
+                                   quoted_list(spec.choices) + (sug.empty() ? "" : " (did you mean '" + sug + "'?)"));
+        }
+        out.text = n.text();
+      }
+      break;
+    case ParamKind::Vector:
+      if (n.is_scalar()) {
+        double v;
+        if (read_real(spec, n, v, diag, "a number or a list of numbers") && check_bounds(spec, v, n.mark(), diag)) out.vec = {v};
+      } else if (n.is_list()) {
+        for (const auto& it : n.items()) {
+          double v;
+          if (read_real(spec, it, v, diag, "a number") && check_bounds(spec, v, it.mark(), diag)) out.vec.push_back(v);
+        }
+      } else {
+        diag.error(n.mark(), "parameter '" + spec.name + "': expected a list of numbers, found a " + n.kind_name());
+      }
+      break;
+    case ParamKind::Matrix: {
+      auto row_of = [&](const Node& r, std::vector<double>& row) {
+        if (r.is_scalar()) {
+          double v;
+          if (read_real(spec, r, v, diag, "a number")) row.push_back(v);
+          return;
+        }
+        if (!r.is_list()) {
+          diag.error(r.mark(), "parameter '" + spec.name + "': expected a matrix row (a list of numbers), found a " + r.kind_name());
+          return;
+        }
+        for (const auto& it : r.items()) {
+          double v;
+          if (read_real(spec, it, v, diag, "a number")) row.push_back(v);
+        }
+      };
+      std::vector<std::vector<double>> rows;
+      if (n.is_scalar()) {
+        rows.emplace_back();
+        row_of(n, rows.back());
+      } else if (n.is_list()) {
+        bool nested = !n.items().empty() && n.items()[0].is_list();
+        if (!nested) {
+          rows.emplace_back();
+          row_of(n, rows.back());
+        } else {
+          for (const auto& r : n.items()) {
+            rows.emplace_back();
+            row_of(r, rows.back());
+          }
+        }
+      } else {
+        diag.error(n.mark(), "parameter '" + spec.name + "': expected a matrix (a list of rows), found a " + n.kind_name());
+      }
+      if (diag.error_count() == before && !rows.empty()) {
+        out.mat.rows = static_cast<int>(rows.size());
+        out.mat.cols = static_cast<int>(rows[0].size());
+        for (std::size_t r = 0; r < rows.size(); ++r) {
+          if (rows[r].size() != rows[0].size()) {
+            diag.error(n.is_list() && r < n.items().size() ? n.items()[r].mark() : n.mark(),
+                       "parameter '" + spec.name + "': row " + std::to_string(r + 1) + " has " +
+                           std::to_string(rows[r].size()) + " elements; expected " +
+                           std::to_string(rows[0].size()) + " like row 1");
+            break;
+          }
+          out.mat.data.insert(out.mat.data.end(), rows[r].begin(), rows[r].end());
+        }
+      }
+      break;
+    }
+    case ParamKind::Tree:
+      out.tree = std::make_shared<const Node>(n);
+      break;
+  }
+  return diag.error_count() == before;
+}
+
+bool build_params(const std::vector<ParamSpec>& specs, const std::vector<Node::Entry>& given,
+                  const SourceMark& block_mark, const std::string& where, ParamSet& out, Diagnostics& diag) {
+  const std::size_t before = diag.error_count();
+  std::vector<std::string> names;
+  for (const auto& s : specs) names.push_back(s.name);
+  for (const auto& g : given) {
+    const ParamSpec* spec = nullptr;
+    for (const auto& s : specs) if (s.name == g.key) spec = &s;
+    if (!spec) {
+      std::string sug = closest_match(g.key, names);
+      diag.error(g.key_mark, "unknown parameter '" + g.key + "' for " + where +
+                                 (sug.empty() ? "" : "; did you mean '" + sug + "'?") + " (parameters: " +
+                                 (names.empty() ? std::string("none") : quoted_list(names, " and ")) + ")");
+      continue;
+    }
+    ParamValue v;
+    if (convert_param(*spec, g.value, v, diag)) out.put(spec->name, std::move(v));
+  }
+  for (const auto& s : specs) {
+    bool present = false;
+    for (const auto& g : given) present = present || g.key == s.name;
+    if (present) continue;
+    if (!s.default_text) {
+      diag.error(block_mark, "missing parameter '" + s.name + "' (" + param_kind_name(s.kind) +
+                                 (s.unit == "1" ? "" : " in " + s.unit) + ") for " + where + ": " + s.doc);
+      continue;
+    }
+    Node n;
+    Diagnostics d2;
+    ParamValue v;
+    if (!parse_flow(*s.default_text, block_mark, n) || !convert_param(s, n, v, d2)) {
+      diag.error(block_mark, "internal: default of parameter '" + s.name + "' of " + where + " ('" +
+                                 *s.default_text + "') does not convert: " + d2.str());
+      continue;
+    }
+    v.mark = block_mark;
+    out.put(s.name, std::move(v));
+  }
+  return diag.error_count() == before;
+}
+
+}  // namespace plcrt

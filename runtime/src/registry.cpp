@@ -1,0 +1,71 @@
+#include "plcrt/runtime/registry.hpp"
+
+#include <stdexcept>
+
+#include "plcrt/runtime/io_module.hpp"
+
+namespace plcrt {
+
+void Registry::add(BlockType t) {
+  if (t.name.empty() || t.name.find('.') == std::string::npos)
+    throw std::logic_error("block type name '" + t.name + "' must be namespaced, like 'math.gain'");
+  if (!t.factory) throw std::logic_error("block type '" + t.name + "' has no factory");
+  if (types_.count(t.name)) throw std::logic_error("block type '" + t.name + "' registered twice");
+  for (std::size_t i = 0; i < t.params.size(); ++i)
+    for (std::size_t j = i + 1; j < t.params.size(); ++j)
+      if (t.params[i].name == t.params[j].name)
+        throw std::logic_error("block type '" + t.name + "' declares parameter '" + t.params[i].name + "' twice");
+  if (t.category.empty()) t.category = t.name.substr(0, t.name.find('.'));
+  std::string name = t.name;
+  types_.emplace(std::move(name), std::move(t));
+}
+
+const BlockType* Registry::find(const std::string& name) const {
+  auto it = types_.find(name);
+  return it == types_.end() ? nullptr : &it->second;
+}
+
+std::vector<std::string> Registry::names() const {
+  std::vector<std::string> n;
+  n.reserve(types_.size());
+  for (const auto& [k, v] : types_) n.push_back(k);
+  return n;
+}
+
+void IoRegistry::add(IoModuleType t) {
+  if (t.name.empty() || t.name.find('.') == std::string::npos)
+    throw std::logic_error("I/O module type name '" + t.name + "' must be namespaced, like 'ni.9263'");
+  if (!t.factory) throw std::logic_error("I/O module type '" + t.name + "' has no factory");
+  if (types_.count(t.name)) throw std::logic_error("I/O module type '" + t.name + "' registered twice");
+  std::string name = t.name;
+  types_.emplace(std::move(name), std::move(t));
+}
+
+const IoModuleType* IoRegistry::find(const std::string& name) const {
+  auto it = types_.find(name);
+  return it == types_.end() ? nullptr : &it->second;
+}
+
+std::vector<std::string> IoRegistry::names() const {
+  std::vector<std::string> n;
+  for (const auto& [k, v] : types_) n.push_back(k);
+  return n;
+}
+
+int IoModule::channel_index(const std::string& n) const {
+  for (std::size_t i = 0; i < channels_.size(); ++i) if (channels_[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+
+const char* health_name(Health h) {
+  switch (h) {
+    case Health::Ok: return "ok";
+    case Health::Stale: return "stale";
+    case Health::OutOfRange: return "out of range";
+    case Health::OpenWire: return "open wire";
+    case Health::Lost: return "lost";
+  }
+  return "?";
+}
+
+}  // namespace plcrt

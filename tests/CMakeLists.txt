@@ -1,0 +1,28 @@
+# Every folder under tests/ with .cpp files is one GoogleTest executable, plcrt_test_<folder>,
+# registered with ctest. tests/support is a helper library shared by all of them.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB PLCRT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(plcrt_test_support STATIC ${PLCRT_TEST_SUPPORT})
+target_include_directories(plcrt_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(plcrt_test_support PUBLIC plcrt_runtime plcrt_blocks plcrt_diagrams plcrt_io
+                      plcrt_cli GTest::gtest PRIVATE plcrt_options)
+target_compile_definitions(plcrt_test_support PUBLIC
+  PLCRT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PLCRT_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  PLCRT_EXE="$<TARGET_FILE:plcrt>")
+
+file(GLOB children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(child ${children})
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${child} AND NOT child STREQUAL "support" AND NOT child STREQUAL "data")
+    file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/*.cpp)
+    if(srcs)
+      set(t plcrt_test_${child})
+      add_executable(${t} ${srcs})
+      target_link_libraries(${t} PRIVATE plcrt_test_support GTest::gtest_main plcrt_options)
+      add_dependencies(${t} plcrt)
+      gtest_discover_tests(${t} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 600)
+    endif()
+  endif()
+endforeach()

@@ -1,0 +1,94 @@
+#include "harness.hpp"
+
+#include "plcrt/blocks/standard.hpp"
+
+namespace plcrt::testing {
+
+const Registry& standard_registry() {
+  static const Registry r = [] {
+    Registry x;
+    register_standard_blocks(x);
+    return x;
+  }();
+  return r;
+}
+
+static std::unique_ptr<Block> build(const Registry& reg, const std::string& type,
+                                    const std::vector<std::pair<std::string, std::string>>& params, double dt,
+                                    Diagnostics& diag) {
+  const BlockType* bt = reg.find(type);
+  if (!bt) {
+    diag.error({}, "unknown block type '" + type + "'");
+    return nullptr;
+  }
+  auto file = std::make_shared<const std::string>("<test>");
+  std::vector<Node::Entry> given;
+  int line = 1;
+  for (const auto& [k, v] : params) {
+    SourceMark m{file, line++, 1};
+    Node n;
+    if (!parse_flow(v, m, n)) {
+      diag.error(m, "malformed test parameter text '" + v + "'");
+      return nullptr;
+    }
+    given.push_back({k, m, n});
+  }
+  ParamSet ps;
+  ps.base_dir = PLCRT_SOURCE_DIR;
+  SourceMark bm{file, 0, 0};
+  if (!build_params(bt->params, given, bm, "block 'b' (" + type + ")", ps, diag)) return nullptr;
+  BlockContext ctx{"b", bm, dt, dt};
+  auto b = bt->factory(ps, ctx, diag);
+  if (diag.has_errors()) return nullptr;
+  return b;
+}
+
+BlockHarness::BlockHarness(const std::string& type, const std::vector<std::pair<std::string, std::string>>& params,
+                           double dt, const Registry& reg)
+    : dt_(dt) {
+  Diagnostics diag;
+  block_ = build(reg, type, params, dt, diag);
+  errors_ = diag.str();
+  if (!block_) return;
+  for (const auto& p : block_->inputs()) ins_.emplace_back(static_cast<std::size_t>(p.size), 0.0);
+  for (const auto& p : block_->outputs()) outs_.emplace_back(static_cast<std::size_t>(p.size), 0.0);
+  xs_.assign(static_cast<std::size_t>(block_->state_reals()), 0.0);
+  xw_.assign(static_cast<std::size_t>(block_->state_words()), 0);
+  work_.assign(static_cast<std::size_t>(block_->work_reals()), 0.0);
+  reset();
+}
+
+void BlockHarness::reset() {
+  k_ = 0;
+  block_->initialize(State{xs_, xw_});
+}
+
+void BlockHarness::set_input(int port, std::vector<double> v) { ins_.at(static_cast<std::size_t>(port)) = std::move(v); }
+
+BlockStatus BlockHarness::output_only() {
+  std::vector<std::span<const double>> in;
+  for (auto& v : ins_) in.emplace_back(v);
+  std::vector<std::span<double>> out;
+  for (auto& v : outs_) out.emplace_back(v);
+  ScanInfo si{k_, static_cast<double>(k_) * dt_, dt_};
+  return block_->output(si, In(in), ConstState{xs_, xw_}, Out(out), work_);
+}
+
+BlockStatus BlockHarness::step() {
+  BlockStatus s = output_only();
+  std::vector<std::span<const double>> in;
+  for (auto& v : ins_) in.emplace_back(v);
+  ScanInfo si{k_, static_cast<double>(k_) * dt_, dt_};
+  block_->update(si, In(in), State{xs_, xw_});
+  ++k_;
+  return s;
+}
+
+std::string build_errors(const std::string& type, const std::vector<std::pair<std::string, std::string>>& params,
+                         double dt) {
+  Diagnostics diag;
+  auto b = build(standard_registry(), type, params, dt, diag);
+  return diag.str();
+}
+
+}  // namespace plcrt::testing

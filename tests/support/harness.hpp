@@ -1,0 +1,54 @@
+#pragma once
+// Test support: build one block from the registry with parameters written as diagram text, then
+// step it by hand (output, then update), the way the executor does.
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "plcrt/runtime/block.hpp"
+#include "plcrt/runtime/registry.hpp"
+
+namespace plcrt::testing {
+
+// The standard registry, built once per test process.
+const Registry& standard_registry();
+
+class BlockHarness {
+ public:
+  BlockHarness(const std::string& type, const std::vector<std::pair<std::string, std::string>>& params,
+               double dt = 0.001, const Registry& reg = standard_registry());
+  bool ok() const { return block_ != nullptr; }
+  const std::string& errors() const { return errors_; }
+  Block& block() { return *block_; }
+
+  void set_input(int port, std::vector<double> v);
+  void set_input(int port, double v) { set_input(port, std::vector<double>{v}); }
+  // One scan at tick k: outputs, then the state update; returns the output status.
+  BlockStatus step();
+  // Outputs only (no update), for checking feedthrough.
+  BlockStatus output_only();
+  const std::vector<double>& out(int port = 0) const { return outs_[static_cast<std::size_t>(port)]; }
+  double y(int port = 0, int i = 0) const { return outs_[static_cast<std::size_t>(port)][static_cast<std::size_t>(i)]; }
+  std::int64_t k() const { return k_; }
+  double t() const { return static_cast<double>(k_) * dt_; }
+  std::vector<double>& state() { return xs_; }
+  void reset();
+
+ private:
+  double dt_;
+  std::unique_ptr<Block> block_;
+  std::string errors_;
+  std::vector<std::vector<double>> ins_, outs_;
+  std::vector<double> xs_, work_;
+  std::vector<std::uint64_t> xw_;
+  std::int64_t k_ = 0;
+};
+
+// Builds a block and returns only the diagnostics text (for pinned error messages); empty when
+// the block built.
+std::string build_errors(const std::string& type, const std::vector<std::pair<std::string, std::string>>& params,
+                         double dt = 0.001);
+
+}  // namespace plcrt::testing

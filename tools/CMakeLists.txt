@@ -1,0 +1,11 @@
+# The `plcrt` command line: a thin layer over the libraries. The commands live in plcrt_cli so
+# tests can call them in-process (run_cli) as well as through the executable.
+file(GLOB PLCRT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plcrt/*.cpp)
+list(REMOVE_ITEM PLCRT_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/plcrt/main.cpp)
+add_library(plcrt_cli STATIC ${PLCRT_CLI_SOURCES})
+target_include_directories(plcrt_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/plcrt)
+target_link_libraries(plcrt_cli PUBLIC plcrt_runtime plcrt_blocks plcrt_diagrams plcrt_io
+                      CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog
+                      PRIVATE plcrt_options)
+add_executable(plcrt plcrt/main.cpp)
+target_link_libraries(plcrt PRIVATE plcrt_cli plcrt_options)

@@ -1,0 +1,33 @@
+#include <unistd.h>
+
+#include <iostream>
+
+#include "cli.hpp"
+#include "plcrt/blocks/standard.hpp"
+
+namespace plcrt::cli {
+
+int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  Env env{Registry{}, out, err};
+  env.err_is_tty = (&err == &std::cerr) && isatty(STDERR_FILENO);
+  register_standard_blocks(env.registry);
+  CLI::App app{"plcrt: a PLC-style scan-cycle runtime for block diagrams", "plcrt"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "plcrt 0.1.0");
+  add_core_commands(app, env);
+  add_fuzzy_commands(app, env);
+  add_nn_commands(app, env);
+  add_lqr_commands(app, env);
+  add_kin_commands(app, env);
+  std::vector<std::string> rev(args.rbegin(), args.rend());
+  try {
+    app.parse(rev);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; usage errors exit 2.
+    int code = app.exit(e, out, err);
+    return code == 0 ? 0 : 2;
+  }
+  return env.exit_code;
+}
+
+}  // namespace plcrt::cli

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs every Debian package plcrt needs to build, test and plot. Safe to run twice:
+# apt-get install skips what is already there. Needs root (or sudo) and Debian's archive.
+set -euo pipefail
+PKGS=(
+  build-essential cmake ninja-build pkg-config
+  libyaml-cpp-dev libeigen3-dev libcli11-dev libfmt-dev libspdlog-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libfuzzylite-dev fuzzylite
+  libslicot-dev liblapack-dev libblas-dev gfortran
+  graphviz python3 python3-numpy python3-matplotlib python3-scipy
+)
+SUDO=""
+if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+else
+  echo "setup: all ${#PKGS[@]} packages present"
+fi
