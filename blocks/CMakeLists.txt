@@ -7,5 +7,5 @@ set_target_properties(plcrt_blocks PROPERTIES EXPORT_NAME blocks)
 target_include_directories(plcrt_blocks PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(plcrt_blocks PUBLIC plcrt_runtime Eigen3::Eigen
-                      PRIVATE $<BUILD_INTERFACE:plcrt_options> /usr/lib/x86_64-linux-gnu/libslicot.a
+                      PRIVATE $<BUILD_INTERFACE:plcrt_options> fuzzylite slicot
                               LAPACK::LAPACK gfortran)

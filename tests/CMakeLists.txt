@@ -22,7 +22,22 @@ foreach(child ${children})
       target_link_libraries(${t} PRIVATE plcrt_test_support GTest::gtest_main plcrt_options)
       add_dependencies(${t} plcrt)
       gtest_discover_tests(${t} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 600)
+                           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 600 LABELS unit)
     endif()
+  endif()
+endforeach()
+
+# Every diagram must pass `plcrt check`, and every diagram test file (*.test.yaml) runs through
+# `plcrt test`, so the examples in the repository cannot rot. Files under a tables/ or rules/
+# folder are fragments included by diagrams, not diagrams.
+file(GLOB_RECURSE PLCRT_DIAGRAM_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/diagrams/*.yaml)
+foreach(f ${PLCRT_DIAGRAM_FILES})
+  file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${f})
+  if(rel MATCHES "\\.test\\.yaml$")
+    add_test(NAME "diagram_test:${rel}" COMMAND plcrt test ${rel} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties("diagram_test:${rel}" PROPERTIES LABELS diagram TIMEOUT 900)
+  elseif(NOT rel MATCHES "/(tables|rules|data|fuzzy)/")
+    add_test(NAME "diagram_check:${rel}" COMMAND plcrt check ${rel} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties("diagram_check:${rel}" PROPERTIES LABELS diagram)
   endif()
 endforeach()

@@ -4,6 +4,7 @@ file(GLOB PLCRT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plcrt/
 list(REMOVE_ITEM PLCRT_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/plcrt/main.cpp)
 add_library(plcrt_cli STATIC ${PLCRT_CLI_SOURCES})
 target_include_directories(plcrt_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/plcrt)
+target_compile_definitions(plcrt_cli PRIVATE PLCRT_SOURCE_DIR_FOR_DOCS="${PROJECT_SOURCE_DIR}")
 target_link_libraries(plcrt_cli PUBLIC plcrt_runtime plcrt_blocks plcrt_diagrams plcrt_io
                       CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog
                       PRIVATE plcrt_options)

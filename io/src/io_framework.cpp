@@ -1,8 +1,16 @@
+#include "plcrt/io/emulator_cylinder.hpp"
+#include "plcrt/io/ni_cards.hpp"
 #include "plcrt/io/standard.hpp"
 
 namespace plcrt {
 
-// Module types are registered here by the I/O framework (issue 4).
-void register_standard_io(IoRegistry& r) { (void)r; }
+// Every standard I/O module type, registered explicitly (no static self-registration).
+void register_standard_io(IoRegistry& r) {
+  r.add(ni9215_type());
+  r.add(ni9263_type());
+  r.add(ni9411_type());
+  r.add(EmulatorCylinder::type());
+  register_plant_modules(r);  // multi-body plants (io/src/plants/register.cpp, plants engineer)
+}
 
 }  // namespace plcrt

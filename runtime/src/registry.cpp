@@ -57,6 +57,45 @@ int IoModule::channel_index(const std::string& n) const {
   return -1;
 }
 
+namespace {
+bool example_params(const std::string& type, const std::vector<ParamSpec>& specs,
+                    const std::vector<std::pair<std::string, std::string>>& example, const std::string& base_dir,
+                    ParamSet& ps, Diagnostics& diag) {
+  auto file = std::make_shared<const std::string>("<example of " + type + ">");
+  std::vector<Node::Entry> given;
+  int i = 0;
+  for (const auto& [k, v] : example) {
+    SourceMark m{file, 1, ++i};
+    Node n;
+    if (!parse_flow(v, m, n)) {
+      diag.error(m, "example value of '" + k + "' is not valid flow text: '" + v + "'");
+      return false;
+    }
+    given.push_back({k, m, std::move(n)});
+  }
+  ps.base_dir = base_dir;
+  return build_params(specs, given, SourceMark{file, 1, 1}, "the example of " + type, ps, diag);
+}
+}  // namespace
+
+std::unique_ptr<Block> build_example(const BlockType& t, double period, Diagnostics& diag, const std::string& base_dir) {
+  ParamSet ps;
+  if (!example_params(t.name, t.params, t.example, base_dir, ps, diag)) return nullptr;
+  BlockContext ctx{"example", SourceMark{}, period, period};
+  auto b = t.factory(ps, ctx, diag);
+  if (diag.has_errors()) return nullptr;
+  return b;
+}
+
+std::unique_ptr<IoModule> build_example(const IoModuleType& t, double period, Diagnostics& diag, const std::string& base_dir) {
+  ParamSet ps;
+  if (!example_params(t.name, t.params, t.example, base_dir, ps, diag)) return nullptr;
+  IoContext ctx{"example", SourceMark{}, period, base_dir};
+  auto m = t.factory(ps, ctx, diag);
+  if (diag.has_errors()) return nullptr;
+  return m;
+}
+
 const char* health_name(Health h) {
   switch (h) {
     case Health::Ok: return "ok";

@@ -1,10 +1,536 @@
-#include "cli.hpp"
+// The core commands: check, blocks, modules, schema, graph, inspect, sim, test, run.
+#include <unistd.h>
+
+#include <atomic>
+#include <charconv>
+#include <chrono>
+#include <csignal>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "common.hpp"
+#include "plcrt/diagrams/testcase.hpp"
+#include "plcrt/runtime/executor.hpp"
+#include "plcrt/runtime/probe.hpp"
+#include "plcrt/runtime/realtime.hpp"
+#include "plcrt/runtime/sim.hpp"
 
 namespace plcrt::cli {
+namespace fs = std::filesystem;
+using ojson = nlohmann::ordered_json;
+
+namespace {
+
+// Shortest text that reads back to the same double: traces are bit-exact across reruns.
+std::string fmt(double v) {
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+ojson json_number(double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
+
+bool write_file(Env& env, const std::string& path, const std::string& text) {
+  // Write to a temporary file next to the target, then rename: a crash never leaves a
+  // half-written file where the user's file was.
+  fs::path tmp = fs::path(path).string() + ".tmp" + std::to_string(getpid());
+  {
+    std::ofstream o(tmp, std::ios::binary);
+    if (!o) {
+      env.err << "error: cannot write '" << path << "'\n";
+      env.exit_code = 2;
+      return false;
+    }
+    o << text;
+    if (!o.flush()) {
+      env.err << "error: writing '" << path << "' failed\n";
+      env.exit_code = 2;
+      return false;
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    env.err << "error: cannot write '" << path << "': " << ec.message() << "\n";
+    fs::remove(tmp, ec);
+    env.exit_code = 2;
+    return false;
+  }
+  return true;
+}
+
+std::string tools_dir() {
+  if (const char* e = std::getenv("PLCRT_TOOLS_DIR")) return e;
+  return std::string(PLCRT_SOURCE_DIR_FOR_DOCS) + "/tools";
+}
+
+// Selected trace columns: (header, arena offset).
+bool trace_columns(Env& env, const Diagram& d, const DiagramDoc& doc, const std::string& list, std::vector<std::pair<std::string, int>>& cols) {
+  cols.clear();
+  if (list.empty()) {
+    for (const auto& s : d.signals()) {
+      if (s.size == 1) cols.emplace_back(s.name, s.offset);
+      else for (int i = 0; i < s.size; ++i) cols.emplace_back(s.name + "[" + std::to_string(i) + "]", s.offset + i);
+    }
+    return true;
+  }
+  std::stringstream ss(list);
+  std::string item;
+  bool ok = true;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    int sig, elem;
+    std::string err;
+    if (!d.resolve_signal(doc.resolve(item), sig, elem, err)) {
+      env.err << "--signals: " << err << "\n";
+      ok = false;
+      continue;
+    }
+    const auto& s = d.signals()[static_cast<std::size_t>(sig)];
+    if (elem >= 0) cols.emplace_back(s.name + "[" + std::to_string(elem) + "]", s.offset + elem);
+    else if (s.size == 1) cols.emplace_back(s.name, s.offset);
+    else for (int i = 0; i < s.size; ++i) cols.emplace_back(s.name + "[" + std::to_string(i) + "]", s.offset + i);
+  }
+  return ok;
+}
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+struct SimOpts {
+  std::string file;
+  double duration = -1;
+  std::string trace, signals, metrics_json, plot;
+  std::vector<std::string> sets;
+  bool quiet = false;
+};
+
+int do_sim(Env& env, const SimOpts& o) {
+  DiagramDoc doc;
+  auto d = load_and_compile(env, o.file, o.sets, doc);
+  if (!d) return 2;
+  Executor ex(*d);
+  double duration = o.duration > 0 ? o.duration : doc.duration.value_or(1.0);
+  const auto n = scans_for(duration, d->base_period());
+  std::vector<std::pair<std::string, int>> cols;
+  const bool want_trace = !o.trace.empty() || !o.plot.empty();
+  if (want_trace && !trace_columns(env, *d, doc, o.signals, cols)) return env.exit_code = 2;
+  Diagnostics diag;
+  std::vector<MetricProbe> probes(doc.metrics.size());
+  for (std::size_t i = 0; i < doc.metrics.size(); ++i) probes[i].bind(*d, doc.metrics[i], diag);
+  if (diag.has_errors()) {
+    print_diagnostics(env, diag);
+    return env.exit_code = 2;
+  }
+  std::string trace_path = o.trace;
+  if (trace_path.empty() && !o.plot.empty()) trace_path = o.plot + ".csv";
+  std::ofstream trace;
+  std::string trace_tmp;
+  if (want_trace) {
+    trace_tmp = trace_path + ".tmp" + std::to_string(getpid());
+    trace.open(trace_tmp, std::ios::binary);
+    if (!trace) {
+      env.err << "error: cannot write trace '" << trace_path << "'\n";
+      return env.exit_code = 2;
+    }
+    trace << "t";
+    for (const auto& c : cols) trace << "," << c.first;
+    trace << "\n";
+  }
+  auto arena = ex.arena();
+  const bool progress = env.err_is_tty && !o.quiet && n >= 200000;
+  std::int64_t next_progress = n / 50;
+  auto t0 = std::chrono::steady_clock::now();
+  std::string line;
+  SimResult r = run_virtual(ex, n, {}, [&](double t) {
+    for (auto& p : probes) p.sample(t, arena);
+    if (want_trace) {
+      line = fmt(t);
+      for (const auto& c : cols) {
+        line += ',';
+        line += fmt(arena[static_cast<std::size_t>(c.second)]);
+      }
+      line += '\n';
+      trace << line;
+    }
+    if (progress && ex.tick() >= next_progress) {
+      const int pct = static_cast<int>(100 * ex.tick() / n);
+      env.err << "\r[" << std::string(static_cast<std::size_t>(pct / 4), '#') << std::string(static_cast<std::size_t>(25 - pct / 4), ' ')
+              << "] " << pct << "% t=" << fmt(t) << " s" << std::flush;
+      next_progress += n / 50;
+    }
+  });
+  if (progress) env.err << "\r" << std::string(60, ' ') << "\r";
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (want_trace) {
+    trace.close();
+    std::error_code ec;
+    fs::rename(trace_tmp, trace_path, ec);
+    if (ec) {
+      env.err << "error: cannot write trace '" << trace_path << "': " << ec.message() << "\n";
+      return env.exit_code = 2;
+    }
+  }
+  ojson mj = ojson::object();
+  for (auto& p : probes) mj[p.spec().name] = json_number(p.value());
+  if (!o.metrics_json.empty() && !write_file(env, o.metrics_json, mj.dump(2) + "\n")) return 2;
+  if (!o.quiet) {
+    env.out << o.file << ": simulated " << fmt(static_cast<double>(r.scans) * d->base_period()) << " s (" << r.scans
+            << " scans) in " << fmt(std::round(wall * 1000) / 1000) << " s wall";
+    if (want_trace) env.out << "; trace " << trace_path;
+    env.out << "\n";
+    for (auto& p : probes) env.out << "  " << p.spec().name << " = " << fmt(p.value()) << "\n";
+  }
+  if (!o.plot.empty()) {
+    std::string cmd = "/usr/bin/python3 '" + tools_dir() + "/plot_trace.py' '" + trace_path + "' -o '" + o.plot + "'";
+    if (!doc.spec.name.empty()) cmd += " --title '" + doc.spec.name + "'";
+    int rc = std::system(cmd.c_str());
+    if (rc != 0) {
+      env.err << "error: plotting failed (needs /usr/bin/python3 with matplotlib, Debian python3-matplotlib); the trace is in "
+              << trace_path << "\n";
+      return env.exit_code = 2;
+    }
+    if (!o.quiet) env.out << "  plot " << o.plot << "\n";
+  }
+  if (r.faulted) {
+    env.err << o.file << ": " << r.fault << "\n";
+    return env.exit_code = 1;
+  }
+  return 0;
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '&': o += "&amp;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+}  // namespace
 
 void add_core_commands(CLI::App& app, Env& env) {
-  (void)app;
-  (void)env;
+  // check
+  {
+    auto* c = app.add_subcommand("check", "Check diagrams: parse and compile, report every problem (exit 0 valid, 2 otherwise)");
+    auto files = std::make_shared<std::vector<std::string>>();
+    c->add_option("files", *files, "diagram files")->required();
+    c->callback([&env, files] {
+      int worst = 0;
+      for (const auto& f : *files) {
+        DiagramDoc doc;
+        env.exit_code = 0;
+        auto d = load_and_compile(env, f, {}, doc);
+        if (!d) { worst = 2; continue; }
+        env.out << f << ": ok (" << d->blocks().size() - d->modules().size() << " blocks, " << d->modules().size()
+                << " I/O modules, " << d->signals().size() << " signals, period " << fmt(d->base_period()) << " s)\n";
+      }
+      env.exit_code = worst;
+    });
+  }
+  // blocks
+  {
+    auto* c = app.add_subcommand("blocks", "The block reference: every block type with ports, parameters and sources");
+    auto type = std::make_shared<std::string>();
+    auto md = std::make_shared<bool>(false);
+    c->add_option("type", *type, "one block type, e.g. math.gain");
+    c->add_flag("--markdown", *md, "Markdown (as in the README)");
+    c->callback([&env, type, md] {
+      if (!type->empty() && !env.registry.find(*type)) {
+        std::string sug = closest_match(*type, env.registry.names());
+        env.err << "error: unknown block type '" << *type << "'" << (sug.empty() ? "" : "; did you mean '" + sug + "'?") << "\n";
+        env.exit_code = 2;
+        return;
+      }
+      env.out << block_reference(env.registry, *type, *md);
+    });
+  }
+  // modules
+  {
+    auto* c = app.add_subcommand("modules", "The I/O module reference: module types with channels and parameters");
+    auto type = std::make_shared<std::string>();
+    auto md = std::make_shared<bool>(false);
+    c->add_option("type", *type, "one module type");
+    c->add_flag("--markdown", *md, "Markdown");
+    c->callback([&env, type, md] {
+      if (!type->empty() && !standard_io().find(*type)) {
+        std::string sug = closest_match(*type, standard_io().names());
+        env.err << "error: unknown I/O module type '" << *type << "'" << (sug.empty() ? "" : "; did you mean '" + sug + "'?") << "\n";
+        env.exit_code = 2;
+        return;
+      }
+      env.out << module_reference(standard_io(), *type, *md);
+    });
+  }
+  // schema
+  {
+    auto* c = app.add_subcommand("schema", "JSON Schema (draft 2020-12) of the diagram format, for editors");
+    auto out = std::make_shared<std::string>();
+    c->add_option("-o,--output", *out, "write to a file instead of stdout");
+    c->callback([&env, out] {
+      std::string s = diagram_schema(env.registry, standard_io());
+      if (out->empty()) env.out << s;
+      else write_file(env, *out, s);
+    });
+  }
+  // graph
+  {
+    auto* c = app.add_subcommand("graph", "Graphviz picture of a compiled diagram (DOT, or SVG through Graphviz's dot)");
+    auto file = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    c->add_option("file", *file, "diagram file")->required();
+    c->add_option("-o,--output", *out, "out.dot or out.svg (default: DOT on stdout)");
+    c->callback([&env, file, out] {
+      DiagramDoc doc;
+      auto d = load_and_compile(env, *file, {}, doc);
+      if (!d) return;
+      std::string dot = diagram_dot(*d);
+      if (out->empty()) {
+        env.out << dot;
+        return;
+      }
+      std::string ext = fs::path(*out).extension().string();
+      if (ext == ".dot" || ext == ".gv") {
+        write_file(env, *out, dot);
+        return;
+      }
+      if (ext != ".svg" && ext != ".png" && ext != ".pdf") {
+        env.err << "error: unknown output format '" << ext << "'; expected .dot, .svg, .png or .pdf\n";
+        env.exit_code = 2;
+        return;
+      }
+      if (std::system("command -v dot >/dev/null 2>&1") != 0) {
+        env.err << "error: Graphviz 'dot' is not installed (Debian package graphviz); write a .dot file instead\n";
+        env.exit_code = 2;
+        return;
+      }
+      std::string tmp = *out + ".dot.tmp";
+      if (!write_file(env, tmp, dot)) return;
+      std::string cmd = "dot -T" + ext.substr(1) + " '" + tmp + "' -o '" + *out + "'";
+      int rc = std::system(cmd.c_str());
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      if (rc != 0) {
+        env.err << "error: Graphviz failed to render " << *out << "\n";
+        env.exit_code = 2;
+      }
+    });
+  }
+  // inspect
+  {
+    auto* c = app.add_subcommand("inspect", "Execution order, resolved parameters, and what was derived at compile time");
+    auto file = std::make_shared<std::string>();
+    auto block = std::make_shared<std::string>();
+    auto json = std::make_shared<bool>(false);
+    auto sets = std::make_shared<std::vector<std::string>>();
+    c->add_option("file", *file, "diagram file")->required();
+    c->add_option("--block", *block, "only this block");
+    c->add_flag("--json", *json, "JSON output");
+    c->add_option("--set", *sets, "override block.param=value");
+    c->callback([&env, file, block, json, sets] {
+      DiagramDoc doc;
+      auto d = load_and_compile(env, *file, *sets, doc);
+      if (!d) return;
+      if (!block->empty() && d->find_block(*block) < 0) {
+        std::vector<std::string> names;
+        for (const auto& b : d->blocks()) names.push_back(b.name);
+        std::string sug = closest_match(*block, names);
+        env.err << "error: no block '" << *block << "'" << (sug.empty() ? "" : "; did you mean '" + sug + "'?") << "\n";
+        env.exit_code = 2;
+        return;
+      }
+      ojson j;
+      j["diagram"] = d->name();
+      j["period"] = d->base_period();
+      ojson tasks = ojson::array();
+      for (const auto& t : d->tasks()) tasks.push_back({{"name", t.name}, {"period", t.period}, {"divisor", t.divisor}});
+      j["tasks"] = tasks;
+      ojson order = ojson::array();
+      int pos = 0;
+      for (int b : d->order()) {
+        const auto& cb = d->blocks()[static_cast<std::size_t>(b)];
+        ++pos;
+        if (!block->empty() && cb.name != *block) continue;
+        ojson e;
+        e["position"] = pos;
+        e["name"] = cb.name;
+        e["type"] = cb.type;
+        e["task"] = d->tasks()[static_cast<std::size_t>(cb.task)].name;
+        e["source"] = cb.mark.str();
+        ojson params = ojson::object();
+        for (const auto& [k, v] : cb.params.values()) params[k] = v.str();
+        e["params"] = params;
+        ojson derived = ojson::object();
+        auto dv = cb.module >= 0 ? d->modules()[static_cast<std::size_t>(cb.module)]->derived() : cb.block->derived();
+        for (const auto& [k, v] : dv) derived[k] = v;
+        e["derived"] = derived;
+        ojson ins = ojson::object();
+        for (std::size_t i = 0; i < cb.input_signal.size(); ++i)
+          ins[cb.block->inputs()[i].name] = d->signals()[static_cast<std::size_t>(cb.input_signal[i])].name;
+        e["inputs"] = ins;
+        ojson outs = ojson::object();
+        for (const auto& o : cb.block->outputs()) outs[o.name] = o.size;
+        e["outputs"] = outs;
+        e["state"] = {{"reals", cb.block->state_reals()}, {"words", cb.block->state_words()}};
+        order.push_back(e);
+      }
+      j["blocks"] = order;
+      j["arena"] = {{"signals", d->arena_size()}, {"state_reals", d->state_reals()}, {"state_words", d->state_words()},
+                    {"work", d->work_reals()}};
+      if (*json) {
+        env.out << j.dump(2) << "\n";
+        return;
+      }
+      env.out << "diagram " << d->name() << ": period " << fmt(d->base_period()) << " s, " << d->blocks().size()
+              << " blocks, arena " << d->arena_size() << " signals + " << d->state_reals() << " state\n";
+      for (const auto& e : j["blocks"]) {
+        env.out << "#" << e["position"].get<int>() << " " << e["name"].get<std::string>() << " (" << e["type"].get<std::string>()
+                << ", task " << e["task"].get<std::string>() << ", " << e["source"].get<std::string>() << ")\n";
+        for (const auto& [k, v] : e["inputs"].items()) env.out << "    in  " << k << " <- " << v.get<std::string>() << "\n";
+        for (const auto& [k, v] : e["params"].items()) env.out << "    " << k << " = " << v.get<std::string>() << "\n";
+        for (const auto& [k, v] : e["derived"].items()) env.out << "    derived " << k << " = " << v.get<std::string>() << "\n";
+      }
+    });
+  }
+  // sim
+  {
+    auto* c = app.add_subcommand("sim", "Run a diagram on the virtual clock (as fast as possible, bit-identical reruns)");
+    auto o = std::make_shared<SimOpts>();
+    c->add_option("file", o->file, "diagram file")->required();
+    c->add_option("--duration", o->duration, "simulated time [s] (default: the diagram's duration, else 1 s)");
+    c->add_option("--trace", o->trace, "write a CSV trace: t,<block>.<port>... one row per base scan");
+    c->add_option("--signals", o->signals, "comma-separated signals for the trace (default: all)");
+    c->add_option("--set", o->sets, "override a parameter: block.param=value (repeatable)");
+    c->add_option("--metrics-json", o->metrics_json, "write the diagram's metrics as a JSON object name -> number");
+    c->add_option("--plot", o->plot, "plot the traced signals to a PNG (matplotlib)");
+    c->add_flag("-q,--quiet", o->quiet, "print nothing on success");
+    c->callback([&env, o] { do_sim(env, *o); });
+  }
+  // test
+  {
+    auto* c = app.add_subcommand("test", "Run diagram test cases written as YAML data");
+    auto files = std::make_shared<std::vector<std::string>>();
+    auto junit = std::make_shared<std::string>();
+    c->add_option("files", *files, "test files")->required();
+    c->add_option("--junit", *junit, "write a JUnit XML report");
+    c->callback([&env, files, junit] {
+      int passed = 0, failed = 0;
+      bool bad_input = false;
+      std::ostringstream xml;
+      for (const auto& f : *files) {
+        Diagnostics diag;
+        TestFileSpec tf;
+        if (!load_test_file(f, tf, diag)) {
+          print_diagnostics(env, diag);
+          bad_input = true;
+          continue;
+        }
+        int fp = 0, ff = 0;
+        std::ostringstream cases;
+        for (const auto& tc : tf.cases) {
+          CaseResult r;
+          Diagnostics cd;
+          if (!run_test_case(tf, tc, env.registry, &standard_io(), r, cd)) {
+            print_diagnostics(env, cd);
+            env.out << "ERROR " << f << ": " << tc.name << " (bad input, see above)\n";
+            bad_input = true;
+            ++ff;
+            cases << "  <testcase classname=\"" << xml_escape(f) << "\" name=\"" << xml_escape(tc.name)
+                  << "\" time=\"0\"><error message=\"bad input\">" << xml_escape(cd.str()) << "</error></testcase>\n";
+            continue;
+          }
+          if (r.passed) {
+            ++fp;
+            env.out << "PASS " << f << ": " << r.name << " (" << fmt(r.simulated) << " s simulated in " << fmt(std::round(r.wall * 1000) / 1000)
+                    << " s)\n";
+          } else {
+            ++ff;
+            env.out << "FAIL " << f << ": " << r.name << "\n";
+            for (const auto& m : r.failures) env.out << "    " << m << "\n";
+          }
+          cases << "  <testcase classname=\"" << xml_escape(f) << "\" name=\"" << xml_escape(r.name) << "\" time=\"" << r.wall << "\">";
+          if (!r.passed) {
+            std::string msg;
+            for (const auto& m : r.failures) msg += m + "\n";
+            cases << "<failure message=\"" << xml_escape(r.failures.front()) << "\">" << xml_escape(msg) << "</failure>";
+          }
+          cases << "</testcase>\n";
+        }
+        passed += fp;
+        failed += ff;
+        xml << " <testsuite name=\"" << xml_escape(f) << "\" tests=\"" << fp + ff << "\" failures=\"" << ff << "\">\n"
+            << cases.str() << " </testsuite>\n";
+      }
+      if (!junit->empty())
+        write_file(env, *junit, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites tests=\"" + std::to_string(passed + failed) +
+                                    "\" failures=\"" + std::to_string(failed) + "\">\n" + xml.str() + "</testsuites>\n");
+      env.out << passed << " passed, " << failed << " failed\n";
+      env.exit_code = bad_input ? 2 : failed > 0 ? 1 : 0;
+    });
+  }
+  // run
+  {
+    auto* c = app.add_subcommand("run", "Run a diagram on the real-time clock until SIGINT/SIGTERM (or --duration)");
+    auto file = std::make_shared<std::string>();
+    auto duration = std::make_shared<double>(-1);
+    auto prio = std::make_shared<int>(0);
+    auto lock = std::make_shared<bool>(false);
+    auto policy = std::make_shared<std::string>("log");
+    auto sets = std::make_shared<std::vector<std::string>>();
+    c->add_option("file", *file, "diagram file")->required();
+    c->add_option("--duration", *duration, "stop after this long [s] (default: until a signal)");
+    c->add_option("--priority", *prio, "SCHED_FIFO priority (needs CAP_SYS_NICE); 0 = normal scheduling");
+    c->add_flag("--lock-memory", *lock, "mlockall the process");
+    c->add_option("--overrun", *policy, "overrun policy: log, skip, fault")->check(CLI::IsMember({"log", "skip", "fault"}));
+    c->add_option("--set", *sets, "override a parameter: block.param=value (repeatable)");
+    c->callback([&env, file, duration, prio, lock, policy, sets] {
+      DiagramDoc doc;
+      auto d = load_and_compile(env, *file, *sets, doc);
+      if (!d) return;
+      Executor ex(*d);
+      Diagnostics diag;
+      for (auto* m : ex.modules()) {
+        if (!m->configure(diag) || !m->activate(diag)) {
+          print_diagnostics(env, diag);
+          env.exit_code = 2;
+          return;
+        }
+      }
+      RealtimeOptions ro;
+      ro.period = d->base_period();
+      ro.priority = *prio;
+      ro.lock_memory = *lock;
+      ro.policy = *policy == "skip" ? OverrunPolicy::Skip : *policy == "fault" ? OverrunPolicy::Fault : OverrunPolicy::Log;
+      if (*duration > 0) ro.max_scans = scans_for(*duration, d->base_period());
+      g_stop.store(false);
+      auto old_int = std::signal(SIGINT, on_signal);
+      auto old_term = std::signal(SIGTERM, on_signal);
+      RealtimeStats st = run_realtime(ex, ro, g_stop);
+      std::signal(SIGINT, old_int);
+      std::signal(SIGTERM, old_term);
+      for (auto* m : ex.modules()) m->deactivate();
+      if (!st.setup_warnings.empty()) env.err << "warning: " << st.setup_warnings << "\n";
+      env.out << *file << ": stopped after " << st.scans << " scans; overruns " << st.overruns << " (skipped deadlines "
+              << st.skipped_deadlines << ", longest run " << st.max_consecutive_overruns << "); worst lateness "
+              << fmt(st.worst_lateness * 1e6) << " us; scan time mean " << fmt(st.mean_scan_time * 1e6) << " us, worst "
+              << fmt(st.worst_scan_time * 1e6) << " us\n";
+      if (ex.fault().active) {
+        env.err << *file << ": " << ex.fault_message() << "\n";
+        env.exit_code = 1;
+      }
+    });
+  }
 }
 
 }  // namespace plcrt::cli

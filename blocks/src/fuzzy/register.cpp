@@ -1,8 +1,11 @@
 #include "plcrt/blocks/standard.hpp"
 
 namespace plcrt {
+namespace fuzzy {
+void register_fuzzy_system_blocks(Registry& r);  // blocks.cpp
+}
 
-// The fuzzy family registers its block types here.
-void register_fuzzy_blocks(Registry& r) { (void)r; }
+// fuzzy.system, fuzzy.pid_gains (seed 000 §4.1, seed 002 §3.3).
+void register_fuzzy_blocks(Registry& r) { fuzzy::register_fuzzy_system_blocks(r); }
 
 }  // namespace plcrt

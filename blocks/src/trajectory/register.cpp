@@ -1,8 +1,9 @@
 #include "plcrt/blocks/standard.hpp"
+#include "traj.hpp"
 
 namespace plcrt {
 
-// The trajectory family registers its block types here.
-void register_trajectory_blocks(Registry& r) { (void)r; }
+// The trajectory family: traj.quintic, traj.star, traj.helix, traj.sine, traj.multisine.
+void register_trajectory_blocks(Registry& r) { traj::register_trajectory_family(r); }
 
 }  // namespace plcrt

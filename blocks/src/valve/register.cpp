@@ -1,8 +1,8 @@
-#include "plcrt/blocks/standard.hpp"
+#include "valve.hpp"
 
 namespace plcrt {
 
 // The valve family registers its block types here.
-void register_valve_blocks(Registry& r) { (void)r; }
+void register_valve_blocks(Registry& r) { valve::register_valve_signal_blocks(r); }
 
 }  // namespace plcrt

@@ -114,4 +114,7 @@ class IoRegistry {
   std::map<std::string, IoModuleType> types_;
 };
 
+std::unique_ptr<IoModule> build_example(const IoModuleType& t, double period, Diagnostics& diag,
+                                        const std::string& base_dir = {});
+
 }  // namespace plcrt

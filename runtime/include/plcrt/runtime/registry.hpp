@@ -33,6 +33,9 @@ struct BlockType {
   // `plcrt blocks` to list ports and by the contract test over every block type.
   std::vector<std::pair<std::string, std::string>> example;
   BlockFactory factory;
+  // Constant input values for the example (one vector per input port, in port order); empty =
+  // zeros. For blocks whose domain excludes zero (a division, an out-of-reach kinematics).
+  std::vector<std::vector<double>> example_inputs;
 };
 
 class Registry {
@@ -47,5 +50,10 @@ class Registry {
  private:
   std::map<std::string, BlockType> types_;
 };
+
+// Builds a block from its type's documented example parameters (for `plcrt blocks` and the
+// contract test over every type). nullptr with diagnostics when the example does not build.
+std::unique_ptr<Block> build_example(const BlockType& t, double period, Diagnostics& diag,
+                                     const std::string& base_dir = {});
 
 }  // namespace plcrt

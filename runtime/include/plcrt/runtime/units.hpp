@@ -30,7 +30,7 @@ std::optional<UnitValue> parse_unit(const std::string& unit, std::string* error 
 
 // Parses "number [unit]" and converts it to the SI unit `target`. A bare number is taken as SI.
 // On failure returns false and writes a message (what was found, what was expected).
-bool parse_quantity(const std::string& text, const std::string& target, double& si_value,
+bool parse_quantity(const std::string& text, const std::string& target, double& si_out,
                     std::string& error);
 
 // Human list of units accepted for a target, e.g. for "s": "s, ms, us, ns, min, h".

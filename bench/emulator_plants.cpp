@@ -1,0 +1,83 @@
+// Real-time factor of the plant emulators: the PH-LDR module stepped at 1 kHz (5 RK4 substeps by default, 10 for comparison)
+// through its I/O interface (read -> P controller per axis -> write), the way the executor runs
+// it. Real-time factor = simulated time / wall time = 1 ms / (time per iteration); reported as
+// the counter "rt_factor". The issue asks for >= 100 on one core.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <vector>
+
+#include "plcrt/io/plants/angle_manipulator.hpp"
+#include "plcrt/io/plants/muscle_platform.hpp"
+#include "plcrt/io/plants/ph_ldr.hpp"
+
+using namespace plcrt;
+using namespace plcrt::plants;
+
+namespace {
+
+template <class M>
+std::vector<std::vector<double>> bind_all(M& m) {
+  std::vector<std::vector<double>> buf;
+  for (const auto& ch : m.channels()) buf.emplace_back(static_cast<std::size_t>(ch.size), ch.safe_value);
+  for (std::size_t i = 0; i < buf.size(); ++i) m.bind(static_cast<int>(i), buf[i]);
+  return buf;
+}
+
+void BM_PhLdrWithPController(benchmark::State& state) {
+  PhLdrConfig cfg;
+  cfg.substeps = static_cast<int>(state.range(0));
+  PhLdrPlant plant("ldr", cfg, 1e-3);
+  auto buf = bind_all(plant);
+  const auto cmd = static_cast<std::size_t>(plant.channel_index("valve_cmd"));
+  const auto q = static_cast<std::size_t>(plant.channel_index("q"));
+  std::int64_t k = 0;
+  for (auto _ : state) {
+    const ScanInfo si{k, static_cast<double>(k) * 1e-3, 1e-3};
+    plant.read(si);
+    for (std::size_t i = 0; i < 3; ++i) {
+      // P controller on each axis towards a slow circle of the carriages
+      const double ref = 0.25 + 0.03 * std::sin(1e-3 * static_cast<double>(k) + 2.0 * static_cast<double>(i));
+      buf[cmd][i] = std::clamp(5.0 + 150.0 * (ref - buf[q][i]), 0.0, 10.0);
+    }
+    plant.write(si);
+    ++k;
+    if (plant.fault_requested()) {
+      plant.reset();
+      k = 0;
+    }
+  }
+  state.counters["rt_factor"] = benchmark::Counter(1e-3 * static_cast<double>(state.iterations()),
+                                                   benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PhLdrWithPController)->Arg(5)->Arg(10);
+
+void BM_AngleManipulator(benchmark::State& state) {
+  AngleManipulatorPlant plant("am", AngleManipulatorConfig{}, 1e-3);
+  auto buf = bind_all(plant);
+  for (auto _ : state) {
+    plant.read({});
+    plant.write({});
+  }
+  state.counters["rt_factor"] = benchmark::Counter(1e-3 * static_cast<double>(state.iterations()),
+                                                   benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_AngleManipulator);
+
+void BM_MusclePlatform(benchmark::State& state) {
+  MusclePlatformPlant plant("mp", MusclePlatformConfig{}, 1e-3);
+  auto buf = bind_all(plant);
+  const auto cmd = static_cast<std::size_t>(plant.channel_index("pressure_cmd"));
+  buf[cmd] = {1e5, 1e5, 1e5, 3.5e5};
+  for (auto _ : state) {
+    plant.read({});
+    plant.write({});
+  }
+  state.counters["rt_factor"] = benchmark::Counter(1e-3 * static_cast<double>(state.iterations()),
+                                                   benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_MusclePlatform);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,187 @@
+#pragma once
+// Fuzzy inference systems with MATLAB Fuzzy Logic Toolbox semantics (evalfis): the rule-base data
+// model (FisSpec), the membership functions with MATLAB's definitions, and the compiled evaluator
+// (Engine) that runs in a scan: flat arrays, one switch per membership evaluation, no virtual call
+// per rule, no allocation.
+//
+// Semantics (MATLAB evalfis, documented where we differ):
+// - Firing strength of a rule: AND (min|prod) or OR (max|probor) over its clauses; a clause index
+//   of 0 is "don't care" and is skipped; a negative index is NOT (1 - mu). The rule weight
+//   multiplies the firing strength.
+// - Mamdani: implication min (clip) or prod (scale) of the consequent term by the strength;
+//   aggregation max, sum (unbounded, as MATLAB's 'sum') or probor over all rules; defuzzification
+//   centroid, bisector, mom, som, lom. MATLAB's som/lom pick the maximiser with the smallest /
+//   largest ABSOLUTE value (defuzz.m), not the leftmost/rightmost; we follow MATLAB.
+// - Exactness: when every term of an output is piecewise linear (trimf, trapmf) and aggregation is
+//   max or sum, the aggregated set is piecewise linear and centroid, bisector, mom, som, lom are
+//   computed analytically from its linear pieces (breakpoints: term vertices, clip points and the
+//   crossings of the clipped sets). MATLAB itself samples 101 points, so MATLAB's numbers differ
+//   from the exact ones by its sampling error. Otherwise (a smooth term, or probor aggregation)
+//   the set is sampled at `resolution` points and defuzzified with MATLAB's discrete formulas
+//   (centroid = sum(x mu)/sum(mu), the rest as defuzz.m); resolution 101 reproduces MATLAB; the
+//   centroid error of the default 1001 points is O(h^2), below 1e-5 of the range for the shapes
+//   tested (tests/fuzzy, against fuzzylite at resolution 100000).
+// - Sugeno: constant or linear consequents z_r; output sum(w z)/sum(w) (wtaver) or sum(w z)
+//   (wtsum).
+// - No rule fires (all strengths 0, or a zero-area aggregated set): the output is the midpoint of
+//   the output range, as MATLAB's evalfis does (it warns "No rules fired for Output k. Defuzzified
+//   output value set to its mean range value."); Engine::evaluate reports it in its return value.
+// - Inputs are not clamped to their ranges (MATLAB evaluates the MFs at the given value; it only
+//   warns). Blocks that want saturation (fuzzy.pid_gains) clamp before.
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "plcrt/runtime/diagnostics.hpp"
+
+namespace plcrt::fuzzy {
+
+enum class MfType : std::uint8_t {
+  Trimf, Trapmf, Gaussmf, Gauss2mf, Gbellmf, Sigmf, Dsigmf, Psigmf, Smf, Zmf, Pimf,
+  Constant, Linear,  // Sugeno consequents
+};
+const char* mf_name(MfType t);
+bool mf_from_name(const std::string& name, MfType& out);
+std::vector<std::string> mf_names();
+// Number of parameters; Linear: n_inputs + 1 (coefficients then constant, MATLAB order).
+int mf_param_count(MfType t, int n_inputs);
+bool mf_piecewise_linear(MfType t);  // trimf, trapmf
+
+// Membership of x in a term with MATLAB's definition (trimf.m, trapmf.m, ... of the Fuzzy Logic
+// Toolbox). Constant/Linear are not memberships: use sugeno_value.
+double mf_eval(MfType t, const double* p, double x);
+// z of a Sugeno consequent at inputs `in` (n values).
+double sugeno_value(MfType t, const double* p, const double* in, int n);
+
+enum class FisType : std::uint8_t { Mamdani, Sugeno };
+enum class AndMethod : std::uint8_t { Min, Prod };
+enum class OrMethod : std::uint8_t { Max, Probor };
+enum class ImpMethod : std::uint8_t { Min, Prod };
+enum class AggMethod : std::uint8_t { Max, Sum, Probor };
+enum class Defuzz : std::uint8_t { Centroid, Bisector, Mom, Som, Lom, Wtaver, Wtsum };
+const char* name_of(FisType v);
+const char* name_of(AndMethod v);
+const char* name_of(OrMethod v);
+const char* name_of(ImpMethod v);
+const char* name_of(AggMethod v);
+const char* name_of(Defuzz v);
+
+struct Term {
+  std::string name;
+  MfType type = MfType::Trimf;
+  std::vector<double> params;
+  SourceMark mark;
+  bool operator==(const Term& o) const { return name == o.name && type == o.type && params == o.params; }
+};
+
+struct Variable {
+  std::string name;
+  double lo = 0.0, hi = 1.0;
+  std::vector<Term> terms;
+  SourceMark mark;
+  int find_term(const std::string& n) const;  // -1 when absent
+  bool operator==(const Variable& o) const {
+    return name == o.name && lo == o.lo && hi == o.hi && terms == o.terms;
+  }
+};
+
+// One rule in MATLAB's numeric form: ante[i] / cons[o] are 1-based term indices, 0 = absent,
+// negative = NOT.
+struct Rule {
+  std::vector<int> ante, cons;
+  double weight = 1.0;
+  bool use_or = false;  // connective: false = AND (MATLAB 1), true = OR (MATLAB 2)
+  SourceMark mark;
+  bool operator==(const Rule& o) const {
+    return ante == o.ante && cons == o.cons && weight == o.weight && use_or == o.use_or;
+  }
+};
+
+struct FisSpec {
+  std::string name = "fis";
+  FisType type = FisType::Mamdani;
+  AndMethod and_method = AndMethod::Min;
+  OrMethod or_method = OrMethod::Max;
+  ImpMethod imp_method = ImpMethod::Min;
+  AggMethod agg_method = AggMethod::Max;
+  Defuzz defuzz = Defuzz::Centroid;
+  std::vector<Variable> inputs, outputs;
+  std::vector<Rule> rules;
+  SourceMark mark;
+  bool operator==(const FisSpec& o) const {
+    return name == o.name && type == o.type && and_method == o.and_method && or_method == o.or_method &&
+           imp_method == o.imp_method && agg_method == o.agg_method && defuzz == o.defuzz &&
+           inputs == o.inputs && outputs == o.outputs && rules == o.rules;
+  }
+};
+
+// Checks a rule base completely (every problem reported, at the marks of the offending items):
+// ranges, term parameter counts and orderings, term kinds per system type, rule sizes and
+// indices, weights in [0, 1], defuzzification method per type. Returns true when usable.
+bool validate(const FisSpec& fis, Diagnostics& diag);
+
+// The compiled evaluator. Build from a validated spec (compile time); evaluate in the scan.
+class Engine {
+ public:
+  Engine() = default;
+  // `resolution`: sample count for the sampled defuzzification path (>= 3).
+  explicit Engine(const FisSpec& fis, int resolution = 1001);
+
+  int inputs() const { return n_in_; }
+  int outputs() const { return n_out_; }
+  int rules() const { return n_rules_; }
+  bool exact(int output) const { return exact_[static_cast<std::size_t>(output)] != 0; }
+  // Doubles of scratch memory evaluate() needs.
+  std::size_t work_size() const { return work_size_; }
+
+  // in: inputs() values; out: outputs() values; work: at least work_size() doubles. Returns a
+  // bit mask of the outputs for which no rule fired (bit o set: out[o] = midpoint of its range).
+  // No allocation, no exception.
+  std::uint32_t evaluate(const double* in, double* out, std::span<double> work) const;
+  // Convenience for tools and tests (allocates).
+  std::vector<double> operator()(const std::vector<double>& in) const;
+
+ private:
+  // Implied sets of one output: n_imp pairs (level lev[k], flat output term tid[k]).
+  struct Implied {
+    const double* lev;
+    const double* tid;  // flat output-term index stored as a double (work is one double arena)
+    int n;
+  };
+  bool defuzz_exact(int o, const Implied& s, double* scratch, double& y) const;
+  bool defuzz_sampled(int o, const Implied& s, double* scratch, double& y) const;
+  double aggregate_at(const Implied& s, double x) const;
+  template <class F>
+  void walk_pieces(int o, const Implied& s, double* scratch, F&& emit) const;
+
+  FisType type_ = FisType::Mamdani;
+  AndMethod and_ = AndMethod::Min;
+  OrMethod or_ = OrMethod::Max;
+  ImpMethod imp_ = ImpMethod::Min;
+  AggMethod agg_ = AggMethod::Max;
+  Defuzz defuzz_ = Defuzz::Centroid;
+  int n_in_ = 0, n_out_ = 0, n_rules_ = 0, resolution_ = 1001;
+  // Input terms, flattened: term t of input i is in_term_off_[i] + t.
+  std::vector<int> in_term_off_;
+  std::vector<MfType> in_type_;
+  std::vector<int> in_par_off_;
+  std::vector<int> in_of_term_;  // input index of each flat term
+  std::vector<double> in_par_;
+  // Rule clauses: rule r has clauses [rule_begin_[r], rule_begin_[r+1]).
+  std::vector<int> rule_begin_, clause_term_;
+  std::vector<std::uint8_t> clause_neg_, rule_or_;
+  std::vector<double> rule_weight_;
+  // Consequents of output o: [cons_begin_[o], cons_begin_[o+1]) of (rule, term) pairs.
+  std::vector<int> cons_begin_, cons_rule_, cons_term_;
+  // Output terms: term t of output o is out_term_off_[o] + t.
+  std::vector<int> out_term_off_;
+  std::vector<MfType> out_type_;
+  std::vector<int> out_par_off_;
+  std::vector<double> out_par_, out_lo_, out_hi_;
+  std::vector<std::uint8_t> exact_;
+  bool reduce_per_term_ = true;  // implied sets collapse to one per term (max agg, or sum+prod)
+  std::size_t work_size_ = 0, max_imp_ = 0, n_mu_ = 0;
+};
+
+}  // namespace plcrt::fuzzy

@@ -1,0 +1,653 @@
+// Membership functions (MATLAB definitions), rule-base validation and the compiled evaluator.
+// See fis.hpp for the semantics. The evaluator is hand-written rather than delegated to fuzzylite
+// because fuzzylite (a) samples the centroid (the issue asks for the exact one on piecewise-linear
+// sets), (b) allocates and calls virtual functions per term and rule, and (c) departs from MATLAB
+// on som/lom and the no-rule-fired value. It is tested against fuzzylite where the semantics
+// agree (tests/fuzzy/oracle_test.cpp).
+#include "plcrt/blocks/fuzzy/fis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+
+namespace plcrt::fuzzy {
+
+namespace {
+struct MfInfo {
+  MfType type;
+  const char* name;
+  int nparams;  // -1: linear (n_inputs + 1)
+};
+constexpr MfInfo kMfs[] = {
+    {MfType::Trimf, "trimf", 3},     {MfType::Trapmf, "trapmf", 4},   {MfType::Gaussmf, "gaussmf", 2},
+    {MfType::Gauss2mf, "gauss2mf", 4}, {MfType::Gbellmf, "gbellmf", 3}, {MfType::Sigmf, "sigmf", 2},
+    {MfType::Dsigmf, "dsigmf", 4},   {MfType::Psigmf, "psigmf", 4},   {MfType::Smf, "smf", 2},
+    {MfType::Zmf, "zmf", 2},         {MfType::Pimf, "pimf", 4},       {MfType::Constant, "constant", 1},
+    {MfType::Linear, "linear", -1},
+};
+
+inline double sig(double a, double c, double x) { return 1.0 / (1.0 + std::exp(-a * (x - c))); }
+
+// smf.m: a quadratic spline rising from 0 at a to 1 at b, joined at (a+b)/2; a >= b is a step.
+inline double smf(double a, double b, double x) {
+  if (a >= b) return x >= 0.5 * (a + b) ? 1.0 : 0.0;
+  if (x <= a) return 0.0;
+  if (x >= b) return 1.0;
+  if (x <= 0.5 * (a + b)) {
+    const double t = (x - a) / (b - a);
+    return 2.0 * t * t;
+  }
+  const double t = (x - b) / (b - a);
+  return 1.0 - 2.0 * t * t;
+}
+// zmf.m: the mirror image, falling from 1 at a to 0 at b.
+inline double zmf(double a, double b, double x) {
+  if (a >= b) return x <= 0.5 * (a + b) ? 1.0 : 0.0;
+  if (x <= a) return 1.0;
+  if (x >= b) return 0.0;
+  if (x <= 0.5 * (a + b)) {
+    const double t = (x - a) / (b - a);
+    return 1.0 - 2.0 * t * t;
+  }
+  const double t = (x - b) / (b - a);
+  return 2.0 * t * t;
+}
+}  // namespace
+
+const char* mf_name(MfType t) {
+  for (const auto& m : kMfs)
+    if (m.type == t) return m.name;
+  return "?";
+}
+bool mf_from_name(const std::string& name, MfType& out) {
+  for (const auto& m : kMfs)
+    if (name == m.name) {
+      out = m.type;
+      return true;
+    }
+  return false;
+}
+std::vector<std::string> mf_names() {
+  std::vector<std::string> v;
+  for (const auto& m : kMfs) v.emplace_back(m.name);
+  return v;
+}
+int mf_param_count(MfType t, int n_inputs) {
+  for (const auto& m : kMfs)
+    if (m.type == t) return m.nparams < 0 ? n_inputs + 1 : m.nparams;
+  return 0;
+}
+bool mf_piecewise_linear(MfType t) { return t == MfType::Trimf || t == MfType::Trapmf; }
+
+double mf_eval(MfType t, const double* p, double x) {
+  switch (t) {
+    case MfType::Trimf: {  // trimf.m: shoulders 0, slopes only where a != b / b != c, 1 at x == b
+      const double a = p[0], b = p[1], c = p[2];
+      if (x == b) return 1.0;
+      if (x <= a || x >= c) return 0.0;
+      if (x < b) return (x - a) / (b - a);
+      return (c - x) / (c - b);
+    }
+    case MfType::Trapmf: {  // trapmf.m: min(y1, y2) of the rising and falling halves
+      const double a = p[0], b = p[1], c = p[2], d = p[3];
+      double y1 = 0.0, y2 = 0.0;
+      if (x >= b) y1 = 1.0;
+      else if (x >= a && a != b) y1 = (x - a) / (b - a);
+      if (x <= c) y2 = 1.0;
+      else if (x <= d && c != d) y2 = (d - x) / (d - c);
+      return std::min(y1, y2);
+    }
+    case MfType::Gaussmf: {  // gaussmf.m [sigma c]
+      const double z = (x - p[1]) / p[0];
+      return std::exp(-0.5 * z * z);
+    }
+    case MfType::Gauss2mf: {  // gauss2mf.m [sig1 c1 sig2 c2]: left Gaussian below c1, right above c2
+      double y1 = 1.0, y2 = 1.0;
+      if (x <= p[1]) {
+        const double z = (x - p[1]) / p[0];
+        y1 = std::exp(-0.5 * z * z);
+      }
+      if (x >= p[3]) {
+        const double z = (x - p[3]) / p[2];
+        y2 = std::exp(-0.5 * z * z);
+      }
+      return y1 * y2;
+    }
+    case MfType::Gbellmf: {  // gbellmf.m [a b c]: 1 / (1 + |(x - c)/a|^(2b))
+      const double z = std::abs((x - p[2]) / p[0]);
+      return 1.0 / (1.0 + std::pow(z, 2.0 * p[1]));
+    }
+    case MfType::Sigmf: return sig(p[0], p[1], x);                                  // sigmf.m [a c]
+    case MfType::Dsigmf: return std::abs(sig(p[0], p[1], x) - sig(p[2], p[3], x));  // dsigmf.m
+    case MfType::Psigmf: return sig(p[0], p[1], x) * sig(p[2], p[3], x);            // psigmf.m
+    case MfType::Smf: return smf(p[0], p[1], x);
+    case MfType::Zmf: return zmf(p[0], p[1], x);
+    case MfType::Pimf: return smf(p[0], p[1], x) * zmf(p[2], p[3], x);  // pimf.m = smf .* zmf
+    case MfType::Constant:
+    case MfType::Linear: return 0.0;
+  }
+  return 0.0;
+}
+
+double sugeno_value(MfType t, const double* p, const double* in, int n) {
+  if (t == MfType::Constant) return p[0];
+  double z = p[n];
+  for (int i = 0; i < n; ++i) z += p[i] * in[i];
+  return z;
+}
+
+const char* name_of(FisType v) { return v == FisType::Mamdani ? "mamdani" : "sugeno"; }
+const char* name_of(AndMethod v) { return v == AndMethod::Min ? "min" : "prod"; }
+const char* name_of(OrMethod v) { return v == OrMethod::Max ? "max" : "probor"; }
+const char* name_of(ImpMethod v) { return v == ImpMethod::Min ? "min" : "prod"; }
+const char* name_of(AggMethod v) {
+  switch (v) {
+    case AggMethod::Max: return "max";
+    case AggMethod::Sum: return "sum";
+    case AggMethod::Probor: return "probor";
+  }
+  return "?";
+}
+const char* name_of(Defuzz v) {
+  switch (v) {
+    case Defuzz::Centroid: return "centroid";
+    case Defuzz::Bisector: return "bisector";
+    case Defuzz::Mom: return "mom";
+    case Defuzz::Som: return "som";
+    case Defuzz::Lom: return "lom";
+    case Defuzz::Wtaver: return "wtaver";
+    case Defuzz::Wtsum: return "wtsum";
+  }
+  return "?";
+}
+
+int Variable::find_term(const std::string& n) const {
+  for (std::size_t i = 0; i < terms.size(); ++i)
+    if (terms[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+
+namespace {
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+void validate_variable(const Variable& v, bool is_output, const FisSpec& fis, Diagnostics& d) {
+  const std::string what = std::string(is_output ? "output" : "input") + " '" + v.name + "'";
+  if (v.name.empty()) d.error(v.mark, std::string(is_output ? "output" : "input") + " variable without a name");
+  if (!std::isfinite(v.lo) || !std::isfinite(v.hi) || !(v.lo < v.hi))
+    d.error(v.mark, what + ": range [" + num(v.lo) + " " + num(v.hi) + "]; expected finite lo < hi");
+  if (v.terms.empty()) d.error(v.mark, what + " has no terms; expected at least one membership function");
+  std::set<std::string> seen;
+  const int n_in = static_cast<int>(fis.inputs.size());
+  for (const auto& t : v.terms) {
+    const std::string tw = what + ", term '" + t.name + "'";
+    if (t.name.empty()) d.error(t.mark, what + ": a term without a name");
+    if (!seen.insert(t.name).second) d.error(t.mark, tw + " is defined twice; term names must be unique");
+    const bool sugeno_kind = t.type == MfType::Constant || t.type == MfType::Linear;
+    if (!is_output && sugeno_kind)
+      d.error(t.mark, tw + ": '" + mf_name(t.type) + "' is a Sugeno output kind; inputs take membership functions");
+    if (is_output && fis.type == FisType::Sugeno && !sugeno_kind)
+      d.error(t.mark, tw + ": '" + mf_name(t.type) + "' in a Sugeno system; expected 'constant' or 'linear'");
+    if (is_output && fis.type == FisType::Mamdani && sugeno_kind)
+      d.error(t.mark, tw + ": '" + mf_name(t.type) + "' in a Mamdani system; expected a membership function");
+    const int want = mf_param_count(t.type, n_in);
+    if (static_cast<int>(t.params.size()) != want) {
+      d.error(t.mark, tw + ": " + mf_name(t.type) + " has " + std::to_string(t.params.size()) + " parameters; expected " +
+                          std::to_string(want));
+      continue;
+    }
+    bool finite = true;
+    for (double p : t.params) finite = finite && std::isfinite(p);
+    if (!finite) {
+      d.error(t.mark, tw + ": a parameter is not a finite number");
+      continue;
+    }
+    const auto& p = t.params;
+    switch (t.type) {
+      case MfType::Trimf:
+        if (!(p[0] <= p[1] && p[1] <= p[2]))
+          d.error(t.mark, tw + ": trimf [" + num(p[0]) + " " + num(p[1]) + " " + num(p[2]) + "]; expected a <= b <= c");
+        break;
+      case MfType::Trapmf:
+        if (!(p[0] <= p[1] && p[1] <= p[2] && p[2] <= p[3]))
+          d.error(t.mark, tw + ": trapmf parameters not ordered; expected a <= b <= c <= d");
+        break;
+      case MfType::Gaussmf:
+        if (!(p[0] > 0)) d.error(t.mark, tw + ": gaussmf sigma " + num(p[0]) + "; expected > 0");
+        break;
+      case MfType::Gauss2mf:
+        if (!(p[0] > 0 && p[2] > 0)) d.error(t.mark, tw + ": gauss2mf sigmas must be > 0");
+        break;
+      case MfType::Gbellmf:
+        if (p[0] == 0.0) d.error(t.mark, tw + ": gbellmf width a is 0; expected a != 0");
+        break;
+      default: break;
+    }
+  }
+}
+}  // namespace
+
+bool validate(const FisSpec& fis, Diagnostics& d) {
+  const std::size_t before = d.error_count();
+  if (fis.inputs.empty()) d.error(fis.mark, "fuzzy system '" + fis.name + "' has no inputs");
+  if (fis.outputs.empty()) d.error(fis.mark, "fuzzy system '" + fis.name + "' has no outputs");
+  if (fis.outputs.size() > 32) d.error(fis.mark, "fuzzy system has " + std::to_string(fis.outputs.size()) + " outputs; at most 32 are supported");
+  if (fis.rules.empty()) d.error(fis.mark, "fuzzy system '" + fis.name + "' has no rules");
+  const bool sugeno = fis.type == FisType::Sugeno;
+  const bool sugeno_defuzz = fis.defuzz == Defuzz::Wtaver || fis.defuzz == Defuzz::Wtsum;
+  if (sugeno != sugeno_defuzz)
+    d.error(fis.mark, std::string("defuzzification '") + name_of(fis.defuzz) + "' in a " + name_of(fis.type) +
+                          " system; expected " +
+                          (sugeno ? "'wtaver' or 'wtsum'" : "'centroid', 'bisector', 'mom', 'som' or 'lom'"));
+  std::set<std::string> names;
+  for (const auto& v : fis.inputs) {
+    validate_variable(v, false, fis, d);
+    if (!names.insert(v.name).second) d.error(v.mark, "variable '" + v.name + "' is defined twice");
+  }
+  for (const auto& v : fis.outputs) {
+    validate_variable(v, true, fis, d);
+    if (!names.insert(v.name).second) d.error(v.mark, "variable '" + v.name + "' is defined twice");
+  }
+  for (std::size_t r = 0; r < fis.rules.size(); ++r) {
+    const Rule& rule = fis.rules[r];
+    const std::string rw = "rule " + std::to_string(r + 1);
+    if (rule.ante.size() != fis.inputs.size() || rule.cons.size() != fis.outputs.size()) {
+      d.error(rule.mark, rw + " has " + std::to_string(rule.ante.size()) + " antecedent and " +
+                             std::to_string(rule.cons.size()) + " consequent indices; expected " +
+                             std::to_string(fis.inputs.size()) + " and " + std::to_string(fis.outputs.size()));
+      continue;
+    }
+    bool any_a = false, any_c = false;
+    for (std::size_t i = 0; i < rule.ante.size(); ++i) {
+      const int k = rule.ante[i], n = static_cast<int>(fis.inputs[i].terms.size());
+      if (k != 0) any_a = true;
+      if (std::abs(k) > n)
+        d.error(rule.mark, rw + ": input " + std::to_string(i + 1) + " ('" + fis.inputs[i].name + "') term index " +
+                               std::to_string(k) + "; expected 0 (don't care) or +-1.." + std::to_string(n));
+    }
+    for (std::size_t o = 0; o < rule.cons.size(); ++o) {
+      const int k = rule.cons[o], n = static_cast<int>(fis.outputs[o].terms.size());
+      if (k != 0) any_c = true;
+      if (k < 0)
+        d.error(rule.mark, rw + ": output " + std::to_string(o + 1) + " ('" + fis.outputs[o].name +
+                               "') has a NOT consequent (" + std::to_string(k) + "); not supported, expected 0.." +
+                               std::to_string(n));
+      else if (k > n)
+        d.error(rule.mark, rw + ": output " + std::to_string(o + 1) + " ('" + fis.outputs[o].name + "') term index " +
+                               std::to_string(k) + "; expected 0 (none) or 1.." + std::to_string(n));
+    }
+    if (!any_a) d.error(rule.mark, rw + " has no antecedent clause; expected at least one input term");
+    if (!any_c) d.error(rule.mark, rw + " has no consequent; expected at least one output term");
+    if (!(rule.weight >= 0.0 && rule.weight <= 1.0))
+      d.error(rule.mark, rw + ": weight " + num(rule.weight) + "; expected a number in [0, 1]");
+  }
+  return d.error_count() == before;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Engine
+
+Engine::Engine(const FisSpec& fis, int resolution)
+    : type_(fis.type), and_(fis.and_method), or_(fis.or_method), imp_(fis.imp_method), agg_(fis.agg_method),
+      defuzz_(fis.defuzz), n_in_(static_cast<int>(fis.inputs.size())), n_out_(static_cast<int>(fis.outputs.size())),
+      n_rules_(static_cast<int>(fis.rules.size())), resolution_(std::max(3, resolution)) {
+  for (int i = 0; i < n_in_; ++i) {
+    in_term_off_.push_back(static_cast<int>(in_type_.size()));
+    for (const auto& t : fis.inputs[static_cast<std::size_t>(i)].terms) {
+      in_type_.push_back(t.type);
+      in_par_off_.push_back(static_cast<int>(in_par_.size()));
+      in_of_term_.push_back(i);
+      in_par_.insert(in_par_.end(), t.params.begin(), t.params.end());
+    }
+  }
+  in_term_off_.push_back(static_cast<int>(in_type_.size()));
+  n_mu_ = in_type_.size();
+  for (const auto& r : fis.rules) {
+    rule_begin_.push_back(static_cast<int>(clause_term_.size()));
+    for (int i = 0; i < n_in_; ++i) {
+      const int k = r.ante[static_cast<std::size_t>(i)];
+      if (k == 0) continue;  // don't care
+      clause_term_.push_back(in_term_off_[static_cast<std::size_t>(i)] + std::abs(k) - 1);
+      clause_neg_.push_back(k < 0 ? 1 : 0);
+    }
+    rule_or_.push_back(r.use_or ? 1 : 0);
+    rule_weight_.push_back(r.weight);
+  }
+  rule_begin_.push_back(static_cast<int>(clause_term_.size()));
+  std::size_t max_terms = 0, max_cons = 0;
+  for (int o = 0; o < n_out_; ++o) {
+    const auto& v = fis.outputs[static_cast<std::size_t>(o)];
+    cons_begin_.push_back(static_cast<int>(cons_rule_.size()));
+    for (int r = 0; r < n_rules_; ++r) {
+      const int k = fis.rules[static_cast<std::size_t>(r)].cons[static_cast<std::size_t>(o)];
+      if (k <= 0) continue;
+      cons_rule_.push_back(r);
+      cons_term_.push_back(k - 1);
+    }
+    max_cons = std::max(max_cons, cons_rule_.size() - static_cast<std::size_t>(cons_begin_.back()));
+    out_term_off_.push_back(static_cast<int>(out_type_.size()));
+    bool pwl = agg_ != AggMethod::Probor;
+    for (const auto& t : v.terms) {
+      out_type_.push_back(t.type);
+      out_par_off_.push_back(static_cast<int>(out_par_.size()));
+      out_par_.insert(out_par_.end(), t.params.begin(), t.params.end());
+      pwl = pwl && mf_piecewise_linear(t.type);
+    }
+    max_terms = std::max(max_terms, v.terms.size());
+    out_lo_.push_back(v.lo);
+    out_hi_.push_back(v.hi);
+    exact_.push_back(type_ == FisType::Mamdani && pwl ? 1 : 0);
+  }
+  cons_begin_.push_back(static_cast<int>(cons_rule_.size()));
+  out_term_off_.push_back(static_cast<int>(out_type_.size()));
+  reduce_per_term_ = agg_ == AggMethod::Max || (agg_ == AggMethod::Sum && imp_ == ImpMethod::Prod);
+  max_imp_ = reduce_per_term_ ? max_terms : max_cons;
+  const std::size_t m = max_imp_;
+  const std::size_t exact_scratch = (6 * m + 2) + 2 * m + (m * (m - 1)) / 2 + 2;
+  bool all_exact = true;
+  for (auto e : exact_) all_exact = all_exact && e != 0;
+  if (type_ == FisType::Sugeno) all_exact = true;  // no set to sample
+  const std::size_t scratch = all_exact ? exact_scratch : std::max(exact_scratch, static_cast<std::size_t>(resolution_));
+  work_size_ = n_mu_ + static_cast<std::size_t>(n_rules_) + 2 * m + scratch;
+}
+
+std::vector<double> Engine::operator()(const std::vector<double>& in) const {
+  std::vector<double> work(work_size_), out(static_cast<std::size_t>(n_out_));
+  evaluate(in.data(), out.data(), work);
+  return out;
+}
+
+double Engine::aggregate_at(const Implied& s, double x) const {
+  double acc = 0.0;
+  for (int k = 0; k < s.n; ++k) {
+    const auto t = static_cast<std::size_t>(s.tid[k]);
+    const double mu = mf_eval(out_type_[t], &out_par_[static_cast<std::size_t>(out_par_off_[t])], x);
+    const double v = imp_ == ImpMethod::Min ? std::min(s.lev[k], mu) : s.lev[k] * mu;
+    switch (agg_) {
+      case AggMethod::Max: acc = std::max(acc, v); break;
+      case AggMethod::Sum: acc += v; break;
+      case AggMethod::Probor: acc = acc + v - acc * v; break;
+    }
+  }
+  return acc;
+}
+
+// Walks the aggregated set of output o from lo to hi as linear pieces emit(x0, x1, f0, f1). Valid
+// only for piecewise-linear terms with max or sum aggregation (exact_[o]).
+template <class F>
+void Engine::walk_pieces(int o, const Implied& s, double* scratch, F&& emit) const {
+  const double lo = out_lo_[static_cast<std::size_t>(o)], hi = out_hi_[static_cast<std::size_t>(o)];
+  double* bp = scratch;
+  int nb = 0;
+  bp[nb++] = lo;
+  bp[nb++] = hi;
+  auto add = [&](double x) {
+    if (x > lo && x < hi) bp[nb++] = x;
+  };
+  for (int k = 0; k < s.n; ++k) {
+    const auto t = static_cast<std::size_t>(s.tid[k]);
+    const double* p = &out_par_[static_cast<std::size_t>(out_par_off_[t])];
+    const int np = out_type_[t] == MfType::Trimf ? 3 : 4;
+    for (int j = 0; j < np; ++j) add(p[j]);
+    const double L = s.lev[k];
+    if (imp_ == ImpMethod::Min && L < 1.0) {  // where the clip level meets the slopes
+      add(p[0] + L * (p[1] - p[0]));
+      add(p[np - 1] - L * (p[np - 1] - p[np - 2]));
+    }
+  }
+  std::sort(bp, bp + nb);
+  nb = static_cast<int>(std::unique(bp, bp + nb) - bp);
+  double* la = bp + (6 * max_imp_ + 2);  // line values at the left end of an interval
+  double* lb = la + max_imp_;            // ... and at the right end
+  double* cr = lb + max_imp_;            // crossings of pairs of lines (fractions of the interval)
+  for (int j = 0; j + 1 < nb; ++j) {
+    const double xa = bp[j], xb = bp[j + 1], h = xb - xa;
+    if (!(h > 0.0)) continue;
+    // Each implied set is linear inside (xa, xb); sampling at interior points and extrapolating
+    // gives the one-sided limits at the ends, also where a term has a vertical edge.
+    const double q1 = xa + 0.25 * h, q3 = xa + 0.75 * h;
+    int nl = 0;
+    double sa = 0.0, sb = 0.0;
+    for (int k = 0; k < s.n; ++k) {
+      const auto t = static_cast<std::size_t>(s.tid[k]);
+      const double* p = &out_par_[static_cast<std::size_t>(out_par_off_[t])];
+      const double m1 = mf_eval(out_type_[t], p, q1), m3 = mf_eval(out_type_[t], p, q3);
+      const double v1 = imp_ == ImpMethod::Min ? std::min(s.lev[k], m1) : s.lev[k] * m1;
+      const double v3 = imp_ == ImpMethod::Min ? std::min(s.lev[k], m3) : s.lev[k] * m3;
+      if (v1 <= 0.0 && v3 <= 0.0) continue;
+      const double a = std::max(0.0, 1.5 * v1 - 0.5 * v3), b = std::max(0.0, 1.5 * v3 - 0.5 * v1);
+      sa += a;
+      sb += b;
+      la[nl] = a;
+      lb[nl] = b;
+      ++nl;
+    }
+    if (agg_ == AggMethod::Sum || nl <= 1) {
+      emit(xa, xb, sa, sb);
+      continue;
+    }
+    // Max of lines: linear between consecutive pairwise crossings (the order of the lines only
+    // changes there), so the envelope is exact from its values at those points.
+    int nc = 0;
+    for (int i = 0; i < nl; ++i)
+      for (int k = i + 1; k < nl; ++k) {
+        const double d0 = la[i] - la[k], d1 = lb[i] - lb[k];
+        if ((d0 > 0.0 && d1 < 0.0) || (d0 < 0.0 && d1 > 0.0)) cr[nc++] = d0 / (d0 - d1);
+      }
+    std::sort(cr, cr + nc);
+    auto env = [&](double u) {
+      double m = 0.0;
+      for (int i = 0; i < nl; ++i) m = std::max(m, la[i] + (lb[i] - la[i]) * u);
+      return m;
+    };
+    double u0 = 0.0, f0 = env(0.0);
+    for (int c = 0; c <= nc; ++c) {
+      const double u1 = c < nc ? cr[c] : 1.0;
+      if (u1 <= u0) continue;
+      const double f1 = env(u1);
+      emit(xa + u0 * h, c < nc ? xa + u1 * h : xb, f0, f1);
+      u0 = u1;
+      f0 = f1;
+    }
+  }
+}
+
+bool Engine::defuzz_exact(int o, const Implied& s, double* scratch, double& y) const {
+  double area = 0.0, moment = 0.0, fmax = 0.0;
+  walk_pieces(o, s, scratch, [&](double x0, double x1, double f0, double f1) {
+    const double h = x1 - x0;
+    area += 0.5 * h * (f0 + f1);
+    moment += h * (x0 * (2.0 * f0 + f1) + x1 * (f0 + 2.0 * f1)) / 6.0;  // integral of x f(x), f linear
+    fmax = std::max(fmax, std::max(f0, f1));
+  });
+  if (!(area > 0.0)) return false;
+  switch (defuzz_) {
+    case Defuzz::Centroid: y = moment / area; return true;
+    case Defuzz::Bisector: {
+      // The x splitting the area in halves: on the piece where the running area crosses A/2,
+      // solve f0 t + (f1 - f0) t^2 / (2h) = r for t in [0, h] (stable form of the root).
+      const double half = 0.5 * area;
+      double run = 0.0;
+      bool done = false;
+      y = out_hi_[static_cast<std::size_t>(o)];
+      walk_pieces(o, s, scratch, [&](double x0, double x1, double f0, double f1) {
+        if (done) return;
+        const double h = x1 - x0, pa = 0.5 * h * (f0 + f1);
+        if (run + pa >= half && pa > 0.0) {
+          const double r = half - run, c = (f1 - f0) / (2.0 * h);
+          const double disc = std::max(0.0, f0 * f0 + 4.0 * c * r);
+          const double t = 2.0 * r / (f0 + std::sqrt(disc));
+          y = x0 + std::clamp(t, 0.0, h);
+          done = true;
+        }
+        run += pa;
+      });
+      return true;
+    }
+    case Defuzz::Mom:
+    case Defuzz::Som:
+    case Defuzz::Lom: {
+      const double tol = 1e-12 * fmax;
+      double plat_len = 0.0, plat_mom = 0.0, pt_sum = 0.0;
+      int pt_n = 0;
+      double som = 0.0, som_abs = std::numeric_limits<double>::infinity();
+      double lom = 0.0, lom_abs = -1.0;
+      bool first = true;
+      auto point = [&](double x) {
+        if (std::abs(x) < som_abs) som_abs = std::abs(x), som = x;
+        if (std::abs(x) > lom_abs) lom_abs = std::abs(x), lom = x;
+      };
+      walk_pieces(o, s, scratch, [&](double x0, double x1, double f0, double f1) {
+        const bool a0 = f0 >= fmax - tol, a1 = f1 >= fmax - tol;
+        if (a0 && a1) {
+          plat_len += x1 - x0;
+          plat_mom += (x1 - x0) * 0.5 * (x0 + x1);
+          point(std::clamp(0.0, x0, x1));
+          point(x0);
+          point(x1);
+        } else {
+          if (a0 && first) pt_sum += x0, ++pt_n, point(x0);
+          if (a1) pt_sum += x1, ++pt_n, point(x1);
+        }
+        first = false;
+      });
+      if (defuzz_ == Defuzz::Som) y = som;
+      else if (defuzz_ == Defuzz::Lom) y = lom;
+      else y = plat_len > 0.0 ? plat_mom / plat_len : pt_sum / std::max(1, pt_n);
+      return true;
+    }
+    default: return false;
+  }
+}
+
+// MATLAB's discrete defuzzification (defuzz.m) over `resolution_` samples of [lo, hi].
+bool Engine::defuzz_sampled(int o, const Implied& s, double* mu, double& y) const {
+  const double lo = out_lo_[static_cast<std::size_t>(o)], hi = out_hi_[static_cast<std::size_t>(o)];
+  const int n = resolution_;
+  const double dx = (hi - lo) / (n - 1);
+  double total = 0.0, moment = 0.0, fmax = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double x = j == n - 1 ? hi : lo + j * dx;
+    mu[j] = aggregate_at(s, x);
+    total += mu[j];
+    moment += x * mu[j];
+    fmax = std::max(fmax, mu[j]);
+  }
+  if (!(total > 0.0)) return false;
+  auto xs = [&](int j) { return j == n - 1 ? hi : lo + j * dx; };
+  switch (defuzz_) {
+    case Defuzz::Centroid: y = moment / total; return true;
+    case Defuzz::Bisector: {
+      double run = 0.0;
+      for (int j = 0; j < n; ++j) {
+        run += mu[j];
+        if (run >= 0.5 * total) {
+          y = xs(j);
+          return true;
+        }
+      }
+      y = hi;
+      return true;
+    }
+    default: {
+      double sum = 0.0, som = 0.0, som_abs = std::numeric_limits<double>::infinity(), lom = 0.0, lom_abs = -1.0;
+      int cnt = 0;
+      for (int j = 0; j < n; ++j) {
+        if (mu[j] != fmax) continue;
+        const double x = xs(j);
+        sum += x;
+        ++cnt;
+        if (std::abs(x) < som_abs) som_abs = std::abs(x), som = x;
+        if (std::abs(x) > lom_abs) lom_abs = std::abs(x), lom = x;
+      }
+      y = defuzz_ == Defuzz::Mom ? sum / cnt : defuzz_ == Defuzz::Som ? som : lom;
+      return true;
+    }
+  }
+}
+
+std::uint32_t Engine::evaluate(const double* in, double* out, std::span<double> work) const {
+  double* mu = work.data();
+  double* w = mu + n_mu_;
+  double* lev = w + n_rules_;
+  double* tid = lev + max_imp_;
+  double* scratch = tid + max_imp_;
+  // Fuzzify: membership of every input in every one of its terms.
+  for (std::size_t t = 0; t < n_mu_; ++t)
+    mu[t] = mf_eval(in_type_[t], &in_par_[static_cast<std::size_t>(in_par_off_[t])],
+                    in[in_of_term_[t]]);
+  // Firing strengths.
+  for (int r = 0; r < n_rules_; ++r) {
+    const bool use_or = rule_or_[static_cast<std::size_t>(r)] != 0;
+    double acc = use_or ? 0.0 : 1.0;
+    for (int c = rule_begin_[static_cast<std::size_t>(r)]; c < rule_begin_[static_cast<std::size_t>(r) + 1]; ++c) {
+      double m = mu[clause_term_[static_cast<std::size_t>(c)]];
+      if (clause_neg_[static_cast<std::size_t>(c)]) m = 1.0 - m;
+      if (use_or) acc = or_ == OrMethod::Max ? std::max(acc, m) : acc + m - acc * m;
+      else acc = and_ == AndMethod::Min ? std::min(acc, m) : acc * m;
+    }
+    w[r] = rule_weight_[static_cast<std::size_t>(r)] * acc;
+  }
+  std::uint32_t none = 0;
+  for (int o = 0; o < n_out_; ++o) {
+    const auto uo = static_cast<std::size_t>(o);
+    const double mid = 0.5 * (out_lo_[uo] + out_hi_[uo]);
+    const int cb = cons_begin_[uo], ce = cons_begin_[uo + 1];
+    double y = mid;
+    bool fired = false;
+    if (type_ == FisType::Sugeno) {
+      double num = 0.0, den = 0.0;
+      for (int c = cb; c < ce; ++c) {
+        const double wr = w[cons_rule_[static_cast<std::size_t>(c)]];
+        if (wr <= 0.0) continue;
+        const auto t = static_cast<std::size_t>(out_term_off_[uo] + cons_term_[static_cast<std::size_t>(c)]);
+        num += wr * sugeno_value(out_type_[t], &out_par_[static_cast<std::size_t>(out_par_off_[t])], in, n_in_);
+        den += wr;
+      }
+      if (den > 0.0) {
+        fired = true;
+        y = defuzz_ == Defuzz::Wtaver ? num / den : num;
+      }
+    } else {
+      int n = 0;
+      if (reduce_per_term_) {
+        // max_r imp(w_r, mu_T) = imp(max_r w_r, mu_T) for min and prod; sum_r w_r mu_T = (sum w_r) mu_T.
+        const int nt = out_term_off_[uo + 1] - out_term_off_[uo];
+        for (int t = 0; t < nt; ++t) lev[t] = 0.0;
+        for (int c = cb; c < ce; ++c) {
+          const double wr = w[cons_rule_[static_cast<std::size_t>(c)]];
+          double& l = lev[cons_term_[static_cast<std::size_t>(c)]];
+          l = agg_ == AggMethod::Max ? std::max(l, wr) : l + wr;
+        }
+        for (int t = 0; t < nt; ++t)
+          if (lev[t] > 0.0) {
+            lev[n] = lev[t];
+            tid[n] = out_term_off_[uo] + t;
+            ++n;
+          }
+      } else {
+        for (int c = cb; c < ce; ++c) {
+          const double wr = w[cons_rule_[static_cast<std::size_t>(c)]];
+          if (wr <= 0.0) continue;
+          lev[n] = wr;
+          tid[n] = out_term_off_[uo] + cons_term_[static_cast<std::size_t>(c)];
+          ++n;
+        }
+      }
+      if (n > 0) {
+        const Implied s{lev, tid, n};
+        fired = exact_[uo] ? defuzz_exact(o, s, scratch, y) : defuzz_sampled(o, s, scratch, y);
+        if (!fired) y = mid;
+      }
+    }
+    if (!fired) none |= (1u << o);
+    out[o] = y;
+  }
+  return none;
+}
+
+}  // namespace plcrt::fuzzy

@@ -1,0 +1,281 @@
+// Riccati/LQR: input checks, PBH tests, SLICOT SB02OD call, gain and residual (see riccati.hpp).
+#include "plcrt/blocks/math/riccati.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <limits>
+
+#include <unsupported/Eigen/MatrixFunctions>
+
+// SLICOT (Fortran 77, column-major, by reference; gfortran appends the hidden lengths of the
+// CHARACTER arguments as size_t after the declared ones).
+extern "C" void sb02od_(const char* dico, const char* jobb, const char* fact, const char* uplo, const char* jobl,
+                        const char* sort, const int* n, const int* m, const int* p, const double* a, const int* lda,
+                        const double* b, const int* ldb, const double* q, const int* ldq, const double* r,
+                        const int* ldr, const double* l, const int* ldl, double* rcond, double* x, const int* ldx,
+                        double* alfar, double* alfai, double* beta, double* s, const int* lds, double* t,
+                        const int* ldt, double* u, const int* ldu, const double* tol, int* iwork, double* dwork,
+                        const int* ldwork, int* bwork, int* info, std::size_t, std::size_t, std::size_t,
+                        std::size_t, std::size_t, std::size_t);
+
+namespace plcrt::math {
+namespace {
+
+std::string num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+std::string cnum(std::complex<double> z) {
+  if (z.imag() == 0.0) return num(z.real());
+  return num(z.real()) + (z.imag() < 0 ? " - " : " + ") + num(std::abs(z.imag())) + "i";
+}
+std::string dims(const Eigen::MatrixXd& m) { return std::to_string(m.rows()) + "x" + std::to_string(m.cols()); }
+
+bool unstable(std::complex<double> lambda, RiccatiDomain d, double scale) {
+  // A small margin so that an eigenvalue on the boundary computed as -1e-17 still counts.
+  const double tol = 1e-10 * std::max(1.0, scale);
+  if (d == RiccatiDomain::Continuous) return lambda.real() >= -tol;
+  return std::abs(lambda) >= 1.0 - 1e-10;
+}
+
+// Smallest singular value of M relative to the largest (or to 1 when M is tiny): the rank test.
+bool rank_deficient(const Eigen::MatrixXcd& M, int n) {
+  Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M);
+  const auto& s = svd.singularValues();
+  if (s.size() < n) return true;
+  const double smax = std::max(1.0, s(0));
+  return s(n - 1) <= 1e-9 * smax;
+}
+
+bool symmetric(const Eigen::MatrixXd& m) {
+  const double scale = std::max(1.0, m.cwiseAbs().maxCoeff());
+  return (m - m.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale;
+}
+
+Eigen::VectorXcd sorted(Eigen::VectorXcd v) {
+  std::sort(v.data(), v.data() + v.size(), [](const std::complex<double>& a, const std::complex<double>& b) {
+    return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag();
+  });
+  return v;
+}
+
+bool has_n(const LqrProblem& p) { return p.N.size() != 0; }
+
+}  // namespace
+
+std::vector<RiccatiIssue> check_lqr_shape(const LqrProblem& p) {
+  std::vector<RiccatiIssue> out;
+  const auto n = p.A.rows(), m = p.B.cols();
+  if (p.A.rows() == 0 || p.A.rows() != p.A.cols())
+    out.push_back({"A", "A is " + dims(p.A) + "; expected a square n x n matrix with n >= 1"});
+  if (p.B.rows() != n || m == 0)
+    out.push_back({"B", "B is " + dims(p.B) + "; expected " + std::to_string(n) + " x m with m >= 1 (as many rows as A)"});
+  if (p.Q.rows() != n || p.Q.cols() != n) {
+    out.push_back({"Q", "Q is " + dims(p.Q) + "; expected " + std::to_string(n) + "x" + std::to_string(n) + " like A"});
+  } else if (!symmetric(p.Q)) {
+    out.push_back({"Q", "Q is not symmetric (max |Q - Q'| = " + num((p.Q - p.Q.transpose()).cwiseAbs().maxCoeff()) +
+                            "); expected a symmetric positive semidefinite matrix"});
+  }
+  bool r_ok = false;
+  if (p.R.rows() != m || p.R.cols() != m) {
+    out.push_back({"R", "R is " + dims(p.R) + "; expected " + std::to_string(m) + "x" + std::to_string(m) +
+                            " (one row and column per input, the columns of B)"});
+  } else if (!symmetric(p.R)) {
+    out.push_back({"R", "R is not symmetric; expected a symmetric positive definite matrix"});
+  } else {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(p.R);
+    const double lo = es.eigenvalues().minCoeff();
+    if (!(lo > 1e-14 * std::max(1.0, es.eigenvalues().maxCoeff())))
+      out.push_back({"R", "R is not positive definite (smallest eigenvalue " + num(lo) +
+                              "); expected a symmetric positive definite matrix"});
+    else
+      r_ok = true;
+  }
+  if (has_n(p) && (p.N.rows() != n || p.N.cols() != m))
+    out.push_back({"N", "N is " + dims(p.N) + "; expected " + std::to_string(n) + "x" + std::to_string(m) + " like B"});
+  if (out.empty() && r_ok) {
+    // The cost is convex in (x, u) only if [[Q, N], [N', R]] >= 0, i.e. Q - N R^-1 N' >= 0.
+    Eigen::MatrixXd Qbar = p.Q;
+    if (has_n(p)) Qbar -= p.N * p.R.llt().solve(p.N.transpose());
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (Qbar + Qbar.transpose()));
+    const double lo = es.eigenvalues().minCoeff();
+    const double scale = std::max(1.0, p.Q.cwiseAbs().maxCoeff());
+    if (lo < -1e-10 * scale)
+      out.push_back({has_n(p) ? "N" : "Q", std::string(has_n(p) ? "Q - N R^-1 N'" : "Q") +
+                                               " is not positive semidefinite (smallest eigenvalue " + num(lo) +
+                                               "); expected the cost weight to be positive semidefinite"});
+  }
+  return out;
+}
+
+std::string check_stabilizable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, RiccatiDomain d) {
+  const auto n = static_cast<int>(A.rows());
+  const double scale = A.cwiseAbs().maxCoeff();
+  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+  const Eigen::VectorXcd ev = sorted(es.eigenvalues());
+  for (Eigen::Index i = 0; i < ev.size(); ++i) {
+    if (!unstable(ev(i), d, scale)) continue;
+    Eigen::MatrixXcd M(n, n + B.cols());
+    M.leftCols(n) = A.cast<std::complex<double>>() - ev(i) * Eigen::MatrixXcd::Identity(n, n);
+    M.rightCols(B.cols()) = B.cast<std::complex<double>>();
+    if (rank_deficient(M, n))
+      return "the pair (A, B) is not stabilizable: the eigenvalue " + cnum(ev(i)) + " of A is " +
+             (d == RiccatiDomain::Continuous ? "not in the open left half-plane" : "not inside the unit circle") +
+             " and not controllable (PBH: rank [A - lambda I, B] < " + std::to_string(n) +
+             "); no feedback u = -Kx can stabilize it";
+  }
+  return {};
+}
+
+std::string check_detectable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Qbar, RiccatiDomain d) {
+  const auto n = static_cast<int>(A.rows());
+  const double scale = A.cwiseAbs().maxCoeff();
+  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+  const Eigen::VectorXcd ev = sorted(es.eigenvalues());
+  for (Eigen::Index i = 0; i < ev.size(); ++i) {
+    if (!unstable(ev(i), d, scale)) continue;
+    Eigen::MatrixXcd M(2 * n, n);
+    M.topRows(n) = A.cast<std::complex<double>>() - ev(i) * Eigen::MatrixXcd::Identity(n, n);
+    M.bottomRows(n) = Qbar.cast<std::complex<double>>();
+    if (rank_deficient(M, n))
+      return "the pair (Q, A) is not detectable: the eigenvalue " + cnum(ev(i)) + " of A" +
+             " is not stable and not seen by the state weight Q (PBH: rank [A - lambda I; Q] < " + std::to_string(n) +
+             "); weight that mode in Q so that a stabilizing solution exists";
+  }
+  return {};
+}
+
+double riccati_residual(const LqrProblem& p, RiccatiDomain d, const Eigen::MatrixXd& P) {
+  const Eigen::MatrixXd Nm = has_n(p) ? p.N : Eigen::MatrixXd::Zero(p.A.rows(), p.B.cols());
+  Eigen::MatrixXd t1, t2, t3;
+  if (d == RiccatiDomain::Continuous) {
+    t1 = p.A.transpose() * P;
+    t2 = P * p.A;
+    const Eigen::MatrixXd g = P * p.B + Nm;
+    t3 = g * p.R.llt().solve(g.transpose());
+  } else {
+    t1 = p.A.transpose() * P * p.A;
+    t2 = -P;
+    const Eigen::MatrixXd g = p.A.transpose() * P * p.B + Nm;
+    const Eigen::MatrixXd s = p.R + p.B.transpose() * P * p.B;
+    t3 = g * s.ldlt().solve(g.transpose());
+  }
+  const Eigen::MatrixXd res = t1 + t2 - t3 + p.Q;
+  const double den = t1.norm() + t2.norm() + t3.norm() + p.Q.norm();
+  return den > 0 ? res.norm() / den : res.norm();
+}
+
+bool solve_lqr(const LqrProblem& p, RiccatiDomain d, RiccatiSolution& out, std::vector<RiccatiIssue>& issues) {
+  issues = check_lqr_shape(p);
+  if (!issues.empty()) return false;
+  const int n = static_cast<int>(p.A.rows()), m = static_cast<int>(p.B.cols());
+  Eigen::MatrixXd Nm = has_n(p) ? p.N : Eigen::MatrixXd::Zero(n, m);
+  // With a cross term the problem is the one without it for Abar = A - B R^-1 N' and
+  // Qbar = Q - N R^-1 N' (complete the square in u); stabilizability is unchanged by that state
+  // feedback, detectability is that of (Qbar, Abar).
+  const Eigen::MatrixXd RinvNt = p.R.llt().solve(Nm.transpose());
+  const Eigen::MatrixXd Abar = p.A - p.B * RinvNt;
+  const Eigen::MatrixXd Qbar = p.Q - Nm * RinvNt;
+  if (std::string s = check_stabilizable(p.A, p.B, d); !s.empty()) issues.push_back({"", s});
+  if (std::string s = check_detectable(Abar, 0.5 * (Qbar + Qbar.transpose()), d); !s.empty()) issues.push_back({"", s});
+  if (!issues.empty()) return false;
+
+  // SB02OD, JOBB = 'B' (B and R given), FACT = 'N' (Q and R given), UPLO = 'U', JOBL = 'N'/'Z',
+  // SORT = 'S' (stable eigenvalues first). Workspace sizes from the routine's documentation.
+  const int nn = 2 * n + m, n2 = 2 * n;
+  Eigen::MatrixXd A = p.A, B = p.B, Q = p.Q, R = p.R, L = Nm, X(n, n);
+  Eigen::VectorXd alfar(n2), alfai(n2), beta(n2);
+  Eigen::MatrixXd S(nn, nn), T(nn, n2), U(n2, n2);
+  const int ldwork = std::max({7 * nn + 16, 16 * n, nn, 3 * m}) * 4;
+  std::vector<double> dwork(static_cast<std::size_t>(ldwork));
+  std::vector<int> iwork(static_cast<std::size_t>(std::max({1, m, n2})));
+  std::vector<int> bwork(static_cast<std::size_t>(n2));
+  const char dico = d == RiccatiDomain::Continuous ? 'C' : 'D';
+  const char jobl = has_n(p) ? 'N' : 'Z';
+  const int lda = n, ldb = n, ldq = n, ldr = m, ldl = n, ldx = n, lds = nn, ldt = nn, ldu = n2;
+  double rcond = 0, tol = 0;
+  int info = 0;
+  sb02od_(&dico, "B", "N", "U", &jobl, "S", &n, &m, &n, A.data(), &lda, B.data(), &ldb, Q.data(), &ldq, R.data(),
+          &ldr, L.data(), &ldl, &rcond, X.data(), &ldx, alfar.data(), alfai.data(), beta.data(), S.data(), &lds,
+          T.data(), &ldt, U.data(), &ldu, &tol, iwork.data(), dwork.data(), &ldwork, bwork.data(), &info, 1, 1, 1, 1,
+          1, 1);
+  if (info != 0) {
+    static const char* why[] = {"",
+                                "the extended matrix pencil is singular",
+                                "the QZ algorithm failed",
+                                "reordering of the generalized eigenvalues failed",
+                                "reordering changed the eigenvalues (ill-conditioned problem)",
+                                "the stable subspace does not have dimension n (eigenvalues on the stability boundary)",
+                                "the solution cannot be formed (U11 singular)"};
+    const std::string reason = info > 0 && info <= 6 ? why[info] : "argument " + std::to_string(-info) + " is invalid";
+    issues.push_back({"", "the Riccati solver (SLICOT SB02OD) failed: " + reason + " (INFO = " + std::to_string(info) + ")"});
+    return false;
+  }
+  RiccatiSolution sol;
+  sol.P = 0.5 * (X + X.transpose());
+  sol.rcond = rcond;
+  if (d == RiccatiDomain::Continuous) {
+    sol.K = p.R.llt().solve(p.B.transpose() * sol.P + Nm.transpose());
+  } else {
+    const Eigen::MatrixXd s = p.R + p.B.transpose() * sol.P * p.B;
+    sol.K = s.ldlt().solve(p.B.transpose() * sol.P * p.A + Nm.transpose());
+  }
+  Eigen::EigenSolver<Eigen::MatrixXd> es(p.A - p.B * sol.K, false);
+  sol.closed_loop = sorted(es.eigenvalues());
+  sol.residual = riccati_residual(p, d, sol.P);
+  for (Eigen::Index i = 0; i < sol.closed_loop.size(); ++i) {
+    const auto z = sol.closed_loop(i);
+    const bool bad = d == RiccatiDomain::Continuous ? !(z.real() < 0) : !(std::abs(z) < 1);
+    if (bad) {
+      issues.push_back({"", "the Riccati solution does not stabilize the closed loop (eigenvalue " + cnum(z) +
+                                " of A - BK); the problem is too ill-conditioned (rcond " + num(rcond) + ")"});
+      return false;
+    }
+  }
+  if (!sol.P.allFinite() || !sol.K.allFinite()) {
+    issues.push_back({"", "the Riccati solution is not finite; the problem is too ill-conditioned"});
+    return false;
+  }
+  out = std::move(sol);
+  return true;
+}
+
+void discretize_zoh(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double dt, Eigen::MatrixXd& Ad,
+                    Eigen::MatrixXd& Bd) {
+  const auto n = A.rows(), m = B.cols();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + m, n + m);
+  M.topLeftCorner(n, n) = A * dt;
+  M.topRightCorner(n, m) = B * dt;
+  const Eigen::MatrixXd E = M.exp();
+  Ad = E.topLeftCorner(n, n);
+  Bd = E.topRightCorner(n, m);
+}
+
+std::string matrix_text(const Eigen::MatrixXd& m) {
+  std::string s = "[";
+  char buf[40];
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    s += r ? ", [" : "[";
+    for (Eigen::Index c = 0; c < m.cols(); ++c) {
+      std::snprintf(buf, sizeof buf, "%.17g", m(r, c));
+      s += (c ? ", " : "") + std::string(buf);
+    }
+    s += "]";
+  }
+  return s + "]";
+}
+
+std::string eigen_text(const Eigen::VectorXcd& v) {
+  std::string s = "[";
+  char buf[80];
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%s[%.17g, %.17g]", i ? ", " : "", v(i).real(), v(i).imag());
+    s += buf;
+  }
+  return s + "]";
+}
+
+}  // namespace plcrt::math

@@ -1,0 +1,70 @@
+#pragma once
+// Diagram tests written as data (README "Diagram tests"): which diagram, parameter overrides,
+// stimuli over time, a duration, and assertions over the run. `plcrt test` runs them.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "plcrt/runtime/diagnostics.hpp"
+#include "plcrt/runtime/io_module.hpp"
+#include "plcrt/runtime/node.hpp"
+#include "plcrt/runtime/registry.hpp"
+
+namespace plcrt {
+
+struct AssertionSpec {
+  enum class Kind { At, Always, Eventually, Settles, MaxError, Metric };
+  Kind kind = Kind::At;
+  std::string signal;     // or the metric name for Metric
+  std::string reference;  // MaxError: the reference signal
+  double t = 0;           // At
+  double value = 0, tol = 0;            // At
+  std::optional<double> min, max;       // Always, Eventually, Metric
+  double from = 0, to = 1e300;          // windows
+  double by = 1e300;                    // Eventually, Settles: deadline
+  double target = 0, band = 0;          // Settles
+  double max_error = 0;                 // MaxError
+  SourceMark mark;
+  std::string describe() const;
+};
+
+struct StimulusSpec {
+  std::string signal;
+  bool linear = false;
+  std::vector<std::pair<double, double>> points;
+  SourceMark mark;
+};
+
+struct TestCaseSpec {
+  std::string name;
+  SourceMark mark;
+  std::vector<std::pair<std::string, Node>> overrides;
+  std::optional<double> duration;
+  std::vector<StimulusSpec> stimuli;
+  std::vector<AssertionSpec> asserts;
+};
+
+struct TestFileSpec {
+  std::string path;
+  std::string diagram;  // resolved path
+  SourceMark diagram_mark;
+  std::vector<TestCaseSpec> cases;
+};
+
+bool load_test_file(const std::string& path, TestFileSpec& out, Diagnostics& diag);
+
+struct CaseResult {
+  std::string name;
+  bool passed = false;
+  std::vector<std::string> failures;  // one line each
+  double simulated = 0;               // [s]
+  double wall = 0;                    // [s]
+};
+
+// Runs one case on a freshly loaded and compiled diagram. Bad input (an unknown signal, a
+// diagram that does not compile) is reported in diag and returns false; a failed assertion is a
+// result, not an error.
+bool run_test_case(const TestFileSpec& file, const TestCaseSpec& tc, const Registry& reg, const IoRegistry* io,
+                   CaseResult& result, Diagnostics& diag);
+
+}  // namespace plcrt

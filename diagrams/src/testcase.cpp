@@ -1,0 +1,387 @@
+#include "plcrt/diagrams/testcase.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "plcrt/diagrams/loader.hpp"
+#include "plcrt/diagrams/yaml_reader.hpp"
+#include "plcrt/runtime/executor.hpp"
+#include "plcrt/runtime/probe.hpp"
+#include "plcrt/runtime/sim.hpp"
+
+namespace plcrt {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+void check_keys(const Node& map, const std::vector<std::string>& allowed, const std::string& where, Diagnostics& diag) {
+  for (const auto& e : map.entries()) {
+    bool ok = false;
+    for (const auto& a : allowed) ok = ok || a == e.key;
+    if (ok) continue;
+    std::string sug = closest_match(e.key, allowed);
+    diag.error(e.key_mark, "unknown key '" + e.key + "' in " + where + (sug.empty() ? "" : "; did you mean '" + sug + "'?") +
+                               " (expected " + quoted_list(allowed) + ")");
+  }
+}
+
+bool number(const Node* n, double& out, Diagnostics& diag, const std::string& what) {
+  if (!n) return false;
+  if (!n->as_double(out)) {
+    // Allow quantities ("5 mm") for values in SI: try every common unit family by parsing
+    // as a plain number first; otherwise ask for SI.
+    diag.error(n->mark(), what + ": expected a number (SI units), found '" + (n->is_scalar() ? n->text() : n->kind_name()) + "'");
+    return false;
+  }
+  return true;
+}
+
+bool time_of(const Node* n, double& out, Diagnostics& diag, const std::string& what) {
+  if (!n) return false;
+  return read_quantity(*n, "s", out, diag, what);
+}
+
+}  // namespace
+
+std::string AssertionSpec::describe() const {
+  switch (kind) {
+    case Kind::At: return signal + " at t=" + num(t) + " s == " + num(value) + " +/- " + num(tol);
+    case Kind::Always:
+      return signal + " always in [" + (min ? num(*min) : "-inf") + ", " + (max ? num(*max) : "inf") + "]";
+    case Kind::Eventually:
+      return signal + " reaches [" + (min ? num(*min) : "-inf") + ", " + (max ? num(*max) : "inf") + "] by t=" + num(by) + " s";
+    case Kind::Settles: return signal + " settles within " + num(target) + " +/- " + num(band) + " by t=" + num(by) + " s";
+    case Kind::MaxError: return "|" + signal + " - " + reference + "| <= " + num(max_error) + " from t=" + num(from) + " s";
+    case Kind::Metric:
+      return "metric " + signal + " in [" + (min ? num(*min) : "-inf") + ", " + (max ? num(*max) : "inf") + "]";
+  }
+  return "";
+}
+
+bool load_test_file(const std::string& path, TestFileSpec& out, Diagnostics& diag) {
+  const std::size_t before = diag.error_count();
+  Node root;
+  if (!read_yaml_file(path, root, diag)) return false;
+  out.path = path;
+  auto file = std::make_shared<const std::string>(path);
+  if (!root.is_map()) {
+    diag.error(root.mark().known() ? root.mark() : SourceMark{file, 1, 1},
+               "a test file is a mapping with 'diagram' and 'cases' keys");
+    return false;
+  }
+  check_keys(root, {"diagram", "cases", "doc"}, "the test file", diag);
+  const Node* d = root.find("diagram");
+  if (!d || !d->is_scalar()) {
+    diag.error(d ? d->mark() : root.mark(), "missing 'diagram': the path of the diagram under test, relative to this file");
+  } else {
+    fs::path p(d->text());
+    if (p.is_relative()) p = fs::path(path).parent_path() / p;
+    out.diagram = p.lexically_normal().string();
+    out.diagram_mark = d->mark();
+  }
+  const Node* cases = root.find("cases");
+  if (!cases || !cases->is_list() || cases->items().empty()) {
+    diag.error(cases ? cases->mark() : root.mark(), "missing 'cases': a non-empty list of test cases");
+    return false;
+  }
+  for (const auto& c : cases->items()) {
+    if (!c.is_map()) {
+      diag.error(c.mark(), "a test case is a mapping with 'name' and 'expect'");
+      continue;
+    }
+    check_keys(c, {"name", "set", "duration", "stimuli", "expect", "doc"}, "a test case", diag);
+    TestCaseSpec tc;
+    tc.mark = c.mark();
+    if (const Node* n = c.find("name"); n && n->is_scalar()) tc.name = n->text();
+    else diag.error(c.mark(), "a test case needs a 'name'");
+    if (const Node* s = c.find("set")) {
+      if (!s->is_map()) diag.error(s->mark(), "'set' must be a mapping block.param -> value");
+      else for (const auto& e : s->entries()) {
+        if (e.key.find('.') == std::string::npos) diag.error(e.key_mark, "'set' key '" + e.key + "' must be block.param");
+        else tc.overrides.emplace_back(e.key, e.value);
+      }
+    }
+    if (const Node* n = c.find("duration")) {
+      double v;
+      if (time_of(n, v, diag, "'duration'")) tc.duration = v;
+    }
+    if (const Node* st = c.find("stimuli")) {
+      if (!st->is_map()) diag.error(st->mark(), "'stimuli' must be a mapping signal -> {steps: [[t, v], ...]} or {linear: ...} or a number");
+      else for (const auto& e : st->entries()) {
+        StimulusSpec s;
+        s.signal = e.key;
+        s.mark = e.key_mark;
+        const Node* pts = nullptr;
+        if (e.value.is_scalar()) {
+          double v;
+          if (number(&e.value, v, diag, "stimulus '" + e.key + "'")) s.points.emplace_back(0.0, v);
+        } else if (e.value.is_map()) {
+          check_keys(e.value, {"steps", "linear"}, "stimulus '" + e.key + "'", diag);
+          pts = e.value.find("steps");
+          if (!pts) { pts = e.value.find("linear"); s.linear = pts != nullptr; }
+          if (!pts) diag.error(e.value.mark(), "stimulus '" + e.key + "' needs 'steps' or 'linear': a list of [time, value]");
+        } else {
+          diag.error(e.value.mark(), "stimulus '" + e.key + "' must be a number or {steps|linear: [[t, v], ...]}");
+        }
+        if (pts) {
+          if (!pts->is_list()) diag.error(pts->mark(), "expected a list of [time, value] pairs");
+          else for (const auto& p : pts->items()) {
+            double t, v;
+            if (!p.is_list() || p.items().size() != 2) {
+              diag.error(p.mark(), "expected a [time, value] pair");
+              continue;
+            }
+            if (time_of(&p.items()[0], t, diag, "stimulus time") && number(&p.items()[1], v, diag, "stimulus value")) {
+              if (!s.points.empty() && t <= s.points.back().first)
+                diag.error(p.mark(), "stimulus times must increase; " + num(t) + " s follows " + num(s.points.back().first) + " s");
+              s.points.emplace_back(t, v);
+            }
+          }
+        }
+        tc.stimuli.push_back(std::move(s));
+      }
+    }
+    const Node* ex = c.find("expect");
+    if (!ex || !ex->is_list() || ex->items().empty()) {
+      diag.error(ex ? ex->mark() : c.mark(), "test case '" + tc.name + "' needs 'expect': a non-empty list of assertions");
+    } else {
+      for (const auto& a : ex->items()) {
+        AssertionSpec as;
+        as.mark = a.mark();
+        if (!a.is_map()) {
+          diag.error(a.mark(), "an assertion is a mapping like {at: 2 s, signal: plant.y, value: 1, tol: 0.01}");
+          continue;
+        }
+        auto sig = [&](const char* key) -> bool {
+          const Node* n = a.find(key);
+          if (!n || !n->is_scalar()) return false;
+          as.signal = n->text();
+          return true;
+        };
+        auto opt = [&](const char* key, std::optional<double>& v) {
+          double x;
+          if (const Node* n = a.find(key); n && number(n, x, diag, std::string("'") + key + "'")) v = x;
+        };
+        if (a.find("at")) {
+          as.kind = AssertionSpec::Kind::At;
+          check_keys(a, {"at", "signal", "value", "tol"}, "an 'at' assertion", diag);
+          time_of(a.find("at"), as.t, diag, "'at'");
+          if (!sig("signal")) diag.error(a.mark(), "an 'at' assertion needs 'signal'");
+          if (!number(a.find("value"), as.value, diag, "'value'") && !a.find("value")) diag.error(a.mark(), "an 'at' assertion needs 'value'");
+          if (a.find("tol")) number(a.find("tol"), as.tol, diag, "'tol'");
+        } else if (a.find("always")) {
+          as.kind = AssertionSpec::Kind::Always;
+          check_keys(a, {"always", "min", "max", "from", "to"}, "an 'always' assertion", diag);
+          sig("always");
+          opt("min", as.min);
+          opt("max", as.max);
+          if (!as.min && !as.max) diag.error(a.mark(), "an 'always' assertion needs 'min' and/or 'max'");
+          if (a.find("from")) time_of(a.find("from"), as.from, diag, "'from'");
+          if (a.find("to")) time_of(a.find("to"), as.to, diag, "'to'");
+        } else if (a.find("eventually")) {
+          as.kind = AssertionSpec::Kind::Eventually;
+          check_keys(a, {"eventually", "min", "max", "by"}, "an 'eventually' assertion", diag);
+          sig("eventually");
+          opt("min", as.min);
+          opt("max", as.max);
+          if (!as.min && !as.max) diag.error(a.mark(), "an 'eventually' assertion needs 'min' and/or 'max'");
+          if (a.find("by")) time_of(a.find("by"), as.by, diag, "'by'");
+        } else if (a.find("settles")) {
+          as.kind = AssertionSpec::Kind::Settles;
+          check_keys(a, {"settles", "target", "band", "by"}, "a 'settles' assertion", diag);
+          sig("settles");
+          if (a.find("target")) number(a.find("target"), as.target, diag, "'target'");
+          if (!number(a.find("band"), as.band, diag, "'band'") && !a.find("band")) diag.error(a.mark(), "a 'settles' assertion needs 'band'");
+          if (!time_of(a.find("by"), as.by, diag, "'by'") && !a.find("by")) diag.error(a.mark(), "a 'settles' assertion needs 'by'");
+        } else if (a.find("max_error")) {
+          as.kind = AssertionSpec::Kind::MaxError;
+          check_keys(a, {"max_error", "reference", "max", "from"}, "a 'max_error' assertion", diag);
+          sig("max_error");
+          if (const Node* r = a.find("reference"); r && r->is_scalar()) as.reference = r->text();
+          else diag.error(a.mark(), "a 'max_error' assertion needs 'reference' (a signal)");
+          if (!number(a.find("max"), as.max_error, diag, "'max'") && !a.find("max")) diag.error(a.mark(), "a 'max_error' assertion needs 'max'");
+          if (a.find("from")) time_of(a.find("from"), as.from, diag, "'from'");
+        } else if (a.find("metric")) {
+          as.kind = AssertionSpec::Kind::Metric;
+          check_keys(a, {"metric", "min", "max"}, "a 'metric' assertion", diag);
+          sig("metric");
+          opt("min", as.min);
+          opt("max", as.max);
+          if (!as.min && !as.max) diag.error(a.mark(), "a 'metric' assertion needs 'min' and/or 'max'");
+        } else {
+          diag.error(a.mark(), "unknown assertion; expected one of 'at', 'always', 'eventually', 'settles', 'max_error', 'metric'");
+          continue;
+        }
+        tc.asserts.push_back(std::move(as));
+      }
+    }
+    out.cases.push_back(std::move(tc));
+  }
+  return diag.error_count() == before;
+}
+
+bool run_test_case(const TestFileSpec& file, const TestCaseSpec& tc, const Registry& reg, const IoRegistry* io,
+                   CaseResult& result, Diagnostics& diag) {
+  const std::size_t before = diag.error_count();
+  result = CaseResult();
+  result.name = tc.name;
+  DiagramDoc doc;
+  if (!load_diagram(file.diagram, reg, doc, diag)) return false;
+  if (!apply_overrides(doc.spec, tc.overrides, diag)) return false;
+  auto d = build_diagram(doc, reg, io, diag);
+  if (!d) return false;
+  Executor ex(*d);
+
+  std::vector<Stimulus> stim;
+  for (const auto& s : tc.stimuli) {
+    Stimulus st;
+    std::string err;
+    if (!d->resolve_signal(doc.resolve(s.signal), st.signal, st.element, err)) {
+      diag.error(s.mark, "stimulus: " + err);
+      continue;
+    }
+    st.linear = s.linear;
+    st.points = s.points;
+    stim.push_back(std::move(st));
+  }
+  // Every assertion is evaluated by one or two metric probes.
+  struct Check {
+    const AssertionSpec* a;
+    MetricProbe p1, p2;
+    bool eventually_hit = false;
+    double eventually_t = 0;
+    int eventually_off = -1;
+  };
+  std::vector<Check> checks;
+  std::vector<MetricProbe> metric_probes;
+  for (const auto& m : doc.metrics) {
+    metric_probes.emplace_back();
+    metric_probes.back().bind(*d, m, diag);
+  }
+  for (const auto& a : tc.asserts) {
+    Check c{&a, {}, {}};
+    MetricSpec m;
+    m.signal = a.kind == AssertionSpec::Kind::Metric ? a.signal : doc.resolve(a.signal);
+    m.mark = a.mark;
+    switch (a.kind) {
+      case AssertionSpec::Kind::At:
+        m.kind = MetricKind::ValueAt;
+        m.at = a.t;
+        c.p1.bind(*d, m, diag);
+        break;
+      case AssertionSpec::Kind::Always: {
+        m.from = a.from;
+        m.to = a.to;
+        m.kind = MetricKind::Max;
+        c.p1.bind(*d, m, diag);
+        m.kind = MetricKind::Min;
+        c.p2.bind(*d, m, diag);
+        break;
+      }
+      case AssertionSpec::Kind::Eventually:
+        resolve_scalar(*d, doc.resolve(a.signal), a.mark, c.eventually_off, diag);
+        break;
+      case AssertionSpec::Kind::Settles:
+        m.kind = MetricKind::SettlingTime;
+        m.target = a.target;
+        m.band = a.band;
+        c.p1.bind(*d, m, diag);
+        break;
+      case AssertionSpec::Kind::MaxError:
+        m.kind = MetricKind::MaxAbs;
+        m.minus = doc.resolve(a.reference);
+        m.from = a.from;
+        c.p1.bind(*d, m, diag);
+        break;
+      case AssertionSpec::Kind::Metric: {
+        bool found = false;
+        for (const auto& mm : doc.metrics) found = found || mm.name == a.signal;
+        if (!found) {
+          std::vector<std::string> names;
+          for (const auto& mm : doc.metrics) names.push_back(mm.name);
+          diag.error(a.mark, "unknown metric '" + a.signal + "'; the diagram defines " + quoted_list(names, " and "));
+        }
+        break;
+      }
+    }
+    checks.push_back(std::move(c));
+  }
+  if (diag.error_count() != before) return false;
+
+  const double duration = tc.duration ? *tc.duration : doc.duration.value_or(1.0);
+  const auto n = scans_for(duration, d->base_period());
+  auto t0 = std::chrono::steady_clock::now();
+  auto arena = ex.arena();
+  SimResult sr = run_virtual(ex, n, stim, [&](double t) {
+    for (auto& p : metric_probes) p.sample(t, arena);
+    for (auto& c : checks) {
+      if (c.a->kind == AssertionSpec::Kind::Eventually) {
+        if (!c.eventually_hit && t <= c.a->by + 1e-12) {
+          double x = arena[static_cast<std::size_t>(c.eventually_off)];
+          if ((!c.a->min || x >= *c.a->min) && (!c.a->max || x <= *c.a->max)) {
+            c.eventually_hit = true;
+            c.eventually_t = t;
+          }
+        }
+        continue;
+      }
+      c.p1.sample(t, arena);
+      if (c.a->kind == AssertionSpec::Kind::Always) c.p2.sample(t, arena);
+    }
+  });
+  result.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.simulated = static_cast<double>(sr.scans) * d->base_period();
+  if (sr.faulted) result.failures.push_back("fault: " + sr.fault);
+  for (auto& c : checks) {
+    const auto& a = *c.a;
+    std::string fail;
+    switch (a.kind) {
+      case AssertionSpec::Kind::At: {
+        double v = c.p1.value();
+        if (std::isnan(v)) fail = "the run ended before t=" + num(a.t) + " s";
+        else if (!(std::abs(v - a.value) <= a.tol)) fail = "found " + num(v);
+        break;
+      }
+      case AssertionSpec::Kind::Always: {
+        double hi = c.p1.value(), lo = c.p2.value();
+        if (!c.p1.sampled()) fail = "no sample in the window";
+        else if (a.max && !(hi <= *a.max)) fail = "maximum " + num(hi) + " > " + num(*a.max);
+        else if (a.min && !(lo >= *a.min)) fail = "minimum " + num(lo) + " < " + num(*a.min);
+        break;
+      }
+      case AssertionSpec::Kind::Eventually:
+        if (!c.eventually_hit) fail = "never reached the band by t=" + num(a.by) + " s";
+        break;
+      case AssertionSpec::Kind::Settles: {
+        double ts = c.p1.value();
+        if (!(ts <= a.by)) fail = std::isinf(ts) ? "did not settle (outside the band at the end)" : "settled at t=" + num(ts) + " s";
+        break;
+      }
+      case AssertionSpec::Kind::MaxError: {
+        double e = c.p1.value();
+        if (!(e <= a.max_error)) fail = "max error " + num(e);
+        break;
+      }
+      case AssertionSpec::Kind::Metric: {
+        double v = std::numeric_limits<double>::quiet_NaN();
+        for (auto& p : metric_probes) if (p.spec().name == a.signal) v = p.value();
+        if ((a.min && !(v >= *a.min)) || (a.max && !(v <= *a.max))) fail = "metric " + a.signal + " = " + num(v);
+        break;
+      }
+    }
+    if (!fail.empty()) result.failures.push_back(a.mark.str() + ": expected " + a.describe() + "; " + fail);
+  }
+  result.passed = result.failures.empty();
+  return true;
+}
+
+}  // namespace plcrt

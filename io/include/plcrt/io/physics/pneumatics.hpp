@@ -1,0 +1,99 @@
+#pragma once
+// Pneumatic building blocks, pure math (no runtime types), SI units throughout:
+// pressures [Pa] absolute, temperatures [K], volumes [m^3], mass flows [kg/s],
+// sonic conductance C [m^3/(s*Pa)] (ISO 6358; 1 dm^3/(s*bar) = 1e-8 m^3/(s*Pa)).
+//
+// Sources (keys of /work/shared/reference/devices-facts.md, copied into docs/devices.md):
+// - ISO 6358 flow characteristic (C, b) with choked and subsonic regions [S8], [S9] (§6b).
+// - Laminar regularisation for p2/p1 -> 1, linear in (1 - p2/p1) above beta_lam [S8] (§6b):
+//   without it d(mdot)/d(p2) is unbounded at p2 = p1 and any explicit integrator rings.
+// - Chamber energy equation of E. Richer, Y. Hurmuzlu, "A High Performance Pneumatic Force
+//   Actuator System: Part I - Nonlinear Mathematical Model", ASME J. Dyn. Sys. Meas. Control
+//   122(3):416-425, 2000 [S11], in the form of [S5] (§6a):
+//     dp/dt = (R T / V) (alpha_in mdot_in - alpha_out mdot_out) - alpha (p / V) dV/dt
+//   with alpha_in = 1.4 (charging), alpha_out = 1.0 (discharging), alpha = 1.2 (piston motion).
+//   Like Richer & Hurmuzlu we take the chamber temperature equal to the supply temperature T.
+#include <algorithm>
+#include <cmath>
+
+namespace plcrt::phys {
+
+// Air as an ideal gas [S5]: R = 287 J/(kg K), k = cp/cv = 1.4.
+inline constexpr double kGasConstantAir = 287.0;
+inline constexpr double kHeatRatioAir = 1.4;
+// ISO 8778 standard reference atmosphere (ANR) used by ISO 6358: T0 = 293.15 K, p0 = 100 kPa,
+// rho0 = 1.185 kg/m^3 (devices-facts §2, C conversion row).
+inline constexpr double kRefTemperature = 293.15;
+inline constexpr double kRefDensity = 1.185;
+// Standard atmosphere, the exhaust pressure [Pa].
+inline constexpr double kAtmosphere = 101325.0;
+
+// One ISO 6358 restriction: sonic conductance C [m^3/(s Pa)], critical pressure ratio b [1],
+// and the pressure ratio above which the laminar (linear) regularisation takes over.
+struct Iso6358 {
+  double C = 0.0;
+  double b = 0.3;
+  double beta_lam = 0.999;  // [S8]: 0.995 ... 0.999
+};
+
+// Mass flow [kg/s] from the upstream pressure p_up to p_down through (C, b) at upstream
+// temperature T_up; zero when p_down >= p_up (use orifice_flow() for the signed form).
+//   choked   (p_down/p_up <= b):  mdot = C p_up rho0 sqrt(T0/T_up)                 [S8], [S9]
+//   subsonic (b < r <= beta_lam): mdot = C p_up rho0 sqrt(T0/T_up) sqrt(1 - ((r-b)/(1-b))^2)
+//   laminar  (beta_lam < r <= 1): the subsonic value at beta_lam, scaled by (1-r)/(1-beta_lam) [S8]
+inline double iso6358_mass_flow(double C, double b, double beta_lam, double p_up, double p_down, double T_up) {
+  if (!(C > 0.0) || !(p_up > p_down) || !(p_up > 0.0)) return 0.0;
+  const double choked = C * p_up * kRefDensity * std::sqrt(kRefTemperature / T_up);
+  const double r = std::max(p_down, 0.0) / p_up;
+  if (r <= b) return choked;
+  const auto subsonic = [&](double ratio) {
+    const double s = (ratio - b) / (1.0 - b);
+    return std::sqrt(std::max(0.0, 1.0 - s * s));
+  };
+  if (r <= beta_lam) return choked * subsonic(r);
+  return choked * subsonic(beta_lam) * (1.0 - r) / (1.0 - beta_lam);
+}
+
+inline double iso6358_mass_flow(const Iso6358& o, double p_up, double p_down, double T_up) {
+  return iso6358_mass_flow(o.C, o.b, o.beta_lam, p_up, p_down, T_up);
+}
+
+// Signed mass flow [kg/s] from side 1 to side 2 (negative: from 2 to 1). Both sides are at the
+// same temperature T here (see the note on Richer & Hurmuzlu above).
+inline double orifice_flow(const Iso6358& o, double p1, double p2, double T) {
+  return p1 >= p2 ? iso6358_mass_flow(o, p1, p2, T) : -iso6358_mass_flow(o, p2, p1, T);
+}
+
+// Two restrictions in series (a cushion throttle behind a valve port): the ISO 6358 series rule
+// for conductances, C = (C1^-2 + C2^-2)^-1/2 (exact for b = 0; the usual approximation otherwise).
+inline double series_conductance(double C1, double C2) {
+  if (!(C1 > 0.0) || !(C2 > 0.0)) return 0.0;
+  return 1.0 / std::sqrt(1.0 / (C1 * C1) + 1.0 / (C2 * C2));
+}
+
+// Polytropic exponents of the chamber energy equation (Richer & Hurmuzlu 2000 via [S5]).
+// alpha_in = alpha_out = alpha = 1 is the isothermal chamber (exact mass balance in p V / (R T)),
+// all = 1.4 the adiabatic one.
+struct Polytropic {
+  double alpha_in = 1.4;   // charging
+  double alpha_out = 1.0;  // discharging
+  double alpha = 1.2;      // compression / expansion by the piston
+};
+
+// dp/dt [Pa/s] of one chamber of volume V [m^3] changing at dVdt [m^3/s], with mass flows in and
+// out [kg/s] (both >= 0), at gas temperature T [K]. Richer & Hurmuzlu 2000, energy equation [S5].
+inline double chamber_pressure_rate(double p, double V, double dVdt, double mdot_in, double mdot_out, double T,
+                                    const Polytropic& n) {
+  return kGasConstantAir * T / V * (n.alpha_in * mdot_in - n.alpha_out * mdot_out) - n.alpha * p / V * dVdt;
+}
+
+// Same, with the net signed flow into the chamber (positive = charging).
+inline double chamber_pressure_rate(double p, double V, double dVdt, double mdot_net, double T, const Polytropic& n) {
+  return mdot_net >= 0.0 ? chamber_pressure_rate(p, V, dVdt, mdot_net, 0.0, T, n)
+                         : chamber_pressure_rate(p, V, dVdt, 0.0, -mdot_net, T, n);
+}
+
+// Ideal-gas mass [kg] in a chamber (for mass-balance checks).
+inline double chamber_mass(double p, double V, double T) { return p * V / (kGasConstantAir * T); }
+
+}  // namespace plcrt::phys

@@ -1,0 +1,93 @@
+#pragma once
+// emulator.muscle_platform: the parallel platform of seed 003 (Zuo & Tao 2016): a moving plate on
+// a central cylinder (rod hinged at the plate centre, yaw held by an auxiliary fixation) and three
+// Festo DMSP-40 muscles at 120 degrees between the plates. Generalized coordinates
+// X = [roll theta_x, pitch theta_y, height z], plate rotation R = Rx(theta_x) Ry(theta_y).
+// Muscle static force: Tondu & Lopez 2000 (devices-facts §7a),
+//   F = pi r0^2 p [a (1 - k eps)^2 - b], a = 3/tan^2 alpha0, b = 1/sin^2 alpha0, eps = (L0 - L)/L0,
+// tension only (F >= 0), with alpha0 and k fitted here to the DMSP-40 data: F(6 bar, eps = 0) =
+// 6000 N [S31] gives alpha0 = 25.3 deg, zero force at 25 % contraction [S30] gives k = 1.446 (Δ).
+// Pressures: proportional pressure valves as first-order lags p' = (p_cmd - p)/tau (time
+// constants assumed; seed 003 only says the cylinder's MPPES has a tank and eq (9) is linear).
+// Dynamics (Lagrange; T = 1/2 (I c^2 + Iz s^2) thx'^2 + 1/2 I thy'^2 + 1/2 m z'^2, c, s of thy):
+//   (I c^2 + Iz s^2) thx'' + 2 (Iz - I) s c thx' thy' = Q_x
+//   I thy'' - (Iz - I) s c thx'^2                     = Q_y
+//   m z''                                           = Q_z
+// with Q = -sum_i F_i dL_i/dX + (F_N - f_N - m g) e_z (virtual work).
+#include <Eigen/Dense>
+#include <array>
+
+#include "plcrt/io/plants/pneumatic_axis.hpp"
+#include "plcrt/runtime/io_module.hpp"
+
+namespace plcrt::plants {
+
+struct MuscleModel {
+  double r0 = 0.020;          // [m] DMSP-40 inner radius (devices-facts §7b)
+  double alpha0 = 0.4416;     // [rad] 25.3 deg, fitted (see above)
+  double k = 1.446;           // end-effect factor, fitted (see above)
+  double length0 = 0.6;       // [m] seed 003 §5
+  double force(double p_gauge, double length) const;
+  // Potential of the force at constant pressure, U(L) = integral of F dL (taut region only).
+  double potential(double p_gauge, double length) const;
+};
+
+struct MusclePlatformConfig {
+  MuscleModel muscle;
+  double base_radius = 0.2;    // [m] attachment radius on the fixed plate (assumed)
+  double plate_radius = 0.2;   // [m] attachment radius on the moving plate (assumed)
+  double plate_mass = 10.0;    // [kg] moving plate + connector (assumed)
+  double piston_mass = 1.0;    // [kg] m_N, piston + rod (assumed)
+  double plate_inertia = 0.16; // I = I_xx = I_yy [kg m^2] (assumed: disc 0.25 m, m R^2/4 ... rounded)
+  double plate_inertia_z = 0.32;
+  double cylinder_area = 5.027e-3;  // 80 mm bore, seed 003 §5
+  double z_min = 0.40, z_max = 0.65; // [m] stroke 0.25 m, seed 003 §5 (mounting assumed)
+  double tau_muscle = 0.05, tau_cylinder = 0.2;  // [s] (assumed)
+  double muscle_damping = 200.0;     // [N s/m] along each muscle (assumed)
+  double cylinder_friction = 20.0;   // [N] Coulomb, regularized over 1 mm/s (assumed)
+  double cylinder_viscous = 50.0;    // [N s/m] (assumed)
+  double rotational_damping = 2.0;   // [N m s] joint (assumed)
+  double supply_gauge = 6e5;
+  double gravity = 9.80665;
+  Eigen::Vector3d initial_pose{0.0, 0.0, 0.40};
+  int substeps = 10;
+  double angle_resolution = 1e-4, height_resolution = 1e-5;  // sensor quantization (assumed)
+};
+
+class MusclePlatformPlant final : public IoModule {
+ public:
+  using State = Eigen::Matrix<double, 10, 1>;  // thx, thy, z, rates (3), p1 p2 p3 pN (gauge)
+  MusclePlatformPlant(std::string name, const MusclePlatformConfig& cfg, double base_period);
+  void read(const ScanInfo& si) override;
+  void write(const ScanInfo& si) override;
+  void write_safe(const ScanInfo& si) override;
+  bool fault_requested() const override { return fault_; }
+  const char* fault_reason() const override { return fault_ ? "emulator.muscle_platform: non-finite state" : ""; }
+  void reset() override;
+
+  void set_commands(const Eigen::Vector4d& p) { cmd_ = p; }
+  bool advance(double dt);
+  const State& state() const { return x_; }
+  State& mutable_state() { return x_; }
+  const MusclePlatformConfig& config() const { return cfg_; }
+  MusclePlatformConfig& mutable_config() { return cfg_; }
+  // Muscle lengths and dL/dX (rows) at a pose.
+  void muscle_geometry(const Eigen::Vector3d& X, Eigen::Vector3d& L, Eigen::Matrix3d& dLdX) const;
+  // Kinetic + gravity + muscle (at current pressures) + cylinder potential: conserved with all
+  // damping off and pressures constant.
+  double total_energy() const;
+
+ private:
+  void derivative(const State& x, State& dx) const;
+  MusclePlatformConfig cfg_;
+  double base_period_;
+  State x_, x0_;
+  Eigen::Vector4d cmd_ = Eigen::Vector4d::Zero();
+  bool fault_ = false;
+  Health health_ = Health::Ok;
+  int ch_cmd_, ch_pose_, ch_len_, ch_pressure_, ch_true_pose_, ch_health_;
+};
+
+IoModuleType muscle_platform_type();
+
+}  // namespace plcrt::plants

@@ -1,0 +1,89 @@
+#pragma once
+// emulator.ph_ldr: the PH-LDR of seed 000 as an I/O module. Three Festo DGC-25-500 rod-less
+// cylinders on MPYE valves drive the carriages of a linear delta robot (ldr_mechanics.hpp); the
+// chamber pressures follow Richer & Hurmuzlu 2000 with ISO 6358 valve flow
+// (plcrt/io/physics/pneumatics.hpp); friction is Stribeck with stick/slip. read() integrates one
+// base period in fixed RK4 substeps with the valve commands latched by the previous write().
+#include <Eigen/Dense>
+#include <array>
+#include <random>
+
+#include "plcrt/io/plants/ldr_mechanics.hpp"
+#include "plcrt/io/plants/pneumatic_axis.hpp"
+#include "plcrt/runtime/io_module.hpp"
+
+namespace plcrt::plants {
+
+struct PhLdrConfig {
+  LdrGeometry geometry;
+  LdrMasses masses;  // platform includes the payload
+  CylinderGeometry cylinder;
+  MpyeValve valve;
+  Stribeck friction;  // at the reference temperature 24 degC
+  double friction_temp_coeff = 0.01;  // relative friction change per K above 24 degC (assumed)
+  phys::Polytropic poly;
+  double temperature = 297.15;        // ambient = gas temperature [K]
+  double supply_abs = 6e5 + phys::kAtmosphere;
+  double atmosphere = phys::kAtmosphere;
+  double q_min = 0.065;               // [m] seed 000 §3.3: minimum q from the 130 mm chain
+  Vec3 initial_p{0.0, 0.0, -0.6425};
+  int substeps = 5;  // 0.2 ms at a 1 kHz scan: RK4 stable for the end stops (h w ~ 0.3) and chambers
+  double encoder_resolution = 1e-6;   // [m] seed 000 §2
+  double temperature_noise = 0.05;    // [K] std dev of the reading (assumed, Pt100 class A band)
+  unsigned long long seed = 1;
+};
+
+class PhLdrPlant final : public IoModule {
+ public:
+  // State: q(3), qdot(3), pA(3), pB(3), cumulative net mass into A(3), into B(3).
+  using State = Eigen::Matrix<double, 18, 1>;
+
+  PhLdrPlant(std::string name, const PhLdrConfig& cfg, double base_period);
+
+  void read(const ScanInfo& si) override;
+  void write(const ScanInfo& si) override;
+  void write_safe(const ScanInfo& si) override;
+  bool fault_requested() const override { return fault_; }
+  const char* fault_reason() const override { return fault_reason_; }
+  void reset() override;
+  std::vector<std::pair<std::string, std::string>> derived() const override;
+
+  // For tests and benchmarks (not the scan path of a diagram): set commands directly, step the
+  // physics, inspect the truth.
+  void set_commands(const Vec3& u) { u_ = u; }
+  bool advance(double dt);  // integrates dt in cfg.substeps RK4 steps; false on a numerical fault
+  const State& state() const { return x_; }
+  State& mutable_state() { return x_; }
+  Vec3 q() const { return x_.segment<3>(0); }
+  Vec3 qdot() const { return x_.segment<3>(3); }
+  Vec3 platform() const { return p_; }
+  Vec3 platform_velocity() const;
+  double gas_energy() const;         // sum over chambers of p V / (alpha - 1) (polytropic potential)
+  double mechanical_energy() const;  // kinetic + gravity potential
+  double chamber_mass(int axis, int side) const;  // side 0 = A, 1 = B
+  const PhLdrConfig& config() const { return cfg_; }
+  std::array<bool, 3> stuck() const { return stuck_; }
+
+ private:
+  bool derivative(const State& x, const Vec3& u, State& dx, Vec3& p_guess) const;
+  bool generalized_force(const State& x, const Vec3& u, Vec3& F, Vec3& dpA, Vec3& dpB, Vec3& mA, Vec3& mB) const;
+  void update_stick(const State& x);
+  void publish();
+
+  PhLdrConfig cfg_;
+  double base_period_;
+  double friction_scale_;
+  State x_, x0_;
+  Vec3 p_ = Vec3::Zero();  // platform position consistent with x_ (FK)
+  Vec3 u_ = Vec3::Constant(5.0);
+  std::array<bool, 3> stuck_{};
+  std::array<double, 3> slide_dir_{};  // sign of the sliding friction during a substep
+  bool fault_ = false;
+  const char* fault_reason_ = "";
+  Health health_ = Health::Ok;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> noise_{0.0, 1.0};
+  int ch_cmd_, ch_q_, ch_temp_, ch_health_, ch_pressure_, ch_true_q_, ch_true_p_, ch_true_qdot_;
+};
+
+}  // namespace plcrt::plants

@@ -1,0 +1,80 @@
+#pragma once
+// Pieces of a valve-driven double-acting cylinder that the multi-body plants couple to their own
+// mechanics: the MPYE 5/3 spool valve as four ISO 6358 restrictions, the two chamber volumes,
+// Stribeck friction, end stops. The flow and chamber equations themselves are the I/O
+// framework's (plcrt/io/physics/pneumatics.hpp: ISO 6358 [S8], Richer & Hurmuzlu 2000 [S11]);
+// only what a multi-body plant needs in a different shape (forces and pressure rates returned
+// separately, the slider integrated by the plant) lives here.
+#include <algorithm>
+#include <cmath>
+
+#include "plcrt/io/physics/pneumatics.hpp"
+
+namespace plcrt::plants {
+
+// Festo MPYE-5-1/8-HF-010-B as a 5/3 proportional spool valve: 0..10 V setpoint, 5 V centre
+// (devices-facts §2, [S4], [S6]). Spool opening x = (u - 5 V)/5 V in [-1, 1]; x > 0 connects
+// supply -> A and B -> exhaust, x < 0 the reverse. Each path is an ISO 6358 restriction with
+// C = C_max |x| on its open side plus a centre leakage C_leak on all four paths (the [S6] fit has
+// A(5 V)/A_max ~ 0.118/3.1 mm^2 ~ 4 %, which is where the default leak fraction comes from).
+struct MpyeValve {
+  double C_max = 6.2e-9;       // [m^3/(s Pa)] devices-facts §2 (Δ from the [S6] area fit)
+  double b = 0.3;              // critical pressure ratio (assumed; [S6] 0.52, [S7] 0.21)
+  double leak_fraction = 0.04;  // C_leak / C_max, see above
+
+  struct Paths {
+    double supply_a, a_exhaust, supply_b, b_exhaust;
+  };
+  Paths paths(double u_volt) const {
+    const double x = std::clamp((u_volt - 5.0) / 5.0, -1.0, 1.0);
+    const double leak = leak_fraction * C_max;
+    const double pos = C_max * std::max(x, 0.0) + leak;
+    const double neg = C_max * std::max(-x, 0.0) + leak;
+    return {pos, neg, neg, pos};
+  }
+};
+
+// Net mass flow [kg/s] into a chamber at p fed from supply ps through C_in and vented to pa
+// through C_out (signed ISO 6358 flows, so backflow into the supply is possible).
+inline double chamber_net_flow(double C_in, double C_out, double b, double ps, double pa, double p, double T) {
+  const phys::Iso6358 in{C_in, b, 0.999}, out{C_out, b, 0.999};
+  return phys::orifice_flow(in, ps, p, T) - phys::orifice_flow(out, p, pa, T);
+}
+
+// Rod-less double-acting cylinder geometry: chamber A grows with the slider position s.
+struct CylinderGeometry {
+  double area = 4.909e-4;      // [m^2] 25 mm bore (devices-facts §1, Δ)
+  double stroke = 0.5;         // [m] DGC-25-500 (type code)
+  double dead_volume = 2.5e-5;  // [m^3] per side incl. port and tubing (assumed; [S7] range)
+  double volume_a(double s) const { return dead_volume + area * s; }
+  double volume_b(double s) const { return dead_volume + area * (stroke - s); }
+};
+
+// Static Stribeck friction (the form of seed 003 eq (5) / [S5]): magnitude of the sliding
+// friction at speed v, F_C + (F_S - F_C) exp(-(v/v_s)^2) + b_v |v|. Sticking is handled by the
+// plant (a Karnopp-style stick/slip switch), not by smoothing the sign function.
+struct Stribeck {
+  double static_force = 50.0;    // F_S [N] (assumed; OSP-P25 theoretical - effective ~ 45 N [S1])
+  double coulomb_force = 35.0;   // F_C [N] (assumed)
+  double stribeck_speed = 0.01;  // v_s [m/s] (assumed)
+  double viscous = 11.6;         // b_v [N s/m] ([S7] example rig)
+  double sliding(double v) const {
+    const double av = std::abs(v);
+    const double e = av / stribeck_speed;
+    return coulomb_force + (static_force - coulomb_force) * std::exp(-e * e) + viscous * av;
+  }
+};
+
+// End stop as a stiff spring-damper acting only in contact (penalty method).
+struct EndStops {
+  double lo = 0.0, hi = 0.5;   // [m]
+  double stiffness = 2e6;      // [N/m] (assumed)
+  double damping = 2e3;        // [N s/m] (assumed)
+  double force(double s, double v) const {
+    if (s < lo) return stiffness * (lo - s) - std::min(damping * v, 0.0);
+    if (s > hi) return -stiffness * (s - hi) - std::max(damping * v, 0.0);
+    return 0.0;
+  }
+};
+
+}  // namespace plcrt::plants

@@ -1,0 +1,161 @@
+#include "plcrt/io/plants/angle_manipulator.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+
+#include "plcrt/io/plants/plant_util.hpp"
+
+namespace plcrt::plants {
+
+AngleManipulatorPlant::AngleManipulatorPlant(std::string name, const AngleManipulatorConfig& cfg, double base_period)
+    : IoModule(std::move(name)), cfg_(cfg), base_period_(base_period) {
+  ch_cmd_ = add_channel({"valve_cmd", Direction::Output, 2, "V", "MPYE setpoints of the two cylinders, 5 V = centre", 5.0});
+  ch_angle_ = add_channel({"angle", Direction::Input, 1, "rad", "arm angle from the encoder (quantized)", 0.0});
+  ch_health_ = add_channel({"health", Direction::Input, 1, "1", "module health code (0 ok)", 0.0});
+  ch_pressure_ = add_channel({"pressure", Direction::Input, 4, "Pa", "gauge pressures A1 B1 A2 B2", 0.0});
+  ch_true_angle_ = add_channel({"true_angle", Direction::Input, 1, "rad", "ground truth angle", 0.0});
+  ch_true_rate_ = add_channel({"true_rate", Direction::Input, 1, "rad/s", "ground truth angular rate", 0.0});
+  const double peq = centre_equilibrium_pressure(cfg_.valve, cfg_.supply_abs, cfg_.atmosphere, cfg_.temperature);
+  x0_ << cfg_.initial_angle, 0.0, peq, peq, peq, peq;
+  reset();
+}
+
+void AngleManipulatorPlant::reset() {
+  x_ = x0_;
+  u_ = {5.0, 5.0};
+  fault_ = false;
+  health_ = Health::Ok;
+}
+
+void AngleManipulatorPlant::derivative(const State& x, State& dx) const {
+  const CylinderGeometry& c = cfg_.cylinder;
+  const double phi = x[0], w = x[1], l = cfg_.lever;
+  const double s = 0.5 * c.stroke + l * phi;  // piston position of both cylinders
+  const double sdot = l * w;
+  // End stops of the cylinders, reflected to the shaft (penalty spring-damper, assumed).
+  // Damping sized for the large reflected mass J/l^2 (~1400 kg with the defaults): zeta ~ 0.7.
+  EndStops stops{0.0, c.stroke, 2e6, 5e4};
+  double torque = 0.0;
+  for (int j = 0; j < 2; ++j) {
+    const double pA = x[2 + 2 * j], pB = x[3 + 2 * j];
+    const auto paths = cfg_.valve.paths(u_[j]);
+    const double T = cfg_.temperature;
+    const double mA = chamber_net_flow(paths.supply_a, paths.a_exhaust, cfg_.valve.b, cfg_.supply_abs, cfg_.atmosphere, pA, T);
+    const double mB = chamber_net_flow(paths.supply_b, paths.b_exhaust, cfg_.valve.b, cfg_.supply_abs, cfg_.atmosphere, pB, T);
+    dx[2 + 2 * j] = phys::chamber_pressure_rate(pA, c.volume_a(s), c.area * sdot, mA, T, cfg_.poly);
+    dx[3 + 2 * j] = phys::chamber_pressure_rate(pB, c.volume_b(s), -c.area * sdot, mB, T, cfg_.poly);
+    torque += l * ((pA - pB) * c.area + stops.force(s, sdot));
+  }
+  dx[0] = w;
+  dx[1] = (torque - cfg_.viscous * w) / cfg_.inertia();  // seed 002 eq (2.1.1), f = c phi'/J
+}
+
+bool AngleManipulatorPlant::advance(double dt) {
+  const int n = std::max(1, cfg_.substeps);
+  const double h = dt / n;
+  State k1, k2, k3, k4;
+  for (int i = 0; i < n; ++i) {
+    derivative(x_, k1);
+    derivative(x_ + 0.5 * h * k1, k2);
+    derivative(x_ + 0.5 * h * k2, k3);
+    derivative(x_ + h * k3, k4);
+    x_ += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+  return x_.allFinite();
+}
+
+void AngleManipulatorPlant::write(const ScanInfo&) {
+  std::span<double> cmd = slot(ch_cmd_);
+  if (cmd.size() < 2) return;
+  Health h = Health::Ok;
+  for (int j = 0; j < 2; ++j) {
+    const double v = cmd[static_cast<std::size_t>(j)];
+    if (!std::isfinite(v)) {
+      u_[j] = 5.0;
+      h = Health::OutOfRange;
+    } else {
+      if (v < 0.0 || v > 10.0) h = Health::OutOfRange;
+      u_[j] = std::clamp(v, 0.0, 10.0);
+    }
+  }
+  if (!fault_) health_ = h;
+}
+
+void AngleManipulatorPlant::write_safe(const ScanInfo&) { u_ = {5.0, 5.0}; }
+
+void AngleManipulatorPlant::read(const ScanInfo&) {
+  if (!fault_ && !advance(base_period_)) {
+    fault_ = true;
+    health_ = Health::Lost;
+    x_ = x0_;
+  }
+  std::span<double> a = slot(ch_angle_), hl = slot(ch_health_), pr = slot(ch_pressure_), ta = slot(ch_true_angle_),
+                    tr = slot(ch_true_rate_);
+  if (a.empty() || hl.empty() || pr.size() < 4 || ta.empty() || tr.empty()) return;
+  const double step = 2.0 * std::numbers::pi / cfg_.encoder_counts;
+  a[0] = step * std::round(x_[0] / step);
+  ta[0] = x_[0];
+  tr[0] = x_[1];
+  for (std::size_t i = 0; i < 4; ++i) pr[i] = x_[2 + static_cast<int>(i)] - cfg_.atmosphere;
+  hl[0] = static_cast<double>(static_cast<int>(health_));
+}
+
+IoModuleType angle_manipulator_type() {
+  IoModuleType t;
+  t.name = "emulator.angle_manipulator";
+  t.summary = "angle manipulator of seed 002 §2: arm driven by two double-acting cylinders through a gear";
+  t.doc =
+      "Output channels: valve_cmd (2, V, safe 5 V). Input channels: angle (rad, encoder quantized), health, "
+      "pressure (4, Pa gauge), true_angle, true_rate. Horizontal arm of length L with mass m at its end, "
+      "pinion lever l, two double-acting cylinders on MPYE valves (ISO 6358), chambers by Richer & Hurmuzlu "
+      "2000; linearized this is seed 002 eq (2.1.1) with V = one chamber volume at mid-stroke.";
+  t.reference = "seed 002 §2.1, eqs (2.1.1)-(2.1.3), Fig. 1; Richer & Hurmuzlu 2000; ISO 6358; devices-facts §2";
+  t.params = {
+      real_param("mass", "kg", "gripper + object mass m (assumed)").def("5 kg").above(0),
+      real_param("arm_length", "m", "arm length L (assumed)").def("0.5 m").above(0),
+      real_param("arm_inertia", "kg*m^2", "inertia beyond m L^2 (assumed 0)").def("0").at_least(0),
+      real_param("lever", "m", "gear lever l (pinion radius, assumed)").def("30 mm").above(0),
+      real_param("bore", "m", "cylinder bore (assumed)").def("32 mm").above(0),
+      real_param("stroke", "m", "cylinder stroke (assumed)").def("100 mm").above(0),
+      real_param("dead_volume", "m^3", "dead volume per chamber (assumed)").def("1e-5").above(0),
+      real_param("viscous", "N*m*s", "viscous friction torque coefficient, f = c phi'/J (assumed)").def("0.5").at_least(0),
+      real_param("temperature", "K", "gas temperature").def("20 degC").range(263.15, 333.15),
+      real_param("initial_angle", "rad", "initial angle (0 = mid-stroke)").def("0 deg"),
+      real_param("encoder_counts", "1", "encoder counts per revolution (assumed)").def("40000").above(0),
+  };
+  append_params(t.params);
+  t.example = {{"mass", "5 kg"}};
+  t.factory = [](const ParamSet& p, const IoContext& c, Diagnostics& d) -> std::unique_ptr<IoModule> {
+    AngleManipulatorConfig cfg;
+    cfg.mass = p.real("mass");
+    cfg.arm_length = p.real("arm_length");
+    cfg.arm_inertia = p.real("arm_inertia");
+    cfg.lever = p.real("lever");
+    const double bore = p.real("bore");
+    cfg.cylinder = {std::numbers::pi * bore * bore / 4.0, p.real("stroke"), p.real("dead_volume")};
+    cfg.viscous = p.real("viscous");
+    cfg.temperature = p.real("temperature");
+    cfg.initial_angle = p.real("initial_angle");
+    cfg.encoder_counts = p.real("encoder_counts");
+    read_pneumatic_params(p, cfg.supply_abs, cfg.valve, cfg.poly, cfg.substeps, cfg.seed);
+    bool ok = true;
+    if (std::abs(cfg.initial_angle) > cfg.angle_limit()) {
+      char b[200];
+      std::snprintf(b, sizeof b, "emulator '%s': initial_angle %.4g rad is beyond the stroke; expected |angle| <= %.4g rad (stroke/2 / lever)",
+                    c.instance.c_str(), cfg.initial_angle, cfg.angle_limit());
+      d.error(p.mark("initial_angle"), b);
+      ok = false;
+    }
+    if (!(c.base_period > 0.0)) {
+      d.error(c.mark, "emulator '" + c.instance + "': base period must be > 0");
+      ok = false;
+    }
+    if (!ok) return nullptr;
+    return std::make_unique<AngleManipulatorPlant>(c.instance, cfg, c.base_period);
+  };
+  return t;
+}
+
+}  // namespace plcrt::plants

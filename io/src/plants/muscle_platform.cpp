@@ -1,0 +1,235 @@
+#include "plcrt/io/plants/muscle_platform.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "plcrt/io/plants/plant_util.hpp"
+
+namespace plcrt::plants {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+double MuscleModel::force(double p, double L) const {
+  const double ta = std::tan(alpha0), sa = std::sin(alpha0);
+  const double a = 3.0 / (ta * ta), b = 1.0 / (sa * sa);
+  const double eps = (length0 - L) / length0;
+  const double s = 1.0 - k * eps;
+  return std::max(0.0, std::numbers::pi * r0 * r0 * std::max(p, 0.0) * (a * s * s - b));
+}
+
+double MuscleModel::potential(double p, double L) const {
+  const double ta = std::tan(alpha0), sa = std::sin(alpha0);
+  const double a = 3.0 / (ta * ta), b = 1.0 / (sa * sa);
+  const double s = 1.0 - k * (length0 - L) / length0;  // ds/dL = k / L0
+  return std::numbers::pi * r0 * r0 * p * (a * length0 * s * s * s / (3.0 * k) - b * L);
+}
+
+MusclePlatformPlant::MusclePlatformPlant(std::string name, const MusclePlatformConfig& cfg, double base_period)
+    : IoModule(std::move(name)), cfg_(cfg), base_period_(base_period) {
+  ch_cmd_ = add_channel({"pressure_cmd", Direction::Output, 4, "Pa",
+                         "gauge pressure setpoints: muscles 1..3, cylinder (safe 0 = vented, plate on its stop)", 0.0});
+  ch_pose_ = add_channel({"pose", Direction::Input, 3, "", "measured roll [rad], pitch [rad], height [m] (quantized; mixed units)", 0.0});
+  ch_len_ = add_channel({"muscle_length", Direction::Input, 3, "m", "muscle lengths (displacement sensors, quantized)", 0.0});
+  ch_pressure_ = add_channel({"pressure", Direction::Input, 4, "Pa", "gauge pressures of muscles 1..3 and cylinder", 0.0});
+  ch_true_pose_ = add_channel({"true_pose", Direction::Input, 3, "", "ground truth roll [rad], pitch [rad], height [m] (mixed units)", 0.0});
+  ch_health_ = add_channel({"health", Direction::Input, 1, "1", "module health code (0 ok)", 0.0});
+  x0_.setZero();
+  x0_.head<3>() = cfg_.initial_pose;
+  reset();
+}
+
+void MusclePlatformPlant::reset() {
+  x_ = x0_;
+  cmd_.setZero();
+  fault_ = false;
+  health_ = Health::Ok;
+}
+
+void MusclePlatformPlant::muscle_geometry(const Vector3d& X, Vector3d& L, Matrix3d& dLdX) const {
+  const double cx = std::cos(X[0]), sx = std::sin(X[0]), cy = std::cos(X[1]), sy = std::sin(X[1]);
+  Matrix3d Rx, Ry, dRx, dRy;
+  Rx << 1, 0, 0, 0, cx, -sx, 0, sx, cx;
+  Ry << cy, 0, sy, 0, 1, 0, -sy, 0, cy;
+  dRx << 0, 0, 0, 0, -sx, -cx, 0, cx, -sx;
+  dRy << -sy, 0, cy, 0, 0, 0, -cy, 0, -sy;
+  for (int i = 0; i < 3; ++i) {
+    const double ang = static_cast<double>(i) * 2.0 * std::numbers::pi / 3.0;
+    const Vector3d u(std::cos(ang), std::sin(ang), 0.0);
+    const Vector3d r = cfg_.plate_radius * u, A = cfg_.base_radius * u;
+    const Vector3d d = Vector3d(0.0, 0.0, X[2]) + Rx * Ry * r - A;
+    L[i] = d.norm();
+    const Vector3d n = d / L[i];
+    dLdX(i, 0) = n.dot(dRx * Ry * r);
+    dLdX(i, 1) = n.dot(Rx * dRy * r);
+    dLdX(i, 2) = n[2];
+  }
+}
+
+void MusclePlatformPlant::derivative(const State& x, State& dx) const {
+  const Vector3d X = x.head<3>(), V = x.segment<3>(3);
+  Vector3d L;
+  Matrix3d dL;
+  muscle_geometry(X, L, dL);
+  const Vector3d Ldot = dL * V;
+  Vector3d Q = Vector3d::Zero();
+  for (int i = 0; i < 3; ++i) {
+    double F = cfg_.muscle.force(x[6 + i], L[i]);
+    if (F > 0.0) F = std::max(0.0, F + cfg_.muscle_damping * Ldot[i]);  // damping only while taut
+    Q -= F * dL.row(i).transpose();
+  }
+  const double m = cfg_.plate_mass + cfg_.piston_mass;
+  const double vz = V[2];
+  const double FN = x[9] * cfg_.cylinder_area;
+  const double fric = cfg_.cylinder_friction * std::tanh(vz / 1e-3) + cfg_.cylinder_viscous * vz;
+  EndStops stops{cfg_.z_min, cfg_.z_max, 2e6, 2e4};
+  Q[2] += FN - fric - m * cfg_.gravity + stops.force(X[2], vz);
+  Q[0] -= cfg_.rotational_damping * V[0];
+  Q[1] -= cfg_.rotational_damping * V[1];
+  const double c = std::cos(X[1]), s = std::sin(X[1]);
+  const double I = cfg_.plate_inertia, Iz = cfg_.plate_inertia_z;
+  dx.head<3>() = V;
+  dx[3] = (Q[0] - 2.0 * (Iz - I) * s * c * V[0] * V[1]) / (I * c * c + Iz * s * s);
+  dx[4] = (Q[1] + (Iz - I) * s * c * V[0] * V[0]) / I;
+  dx[5] = Q[2] / m;
+  for (int i = 0; i < 3; ++i) dx[6 + i] = cfg_.tau_muscle > 0.0 ? (cmd_[i] - x[6 + i]) / cfg_.tau_muscle : 0.0;
+  dx[9] = cfg_.tau_cylinder > 0.0 ? (cmd_[3] - x[9]) / cfg_.tau_cylinder : 0.0;
+}
+
+bool MusclePlatformPlant::advance(double dt) {
+  const int n = std::max(1, cfg_.substeps);
+  const double h = dt / n;
+  State k1, k2, k3, k4;
+  for (int i = 0; i < n; ++i) {
+    derivative(x_, k1);
+    derivative(x_ + 0.5 * h * k1, k2);
+    derivative(x_ + 0.5 * h * k2, k3);
+    derivative(x_ + h * k3, k4);
+    x_ += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+  return x_.allFinite();
+}
+
+double MusclePlatformPlant::total_energy() const {
+  const Vector3d X = x_.head<3>(), V = x_.segment<3>(3);
+  const double c = std::cos(X[1]), s = std::sin(X[1]);
+  const double m = cfg_.plate_mass + cfg_.piston_mass;
+  double e = 0.5 * (cfg_.plate_inertia * c * c + cfg_.plate_inertia_z * s * s) * V[0] * V[0] +
+             0.5 * cfg_.plate_inertia * V[1] * V[1] + 0.5 * m * V[2] * V[2] + m * cfg_.gravity * X[2] -
+             x_[9] * cfg_.cylinder_area * X[2];
+  Vector3d L;
+  Matrix3d dL;
+  muscle_geometry(X, L, dL);
+  for (int i = 0; i < 3; ++i) e += cfg_.muscle.potential(x_[6 + i], L[i]);
+  return e;
+}
+
+void MusclePlatformPlant::write(const ScanInfo&) {
+  std::span<double> c = slot(ch_cmd_);
+  if (c.size() < 4) return;
+  Health h = Health::Ok;
+  for (int i = 0; i < 4; ++i) {
+    const double v = c[static_cast<std::size_t>(i)];
+    if (!std::isfinite(v)) {
+      cmd_[i] = 0.0;
+      h = Health::OutOfRange;
+    } else {
+      if (v < 0.0 || v > cfg_.supply_gauge) h = Health::OutOfRange;
+      cmd_[i] = std::clamp(v, 0.0, cfg_.supply_gauge);
+    }
+  }
+  if (!fault_) health_ = h;
+}
+
+void MusclePlatformPlant::write_safe(const ScanInfo&) { cmd_.setZero(); }
+
+void MusclePlatformPlant::read(const ScanInfo&) {
+  if (!fault_ && !advance(base_period_)) {
+    fault_ = true;
+    health_ = Health::Lost;
+    x_ = x0_;
+  }
+  std::span<double> pose = slot(ch_pose_), len = slot(ch_len_), pr = slot(ch_pressure_), tp = slot(ch_true_pose_),
+                    hl = slot(ch_health_);
+  if (pose.size() < 3 || len.size() < 3 || pr.size() < 4 || tp.size() < 3 || hl.empty()) return;
+  const auto quant = [](double v, double r) { return r > 0.0 ? r * std::round(v / r) : v; };
+  Vector3d L;
+  Matrix3d dL;
+  muscle_geometry(x_.head<3>(), L, dL);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const int j = static_cast<int>(i);
+    tp[i] = x_[j];
+    pose[i] = quant(x_[j], i < 2 ? cfg_.angle_resolution : cfg_.height_resolution);
+    len[i] = quant(L[j], cfg_.height_resolution);
+  }
+  for (std::size_t i = 0; i < 4; ++i) pr[i] = x_[6 + static_cast<int>(i)];
+  hl[0] = static_cast<double>(static_cast<int>(health_));
+}
+
+IoModuleType muscle_platform_type() {
+  IoModuleType t;
+  t.name = "emulator.muscle_platform";
+  t.summary = "parallel platform of seed 003: three pneumatic muscles around a central cylinder (roll, pitch, height)";
+  t.doc =
+      "Output channels: pressure_cmd (4, Pa gauge: muscles 1..3, cylinder; safe 0 = vented). Input channels: pose "
+      "(roll, pitch, height; quantized), muscle_length (3), pressure (4), true_pose, health. Muscle force by "
+      "Tondu & Lopez 2000 fitted to the Festo DMSP-40 (6 kN at 6 bar, 25 % max contraction); pressures follow "
+      "the proportional pressure valves as first-order lags (time constants assumed); plate dynamics by "
+      "Lagrange in roll/pitch/height with the cylinder's Coulomb + viscous friction.";
+  t.reference =
+      "seed 003 (Zuo & Tao, J. Cent. South Univ. 23:2036-2047, 2016, §2, §5: 80 mm cylinder, 0.25 m stroke, "
+      "40 mm muscles of 0.6 m); B. Tondu, P. Lopez, IEEE Control Systems 20(2):15-38, 2000; devices-facts §7";
+  t.params = {
+      real_param("plate_mass", "kg", "moving plate + connector (assumed)").def("10 kg").above(0),
+      real_param("piston_mass", "kg", "cylinder piston + rod m_N (assumed)").def("1 kg").at_least(0),
+      real_param("plate_inertia", "kg*m^2", "roll/pitch inertia about the plate centre (assumed)").def("0.16").above(0),
+      real_param("base_radius", "m", "muscle attachment radius on the fixed plate (assumed)").def("200 mm").above(0),
+      real_param("plate_radius", "m", "muscle attachment radius on the moving plate (assumed)").def("200 mm").above(0),
+      real_param("tau_muscle", "s", "muscle pressure time constant (assumed)").def("50 ms").above(0),
+      real_param("tau_cylinder", "s", "cylinder pressure time constant, MPPES + tank (assumed)").def("200 ms").above(0),
+      real_param("muscle_damping", "N*s/m", "viscous damping along each muscle (assumed)").def("200").at_least(0),
+      real_param("supply_pressure", "Pa", "supply pressure, gauge (muscles rated 0-6 bar [S40])").def("6 bar").range(1e5, 1e6),
+      vector_param("initial_pose", "1", "initial roll [rad], pitch [rad], height [m]").def("[0, 0, 0.40]"),
+      int_param("substeps", "fixed RK4 substeps per base period").def("10").range(1, 1000),
+  };
+  t.example = {{"plate_mass", "10 kg"}};
+  t.factory = [](const ParamSet& p, const IoContext& c, Diagnostics& d) -> std::unique_ptr<IoModule> {
+    MusclePlatformConfig cfg;
+    cfg.plate_mass = p.real("plate_mass");
+    cfg.piston_mass = p.real("piston_mass");
+    cfg.plate_inertia = p.real("plate_inertia");
+    cfg.plate_inertia_z = 2.0 * cfg.plate_inertia;  // thin disc: Iz = 2 I
+    cfg.base_radius = p.real("base_radius");
+    cfg.plate_radius = p.real("plate_radius");
+    cfg.tau_muscle = p.real("tau_muscle");
+    cfg.tau_cylinder = p.real("tau_cylinder");
+    cfg.muscle_damping = p.real("muscle_damping");
+    cfg.supply_gauge = p.real("supply_pressure");
+    cfg.substeps = static_cast<int>(p.integer("substeps"));
+    bool ok = true;
+    const auto& ip = p.vec("initial_pose");
+    if (ip.size() != 3) {
+      d.error(p.mark("initial_pose"), "emulator '" + c.instance + "': initial_pose has " + std::to_string(ip.size()) +
+                                          " elements; expected 3 (roll, pitch, height)");
+      return nullptr;
+    }
+    cfg.initial_pose = {ip[0], ip[1], ip[2]};
+    if (ip[2] < cfg.z_min || ip[2] > cfg.z_max || std::abs(ip[0]) > 0.5 || std::abs(ip[1]) > 0.5) {
+      d.error(p.mark("initial_pose"), "emulator '" + c.instance + "': initial_pose [" + std::to_string(ip[0]) + ", " +
+                                          std::to_string(ip[1]) + ", " + std::to_string(ip[2]) +
+                                          "] is outside the workspace; expected |roll|, |pitch| <= 0.5 rad and "
+                                          "height within [0.40, 0.65] m");
+      ok = false;
+    }
+    if (!(c.base_period > 0.0)) {
+      d.error(c.mark, "emulator '" + c.instance + "': base period must be > 0");
+      ok = false;
+    }
+    if (!ok) return nullptr;
+    return std::make_unique<MusclePlatformPlant>(c.instance, cfg, c.base_period);
+  };
+  return t;
+}
+
+}  // namespace plcrt::plants

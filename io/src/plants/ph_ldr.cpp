@@ -1,0 +1,253 @@
+#include "plcrt/io/plants/ph_ldr.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "plcrt/io/plants/plant_util.hpp"
+
+namespace plcrt::plants {
+
+PhLdrPlant::PhLdrPlant(std::string name, const PhLdrConfig& cfg, double base_period)
+    : IoModule(std::move(name)), cfg_(cfg), base_period_(base_period), rng_(cfg.seed) {
+  ch_cmd_ = add_channel({"valve_cmd", Direction::Output, 3, "V",
+                         "MPYE setpoints, 0..10 V, 5 V = closed centre (safe value)", 5.0});
+  ch_q_ = add_channel({"q", Direction::Input, 3, "m", "carriage positions from the 1 um encoders (quantized)", 0.0});
+  ch_temp_ = add_channel({"temperature", Direction::Input, 1, "K", "ambient temperature reading (seeded noise)", 0.0});
+  ch_health_ = add_channel({"health", Direction::Input, 1, "1", "module health code (0 ok, see Health)", 0.0});
+  ch_pressure_ = add_channel({"pressure", Direction::Input, 6, "Pa",
+                              "chamber gauge pressures A1 B1 A2 B2 A3 B3 (SDE1 sensors, unquantized)", 0.0});
+  ch_true_q_ = add_channel({"true_q", Direction::Input, 3, "m", "ground truth carriage positions", 0.0});
+  ch_true_p_ = add_channel({"true_p", Direction::Input, 3, "m", "ground truth platform position x y z", 0.0});
+  ch_true_qdot_ = add_channel({"true_qdot", Direction::Input, 3, "m/s", "ground truth carriage velocities", 0.0});
+  // The seed's temperature effect (seed 000 §4: the NNPC compensates 24 vs 28 degC) is taken as
+  // friction of the seals falling linearly with temperature (coefficient assumed); the flow's
+  // own sqrt(T0/T) dependence comes from ISO 6358.
+  friction_scale_ = std::max(0.0, 1.0 - cfg_.friction_temp_coeff * (cfg_.temperature - 297.15));
+
+  Vec3 q0;
+  ldr_ik(cfg_.geometry, cfg_.initial_p, q0);  // reachability checked by the factory
+  const double peq = centre_equilibrium_pressure(cfg_.valve, cfg_.supply_abs, cfg_.atmosphere, cfg_.temperature);
+  x0_.setZero();
+  x0_.segment<3>(0) = q0;
+  x0_.segment<3>(6).setConstant(peq);
+  x0_.segment<3>(9).setConstant(peq);
+  reset();
+}
+
+void PhLdrPlant::reset() {
+  x_ = x0_;
+  ldr_fk(cfg_.geometry, x_.segment<3>(0), p_);
+  u_ = Vec3::Constant(5.0);
+  const bool can_stick = cfg_.friction.static_force * friction_scale_ > 0.0;
+  stuck_ = {can_stick, can_stick, can_stick};
+  slide_dir_ = {0.0, 0.0, 0.0};
+  fault_ = false;
+  fault_reason_ = "";
+  health_ = Health::Ok;
+  rng_.seed(cfg_.seed);
+  noise_.reset();
+}
+
+std::vector<std::pair<std::string, std::string>> PhLdrPlant::derived() const {
+  const Vec3 q0 = x0_.segment<3>(0);
+  return {{"initial_q", "[" + std::to_string(q0[0]) + ", " + std::to_string(q0[1]) + ", " + std::to_string(q0[2]) + "]"},
+          {"centre_pressure", std::to_string(x0_[6]) + " Pa (abs)"},
+          {"friction_scale", std::to_string(friction_scale_)},
+          {"substep", std::to_string(base_period_ / cfg_.substeps) + " s"}};
+}
+
+// Cylinder forces (pressure + end stop) and chamber rates, no friction.
+bool PhLdrPlant::generalized_force(const State& x, const Vec3& u, Vec3& F, Vec3& dpA, Vec3& dpB, Vec3& mA,
+                                   Vec3& mB) const {
+  const CylinderGeometry& c = cfg_.cylinder;
+  EndStops stops{cfg_.q_min, c.stroke, 2e6, 2e3};
+  for (int i = 0; i < 3; ++i) {
+    const double s = x[i], v = x[3 + i], pA = x[6 + i], pB = x[9 + i];
+    const auto paths = cfg_.valve.paths(u[i]);
+    const double T = cfg_.temperature;
+    mA[i] = chamber_net_flow(paths.supply_a, paths.a_exhaust, cfg_.valve.b, cfg_.supply_abs, cfg_.atmosphere, pA, T);
+    mB[i] = chamber_net_flow(paths.supply_b, paths.b_exhaust, cfg_.valve.b, cfg_.supply_abs, cfg_.atmosphere, pB, T);
+    // The slider may travel into the penalty zone of an end stop; the chamber volumes are kept
+    // positive there (the dead volume is much larger than the penetration).
+    const double VA = c.volume_a(s), VB = c.volume_b(s);
+    if (!(VA > 0.0) || !(VB > 0.0)) return false;
+    dpA[i] = phys::chamber_pressure_rate(pA, VA, c.area * v, mA[i], T, cfg_.poly);
+    dpB[i] = phys::chamber_pressure_rate(pB, VB, -c.area * v, mB[i], T, cfg_.poly);
+    F[i] = (pA - pB) * c.area + stops.force(s, v);
+  }
+  return true;
+}
+
+bool PhLdrPlant::derivative(const State& x, const Vec3& u, State& dx, Vec3& p) const {
+  const Vec3 q = x.segment<3>(0), qd = x.segment<3>(3);
+  if (!ldr_fk(cfg_.geometry, q, p)) return false;
+  LdrDynamics dyn;
+  if (!ldr_dynamics(cfg_.geometry, cfg_.masses, q, p, qd, dyn)) return false;
+  Vec3 F, dpA, dpB, mA, mB;
+  if (!generalized_force(x, u, F, dpA, dpB, mA, mB)) return false;
+  Mat3 A = dyn.M;
+  Vec3 rhs = F - dyn.bias;
+  for (int i = 0; i < 3; ++i) {
+    if (stuck_[static_cast<std::size_t>(i)]) {
+      // Sticking (Karnopp): the axis is held, friction supplies whatever keeps qddot_i = 0.
+      A.row(i) = Vec3::Unit(i).transpose();
+      rhs[i] = 0.0;
+    } else {
+      rhs[i] -= slide_dir_[static_cast<std::size_t>(i)] * friction_scale_ * cfg_.friction.sliding(qd[i]);
+    }
+  }
+  const Vec3 qdd = A.inverse() * rhs;
+  for (int i = 0; i < 3; ++i) {
+    const bool st = stuck_[static_cast<std::size_t>(i)];
+    dx[i] = st ? 0.0 : qd[i];
+    dx[3 + i] = st ? 0.0 : qdd[i];
+  }
+  dx.segment<3>(6) = dpA;
+  dx.segment<3>(9) = dpB;
+  dx.segment<3>(12) = mA;
+  dx.segment<3>(15) = mB;
+  return dx.allFinite();
+}
+
+// Stick/slip decisions at the start of a substep: a stuck axis breaks away when the friction
+// needed to hold it exceeds the (temperature-scaled) static friction.
+void PhLdrPlant::update_stick(const State& x) {
+  const double fs = cfg_.friction.static_force * friction_scale_;
+  for (int i = 0; i < 3; ++i) {
+    const double v = x[3 + i];
+    if (v != 0.0) {
+      slide_dir_[static_cast<std::size_t>(i)] = v > 0.0 ? 1.0 : -1.0;
+      stuck_[static_cast<std::size_t>(i)] = false;  // a moving axis is sliding by definition
+    }
+  }
+  bool any = false;
+  for (bool s : stuck_) any = any || s;
+  if (!any) return;
+  const Vec3 q = x.segment<3>(0), qd = x.segment<3>(3);
+  Vec3 p;
+  LdrDynamics dyn;
+  Vec3 F, dpA, dpB, mA, mB;
+  if (!ldr_fk(cfg_.geometry, q, p) || !ldr_dynamics(cfg_.geometry, cfg_.masses, q, p, qd, dyn) ||
+      !generalized_force(x, u_, F, dpA, dpB, mA, mB))
+    return;
+  Mat3 A = dyn.M;
+  Vec3 rhs = F - dyn.bias;
+  for (int i = 0; i < 3; ++i) {
+    if (stuck_[static_cast<std::size_t>(i)]) {
+      A.row(i) = Vec3::Unit(i).transpose();
+      rhs[i] = 0.0;
+    } else {
+      rhs[i] -= slide_dir_[static_cast<std::size_t>(i)] * friction_scale_ * cfg_.friction.sliding(qd[i]);
+    }
+  }
+  const Vec3 qdd = A.inverse() * rhs;
+  const Vec3 drive = (F - dyn.bias) - (dyn.M * qdd - dyn.M.diagonal().cwiseProduct(qdd));
+  for (int i = 0; i < 3; ++i) {
+    auto& st = stuck_[static_cast<std::size_t>(i)];
+    if (st && std::abs(drive[i]) > fs) {
+      st = false;
+      slide_dir_[static_cast<std::size_t>(i)] = drive[i] > 0.0 ? 1.0 : -1.0;
+    }
+  }
+}
+
+bool PhLdrPlant::advance(double dt) {
+  const int n = std::max(1, cfg_.substeps);
+  const double h = dt / n;
+  const double fs = cfg_.friction.static_force * friction_scale_;
+  State k1, k2, k3, k4;
+  Vec3 p;
+  for (int s = 0; s < n; ++s) {
+    update_stick(x_);
+    // Classical RK4 on (q, qdot, pA, pB, mass counters), commands held over the period.
+    if (!derivative(x_, u_, k1, p)) return false;
+    if (!derivative(x_ + 0.5 * h * k1, u_, k2, p)) return false;
+    if (!derivative(x_ + 0.5 * h * k2, u_, k3, p)) return false;
+    if (!derivative(x_ + h * k3, u_, k4, p)) return false;
+    x_ += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    for (int i = 0; i < 3; ++i) {
+      auto& st = stuck_[static_cast<std::size_t>(i)];
+      const double dir = slide_dir_[static_cast<std::size_t>(i)];
+      // Velocity reversal while sliding: friction would reverse too, so the axis sticks.
+      if (!st && fs > 0.0 && dir != 0.0 && x_[3 + i] * dir < 0.0) {
+        x_[3 + i] = 0.0;
+        st = true;
+      }
+    }
+  }
+  if (!ldr_fk(cfg_.geometry, x_.segment<3>(0), p_) || !x_.allFinite()) return false;
+  return true;
+}
+
+Vec3 PhLdrPlant::platform_velocity() const {
+  LdrDynamics dyn;
+  if (!ldr_dynamics(cfg_.geometry, cfg_.masses, x_.segment<3>(0), p_, x_.segment<3>(3), dyn)) return Vec3::Zero();
+  return dyn.pdot;
+}
+
+double PhLdrPlant::gas_energy() const {
+  double e = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    e += x_[6 + i] * cfg_.cylinder.volume_a(x_[i]) + x_[9 + i] * cfg_.cylinder.volume_b(x_[i]);
+  }
+  return e / (cfg_.poly.alpha - 1.0);
+}
+
+double PhLdrPlant::mechanical_energy() const {
+  return ldr_mechanical_energy(cfg_.masses, x_.segment<3>(3), platform_velocity(), p_);
+}
+
+double PhLdrPlant::chamber_mass(int axis, int side) const {
+  const double s = x_[axis];
+  const double V = side == 0 ? cfg_.cylinder.volume_a(s) : cfg_.cylinder.volume_b(s);
+  return phys::chamber_mass(x_[6 + 3 * side + axis], V, cfg_.temperature);
+}
+
+void PhLdrPlant::write(const ScanInfo&) {
+  std::span<double> cmd = slot(ch_cmd_);
+  if (cmd.size() < 3) return;  // unbound (a module stepped by hand in a test)
+  Health h = Health::Ok;
+  for (int i = 0; i < 3; ++i) {
+    const double v = cmd[static_cast<std::size_t>(i)];
+    if (!std::isfinite(v)) {
+      u_[i] = 5.0;  // never pass a non-finite value to the valve: closed centre
+      h = Health::OutOfRange;
+    } else {
+      if (v < 0.0 || v > 10.0) h = Health::OutOfRange;
+      u_[i] = std::clamp(v, 0.0, 10.0);
+    }
+  }
+  if (!fault_) health_ = h;
+}
+
+void PhLdrPlant::write_safe(const ScanInfo&) { u_ = Vec3::Constant(5.0); }
+
+void PhLdrPlant::read(const ScanInfo&) {
+  if (!fault_ && !advance(base_period_)) {
+    fault_ = true;
+    fault_reason_ = "emulator.ph_ldr: the integration left the workspace or became non-finite";
+    health_ = Health::Lost;
+  }
+  publish();
+}
+
+void PhLdrPlant::publish() {
+  const double res = cfg_.encoder_resolution;
+  std::span<double> q = slot(ch_q_), tq = slot(ch_true_q_), tp = slot(ch_true_p_), tv = slot(ch_true_qdot_),
+                    pr = slot(ch_pressure_);
+  if (q.size() < 3 || tq.size() < 3 || tp.size() < 3 || tv.size() < 3 || pr.size() < 6) return;  // unbound
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double qi = x_[static_cast<int>(i)];
+    q[i] = res > 0.0 ? res * std::round(qi / res) : qi;
+    tq[i] = qi;
+    tp[i] = p_[static_cast<int>(i)];
+    tv[i] = x_[3 + static_cast<int>(i)];
+    pr[2 * i] = x_[6 + static_cast<int>(i)] - cfg_.atmosphere;
+    pr[2 * i + 1] = x_[9 + static_cast<int>(i)] - cfg_.atmosphere;
+  }
+  if (slot(ch_temp_).empty() || slot(ch_health_).empty()) return;
+  slot(ch_temp_)[0] = cfg_.temperature + cfg_.temperature_noise * noise_(rng_);
+  slot(ch_health_)[0] = static_cast<double>(static_cast<int>(health_));
+}
+
+}  // namespace plcrt::plants

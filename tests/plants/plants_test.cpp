@@ -1,0 +1,442 @@
+// Tests of the multi-body plant emulators against independent references: closed-form
+// kinematics and the paper's own FK formulas, finite differences, conservation laws, a hand
+// computation of the static equilibrium, and the linearized model of seed 002 eq (2.1.2).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "plcrt/io/plants/angle_manipulator.hpp"
+#include "plcrt/io/plants/ldr_mechanics.hpp"
+#include "plcrt/io/plants/muscle_platform.hpp"
+#include "plcrt/io/plants/ph_ldr.hpp"
+#include "plcrt/io/standard.hpp"
+#include "plcrt/runtime/node.hpp"
+
+using namespace plcrt;
+using namespace plcrt::plants;
+
+namespace {
+
+const LdrGeometry G;
+
+std::unique_ptr<IoModule> build(const std::string& type, const std::vector<std::pair<std::string, std::string>>& params,
+                                std::string* errors = nullptr, double base = 0.001) {
+  IoRegistry reg;
+  register_plant_modules(reg);
+  const IoModuleType* t = reg.find(type);
+  if (!t) return nullptr;
+  Diagnostics diag;
+  auto file = std::make_shared<const std::string>("plant.yaml");
+  std::vector<Node::Entry> given;
+  int line = 1;
+  for (const auto& [k, v] : params) {
+    SourceMark m{file, line++, 7};
+    Node n;
+    if (!parse_flow(v, m, n)) return nullptr;
+    given.push_back({k, m, n});
+  }
+  ParamSet ps;
+  SourceMark bm{file, 0, 0};
+  std::unique_ptr<IoModule> mod;
+  if (build_params(t->params, given, bm, "io 'plant' (" + type + ")", ps, diag))
+    mod = t->factory(ps, IoContext{"plant", bm, base, ""}, diag);
+  if (errors) *errors = diag.str();
+  return diag.has_errors() ? nullptr : std::move(mod);
+}
+
+PhLdrConfig frictionless_closed() {
+  PhLdrConfig c;
+  c.friction = {0.0, 0.0, 0.01, 0.0};
+  c.valve.leak_fraction = 0.0;
+  return c;
+}
+
+}  // namespace
+
+// ---- kinematics ----------------------------------------------------------------------------
+TEST(LdrKinematics, IkFkRoundTripAndPaperFormulas) {
+  for (double x : {-0.08, 0.0, 0.05}) {
+    for (double y : {-0.06, 0.0, 0.07}) {
+      for (double z : {-0.55, -0.64}) {
+        const Vec3 p(x, y, z);
+        Vec3 q, back;
+        ASSERT_TRUE(ldr_ik(G, p, q));
+        for (int i = 0; i < 3; ++i)
+          EXPECT_NEAR((p + G.r * ldr_rail(i) - q[i] * ldr_rail(i)).norm(), G.l, 1e-12);  // eq (3)
+        ASSERT_TRUE(ldr_fk(G, q, back));
+        EXPECT_NEAR((back - p).norm(), 0.0, 1e-10);
+        // Seed 000 eqs (12), (13) as printed, an independent closed form.
+        const double r = G.r, q1 = q[0], q2 = q[1], q3 = q[2];
+        const double den = q1 * q2 + q1 * q3 + q2 * q3 - 2 * r * q1 - 2 * r * q2 - 2 * r * q3 + 3 * r * r;
+        const double xp = (q2 + q3 - 2 * r) * (q1 * q1 - 2 * r * q1 - q2 * q3 + r * q2 + r * q3) / (2 * den);
+        const double yp = (q2 - q3) * (2 * q1 * q2 + 2 * q1 * q3 + q2 * q3 - 6 * r * q1 - 3 * r * q2 - 3 * r * q3 + q1 * q1 + 6 * r * r) /
+                          (2 * std::sqrt(3.0) * den);
+        EXPECT_NEAR(back[0], xp, 1e-10);
+        EXPECT_NEAR(back[1], yp, 1e-10);
+        // eq (9), first line, as printed
+        EXPECT_NEAR(q1, x + r + std::sqrt(G.l * G.l - y * y - z * z), 1e-12);
+      }
+    }
+  }
+}
+
+TEST(LdrKinematics, JacobianMatchesFiniteDifferencesAndH32IsQ3) {
+  const Vec3 p(0.04, -0.05, -0.6);
+  Vec3 q;
+  ASSERT_TRUE(ldr_ik(G, p, q));
+  const Mat3 J = ldr_jacobian(G, q, p);
+  const double h = 1e-6;
+  for (int k = 0; k < 3; ++k) {
+    Vec3 qp, qm;
+    ldr_ik(G, p + h * Vec3::Unit(k), qp);
+    ldr_ik(G, p - h * Vec3::Unit(k), qm);
+    const Vec3 col = (qp - qm) / (2 * h);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(J(i, k), col[i], 1e-7) << i << "," << k;
+  }
+  // The printed h32 (with q2) disagrees with the finite difference; the q3 form agrees.
+  const double d33 = -2 * q[2] + 2 * G.r - p[0] - std::sqrt(3.0) * p[1];
+  const double h32_q3 = std::sqrt(3.0) * q[2] - std::sqrt(3.0) * G.r + 2 * p[1];
+  const double h32_q2 = std::sqrt(3.0) * q[1] - std::sqrt(3.0) * G.r + 2 * p[1];
+  EXPECT_NEAR(h32_q3 / d33, J(2, 1), 1e-9);
+  EXPECT_GT(std::abs(h32_q2 / d33 - J(2, 1)), 1e-3);
+}
+
+TEST(LdrDynamicsTest, KdotQdotMatchesFiniteDifferenceOfPlatformVelocity) {
+  // pddot = K qddot + Kdot qdot: with qddot = 0 (constant qdot) the platform acceleration from
+  // FK by central differences must equal Kdot qdot = -(bias/m_P - ...) -> check via K(t).
+  const Vec3 p0(0.03, 0.02, -0.62), qd(0.1, -0.05, 0.07);
+  Vec3 q0;
+  ldr_ik(G, p0, q0);
+  const double h = 1e-4;
+  Vec3 pm, pc, pp;
+  ldr_fk(G, q0 - h * qd, pm);
+  ldr_fk(G, q0, pc);
+  ldr_fk(G, q0 + h * qd, pp);
+  const Vec3 acc_fd = (pp - 2 * pc + pm) / (h * h);
+  LdrMasses m;
+  m.gravity = 0.0;
+  LdrDynamics dyn;
+  ASSERT_TRUE(ldr_dynamics(G, m, q0, pc, qd, dyn));
+  // bias = m_P K^T (Kdot qdot) with g = 0  ->  Kdot qdot = (m_P K^T)^-1 bias
+  const Vec3 kdq = (m.platform_eff() * dyn.K.transpose()).inverse() * dyn.bias;
+  EXPECT_NEAR((kdq - acc_fd).norm(), 0.0, 1e-5 * (1.0 + acc_fd.norm()));
+  EXPECT_NEAR((dyn.pdot - (pp - pm) / (2 * h)).norm(), 0.0, 1e-8);
+}
+
+// ---- PH-LDR plant ---------------------------------------------------------------------------
+TEST(PhLdr, EnergyConservedFrictionOffValvesClosed) {
+  PhLdrPlant plant("p", frictionless_closed(), 0.001);
+  plant.mutable_state().segment<3>(3) = Vec3(0.05, -0.03, 0.02);  // a kick
+  const double e0 = plant.mechanical_energy() + plant.gas_energy();
+  double worst = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    ASSERT_TRUE(plant.advance(0.001));
+    worst = std::max(worst, std::abs(plant.mechanical_energy() + plant.gas_energy() - e0));
+  }
+  // Kinetic energy of the kick ~ 2 mJ; total (gas) energy ~ 60 J. Drift must be tiny vs the kick.
+  EXPECT_LT(worst, 1e-6) << "e0 = " << e0;
+  EXPECT_GT(plant.qdot().norm(), 0.0);  // it did move (gas springs oscillate)
+}
+
+TEST(PhLdr, ArmLengthsStayLWhileDriven) {
+  PhLdrConfig c;
+  PhLdrPlant plant("p", c, 0.001);
+  plant.set_commands(Vec3(7.0, 4.0, 5.5));
+  for (int k = 0; k < 400; ++k) ASSERT_TRUE(plant.advance(0.001));
+  EXPECT_GT((plant.q() - plant.config().initial_p).norm(), 0.0);
+  const Vec3 p = plant.platform(), q = plant.q();
+  EXPECT_GT(std::abs(q[0] - q[1]), 1e-3);  // axes moved differently
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR((p + G.r * ldr_rail(i) - q[i] * ldr_rail(i)).norm(), G.l, 1e-12);
+}
+
+TEST(PhLdr, StaticEquilibriumUnderGravityMatchesHandComputation) {
+  // At the symmetric point q1 = q2 = q3 = q, virtual work for a common dq: 3 F dq = m_P g dz,
+  // and (q - r)^2 + z^2 = l^2 gives dz/dq = (q - r)/|z|, so F = m_P g (q - r) / (3 |z|).
+  auto run = [](double factor) {
+    PhLdrConfig c = frictionless_closed();
+    PhLdrPlant plant("p", c, 0.001);
+    const double q = plant.q()[0], z = plant.platform()[2];
+    const double mP = c.masses.platform + 1.5 * c.masses.arm;
+    const double F = mP * c.masses.gravity * (q - c.geometry.r) / (3.0 * std::abs(z));
+    const double dp = factor * F / c.cylinder.area;
+    auto& x = plant.mutable_state();
+    for (int i = 0; i < 3; ++i) {
+      x[6 + i] += 0.5 * dp;
+      x[9 + i] -= 0.5 * dp;
+    }
+    const Vec3 q0 = plant.q();
+    double dev = 0.0;
+    for (int k = 0; k < 300; ++k) {
+      plant.advance(0.001);
+      dev = std::max(dev, (plant.q() - q0).norm());
+    }
+    return dev;
+  };
+  EXPECT_LT(run(1.0), 1e-9);
+  EXPECT_GT(run(1.3), 1e-6);  // a wrong hand force would move it
+  EXPECT_GT(run(0.0), 1e-5);
+}
+
+TEST(PhLdr, MassBalancePerChamberIsothermal) {
+  PhLdrConfig c;
+  c.poly = {1.0, 1.0, 1.0};  // isothermal: m = pV/(RT) exactly, so the mass balance is exact
+  PhLdrPlant plant("p", c, 0.001);
+  plant.set_commands(Vec3(8.0, 2.5, 6.0));
+  double m0[3][2];
+  for (int i = 0; i < 3; ++i)
+    for (int s = 0; s < 2; ++s) m0[i][s] = plant.chamber_mass(i, s);
+  for (int k = 0; k < 300; ++k) ASSERT_TRUE(plant.advance(0.001));
+  for (int i = 0; i < 3; ++i) {
+    for (int s = 0; s < 2; ++s) {
+      const double flowed = plant.state()[12 + 3 * s + i];
+      EXPECT_GT(std::abs(flowed), 1e-6);
+      EXPECT_NEAR(plant.chamber_mass(i, s) - m0[i][s], flowed, 1e-9 * (1.0 + std::abs(flowed)) + 1e-11);
+    }
+  }
+}
+
+TEST(PhLdr, PressuresStayBetweenAtmosphereAndSupply) {
+  // Filling and venting alone (carriages held by a large breakaway force) can never leave
+  // [atmosphere, supply]. While moving, the piston may compress a chamber above supply (real:
+  // the valve then flows back into the supply), bounded here by a few percent.
+  for (bool held : {true, false}) {
+    PhLdrConfig c;
+    if (held) c.friction = {1e6, 1e6, 0.01, 0.0};
+    PhLdrPlant plant("p", c, 0.001);
+    double hi = 0.0, lo = 1e9;
+    for (int k = 0; k < 3000; ++k) {
+      const double u = (k / 250) % 2 ? 10.0 : 0.0;  // bang-bang, full opening
+      plant.set_commands(Vec3(u, 10.0 - u, u));
+      ASSERT_TRUE(plant.advance(0.001));
+      for (int j = 6; j < 12; ++j) {
+        hi = std::max(hi, plant.state()[j]);
+        lo = std::min(lo, plant.state()[j]);
+      }
+    }
+    EXPECT_GE(lo, c.atmosphere - 1.0) << held;
+    if (held) {
+      EXPECT_LE(hi, c.supply_abs + 1.0);
+      EXPECT_GT(hi, c.supply_abs - 1e3);  // and it does fill to supply
+    } else {
+      EXPECT_LE(hi, 1.03 * c.supply_abs);
+    }
+  }
+}
+
+TEST(PhLdr, FrictionHoldsBelowBreakawayAndSlipsAbove) {
+  auto run = [](double factor) {
+    PhLdrConfig c;
+    c.valve.leak_fraction = 0.0;
+    PhLdrPlant plant("p", c, 0.001);
+    const double dp = factor * c.friction.static_force / c.cylinder.area;
+    plant.mutable_state()[6] += 0.5 * dp;
+    plant.mutable_state()[9] -= 0.5 * dp;
+    const Vec3 q0 = plant.q();
+    for (int k = 0; k < 200; ++k) plant.advance(0.001);
+    return std::abs(plant.q()[0] - q0[0]);
+  };
+  EXPECT_EQ(run(0.8), 0.0);  // stuck exactly (Karnopp)
+  EXPECT_GT(run(1.3), 1e-4);
+}
+
+TEST(PhLdr, EnergyDissipatedNotCreatedWithFriction) {
+  PhLdrConfig c;
+  c.valve.leak_fraction = 0.0;
+  PhLdrPlant plant("p", c, 0.001);
+  plant.mutable_state().segment<3>(3) = Vec3(0.2, -0.1, 0.15);
+  plant.mutable_state()[6] += 1e5;  // and a pressure imbalance
+  double prev = plant.mechanical_energy() + plant.gas_energy();
+  for (int k = 0; k < 500; ++k) {
+    plant.advance(0.001);
+    const double e = plant.mechanical_energy() + plant.gas_energy();
+    EXPECT_LE(e, prev + 1e-9);
+    prev = e;
+  }
+}
+
+TEST(PhLdr, ModuleLockstepDeterministicAndReset) {
+  auto m = build("emulator.ph_ldr", {{"payload", "1 kg"}});
+  ASSERT_TRUE(m);
+  std::vector<std::vector<double>> buf;
+  for (const auto& ch : m->channels()) buf.emplace_back(static_cast<std::size_t>(ch.size), 0.0);
+  for (std::size_t i = 0; i < buf.size(); ++i) m->bind(static_cast<int>(i), buf[i]);
+  const int cmd = m->channel_index("valve_cmd"), q = m->channel_index("q"), tq = m->channel_index("true_q");
+  auto run = [&] {
+    std::vector<double> trace;
+    m->reset();
+    for (int k = 0; k < 500; ++k) {
+      ScanInfo si{k, k * 0.001, 0.001};
+      m->read(si);
+      for (int i = 0; i < 3; ++i) {
+        const double err = 0.25 + 0.02 * std::sin(0.01 * k + i) - buf[static_cast<std::size_t>(q)][static_cast<std::size_t>(i)];
+        buf[static_cast<std::size_t>(cmd)][static_cast<std::size_t>(i)] = 5.0 + 200.0 * err;
+      }
+      m->write(si);
+      for (double v : buf[static_cast<std::size_t>(tq)]) trace.push_back(v);
+      trace.push_back(buf[static_cast<std::size_t>(m->channel_index("temperature"))][0]);
+    }
+    return trace;
+  };
+  const auto a = run(), b = run();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]);  // bitwise
+  // encoder quantization to 1 um
+  const double qv = buf[static_cast<std::size_t>(q)][0];
+  EXPECT_NEAR(qv * 1e6, std::round(qv * 1e6), 1e-6);
+  // non-finite command -> closed centre, health out of range, no NaN in the plant
+  buf[static_cast<std::size_t>(cmd)][0] = std::nan("");
+  m->write({});
+  m->read({});
+  EXPECT_EQ(buf[static_cast<std::size_t>(m->channel_index("health"))][0], static_cast<double>(Health::OutOfRange));
+  EXPECT_TRUE(std::isfinite(buf[static_cast<std::size_t>(tq)][0]));
+}
+
+TEST(PhLdr, BadParametersReportedWithMarks) {
+  std::string err;
+  EXPECT_FALSE(build("emulator.ph_ldr", {{"initial_p", "[0, 0, -0.2]"}}, &err));
+  EXPECT_NE(err.find("plant.yaml:1:7"), std::string::npos) << err;
+  EXPECT_NE(err.find("expected every carriage within"), std::string::npos) << err;
+  EXPECT_FALSE(build("emulator.ph_ldr", {{"initial_p", "[0, 0]"}}, &err));
+  EXPECT_NE(err.find("expected 3"), std::string::npos) << err;
+  EXPECT_FALSE(build("emulator.ph_ldr", {{"static_friction", "10 N"}, {"coulomb_friction", "20 N"}}, &err));
+  EXPECT_NE(err.find("plant.yaml:2:7"), std::string::npos) << err;
+}
+
+TEST(Plants, EveryExampleBuildsAndRunsFinite) {
+  IoRegistry reg;
+  register_plant_modules(reg);
+  EXPECT_EQ(reg.size(), 3u);
+  for (const auto& name : reg.names()) {
+    auto m = build(name, reg.find(name)->example);
+    ASSERT_TRUE(m) << name;
+    std::vector<std::vector<double>> buf;
+    for (const auto& ch : m->channels())
+      buf.emplace_back(static_cast<std::size_t>(ch.size), ch.dir == Direction::Output ? ch.safe_value : 0.0);
+    for (std::size_t i = 0; i < buf.size(); ++i) m->bind(static_cast<int>(i), buf[i]);
+    for (int k = 0; k < 2000; ++k) {
+      m->read({k, k * 1e-3, 1e-3});
+      m->write({k, k * 1e-3, 1e-3});
+    }
+    EXPECT_FALSE(m->fault_requested()) << name;
+    for (const auto& b : buf)
+      for (double v : b) EXPECT_TRUE(std::isfinite(v)) << name;
+  }
+}
+
+// ---- angle manipulator ------------------------------------------------------------------------
+TEST(AngleManipulator, SmallSignalFrequencyMatchesSeed002LinearModel) {
+  AngleManipulatorConfig c;
+  c.valve.leak_fraction = 0.0;
+  c.viscous = 0.0;
+  c.poly = {1.0, 1.0, 1.0};  // eq (2.1.1) is isothermal
+  AngleManipulatorPlant plant("a", c, 0.001);
+  const double P = plant.state()[2];
+  plant.mutable_state()[1] = 0.01;  // small rate kick
+  // eq (2.1.3): a13 = 2 F_n l / (m L^2), a31 = 2 P F_n l / V, V = one chamber at mid-stroke
+  const double Fn = c.cylinder.area, l = c.lever;
+  const double V = c.cylinder.volume_a(0.5 * c.cylinder.stroke);
+  const double a13 = 2 * Fn * l / c.inertia(), a31 = 2 * P * Fn * l / V;
+  const double period = 2 * std::numbers::pi / std::sqrt(a13 * a31);
+  // measure the period from the zero crossings of the rate
+  double last = plant.state()[1], t = 0, first_cross = -1, last_cross = -1;
+  int crossings = 0;
+  const double dt = 1e-4;
+  while (t < 5 * period) {
+    plant.advance(dt);
+    t += dt;
+    const double w = plant.state()[1];
+    if ((last > 0) != (w > 0)) {
+      const double tc = t - dt * w / (w - last);
+      if (first_cross < 0) first_cross = tc;
+      last_cross = tc;
+      ++crossings;
+    }
+    last = w;
+  }
+  ASSERT_GE(crossings, 6);
+  const double measured = 2 * (last_cross - first_cross) / (crossings - 1);
+  EXPECT_NEAR(measured / period, 1.0, 0.01) << measured << " vs " << period;
+}
+
+TEST(AngleManipulator, ValveOpenTurnsTheArmAndStopsAtTheStroke) {
+  auto m = build("emulator.angle_manipulator", {});
+  ASSERT_TRUE(m);
+  auto* plant = dynamic_cast<AngleManipulatorPlant*>(m.get());
+  plant->set_commands(8.0, 8.0);
+  for (int k = 0; k < 3000; ++k) ASSERT_TRUE(plant->advance(0.001));
+  EXPECT_GT(plant->state()[0], 0.9 * plant->config().angle_limit());
+  EXPECT_LT(plant->state()[0], 1.01 * plant->config().angle_limit());
+}
+
+// ---- muscle platform ------------------------------------------------------------------------
+TEST(MusclePlatform, ForceModelMatchesDmsp40Data) {
+  MuscleModel mm;
+  EXPECT_NEAR(mm.force(6e5, mm.length0), 6000.0, 30.0);         // [S31] 6 kN max at 6 bar
+  EXPECT_NEAR(mm.force(6e5, 0.75 * mm.length0), 0.0, 30.0);     // [S30] ~25 % max contraction
+  EXPECT_GT(mm.force(3e5, 0.9 * mm.length0), mm.force(3e5, 0.85 * mm.length0));  // falls with contraction
+  // potential is the integral of the force (central difference)
+  const double L = 0.52, h = 1e-6;
+  EXPECT_NEAR((mm.potential(3e5, L + h) - mm.potential(3e5, L - h)) / (2 * h), mm.force(3e5, L), 1e-3);
+}
+
+TEST(MusclePlatform, MuscleJacobianMatchesFiniteDifferences) {
+  MusclePlatformConfig c;
+  MusclePlatformPlant plant("m", c, 0.001);
+  const Eigen::Vector3d X(0.07, -0.05, 0.52);
+  Eigen::Vector3d L;
+  Eigen::Matrix3d dL;
+  plant.muscle_geometry(X, L, dL);
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Vector3d Lp, Lm;
+    Eigen::Matrix3d tmp;
+    plant.muscle_geometry(X + 1e-6 * Eigen::Vector3d::Unit(k), Lp, tmp);
+    plant.muscle_geometry(X - 1e-6 * Eigen::Vector3d::Unit(k), Lm, tmp);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(dL(i, k), (Lp[i] - Lm[i]) / 2e-6, 1e-8);
+  }
+}
+
+TEST(MusclePlatform, EnergyConservedWithoutDampingAndDissipatedWithIt) {
+  auto run = [](bool damped) {
+    MusclePlatformConfig c;
+    if (!damped) {
+      c.muscle_damping = 0;
+      c.cylinder_friction = 0;
+      c.cylinder_viscous = 0;
+      c.rotational_damping = 0;
+    }
+    MusclePlatformPlant plant("m", c, 0.001);
+    auto& x = plant.mutable_state();
+    x.head<3>() << 0.03, -0.02, 0.52;
+    x.segment<3>(3) << 0.1, 0.05, 0.02;
+    x.tail<4>() << 1e5, 1e5, 1e5, 2.9e5;  // taut muscles, cylinder near balance
+    plant.set_commands(x.tail<4>());      // pressures constant
+    const double e0 = plant.total_energy();
+    double drift = 0, prev = e0;
+    bool monotone = true;
+    for (int k = 0; k < 1000; ++k) {
+      plant.advance(0.001);
+      const double e = plant.total_energy();
+      drift = std::max(drift, std::abs(e - e0));
+      monotone = monotone && e <= prev + 1e-9;
+      prev = e;
+    }
+    return std::make_pair(drift, monotone ? e0 - prev : -1.0);
+  };
+  EXPECT_LT(run(false).first, 1e-6);
+  const auto d = run(true);
+  EXPECT_GT(d.second, 1e-4);  // dissipated, and never created
+}
+
+TEST(MusclePlatform, PressuresFollowCommandsFirstOrderAndPlateRises) {
+  auto m = build("emulator.muscle_platform", {});
+  ASSERT_TRUE(m);
+  auto* plant = dynamic_cast<MusclePlatformPlant*>(m.get());
+  plant->set_commands(Eigen::Vector4d(1e5, 1e5, 1e5, 3.5e5));
+  plant->advance(0.05);  // one muscle time constant
+  EXPECT_NEAR(plant->state()[6], 1e5 * (1 - std::exp(-1.0)), 50.0);
+  for (int k = 0; k < 3000; ++k) plant->advance(0.001);
+  EXPECT_GT(plant->state()[2], 0.45);  // lifted off the lower stop to an equilibrium
+  EXPECT_LT(plant->state()[2], 0.65);
+  EXPECT_NEAR(plant->state()[0], 0.0, 1e-9);  // symmetric commands: level
+}

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# The test command (README, .ci/run): a Release build with warnings as errors and the whole
+# ctest suite (unit tests, contract tests, golden traces, diagram tests), then the unit tests
+# once more under AddressSanitizer + UndefinedBehaviorSanitizer.
+#   PLCRT_JOBS=N      parallel build jobs (default 2)
+#   PLCRT_SKIP_ASAN=1 skip the sanitizer pass (local iteration only; CI runs it)
+#   PLCRT_SOAK=ON     also register the long soak and fuzz runs
+set -euo pipefail
+cd "$(dirname "$0")/.."
+JOBS=${PLCRT_JOBS:-2}
+GEN=(); command -v ninja >/dev/null && GEN=(-G Ninja)
+
+echo "== Release build (warnings are errors) =="
+cmake -S . -B build "${GEN[@]}" -DCMAKE_BUILD_TYPE=Release -DPLCRT_WERROR=ON -DPLCRT_SOAK="${PLCRT_SOAK:-OFF}" >/dev/null
+cmake --build build -j"$JOBS"
+echo "== Tests =="
+ctest --test-dir build --output-on-failure -j"$JOBS"
+
+if [ "${PLCRT_SKIP_ASAN:-0}" != 1 ]; then
+  echo "== AddressSanitizer + UndefinedBehaviorSanitizer build =="
+  cmake -S . -B build-asan "${GEN[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+        -DPLCRT_WERROR=ON -DPLCRT_SANITIZE=ON -DPLCRT_BUILD_BENCHMARKS=OFF >/dev/null
+  cmake --build build-asan -j"$JOBS"
+  echo "== Tests under sanitizers =="
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir build-asan --output-on-failure -j"$JOBS" -L unit
+fi
