@@ -14,7 +14,8 @@ target_compile_definitions(plcrt_test_support PUBLIC
 
 file(GLOB children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(child ${children})
-  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${child} AND NOT child STREQUAL "support" AND NOT child STREQUAL "data")
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${child} AND NOT child STREQUAL "support" AND NOT child STREQUAL "data"
+     AND NOT child STREQUAL "install_consumer")
     file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/*.cpp)
     if(srcs)
       set(t plcrt_test_${child})
@@ -41,3 +42,7 @@ foreach(f ${PLCRT_DIAGRAM_FILES})
     set_tests_properties("diagram_check:${rel}" PROPERTIES LABELS diagram)
   endif()
 endforeach()
+
+# The exported CMake package works for another project (install into a temporary prefix).
+add_test(NAME install:find_package COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_install.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(install:find_package PROPERTIES LABELS install TIMEOUT 600)

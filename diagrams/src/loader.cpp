@@ -33,8 +33,6 @@ bool read_quantity(const Node& n, const std::string& unit, double& out, Diagnost
   return true;
 }
 
-namespace {
-
 void check_keys(const Node& map, const std::vector<std::string>& allowed, const std::string& where, Diagnostics& diag) {
   for (const auto& e : map.entries()) {
     bool ok = false;
@@ -45,6 +43,8 @@ void check_keys(const Node& map, const std::vector<std::string>& allowed, const 
                                " (expected " + quoted_list(allowed) + ")");
   }
 }
+
+namespace {
 
 bool is_identifier(const std::string& s) {
   if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;

@@ -23,17 +23,6 @@ std::string num(double v) {
   return os.str();
 }
 
-void check_keys(const Node& map, const std::vector<std::string>& allowed, const std::string& where, Diagnostics& diag) {
-  for (const auto& e : map.entries()) {
-    bool ok = false;
-    for (const auto& a : allowed) ok = ok || a == e.key;
-    if (ok) continue;
-    std::string sug = closest_match(e.key, allowed);
-    diag.error(e.key_mark, "unknown key '" + e.key + "' in " + where + (sug.empty() ? "" : "; did you mean '" + sug + "'?") +
-                               " (expected " + quoted_list(allowed) + ")");
-  }
-}
-
 bool number(const Node* n, double& out, Diagnostics& diag, const std::string& what) {
   if (!n) return false;
   if (!n->as_double(out)) {

@@ -63,10 +63,15 @@ RealtimeStats run_realtime(Executor& ex, const RealtimeOptions& opt, const std::
       ++st.overruns;
       ++consecutive;
       st.max_consecutive_overruns = std::max(st.max_consecutive_overruns, consecutive);
-      const long long behind = (end - deadline) / period + 1;
+      // Log: resume at the first deadline in the future. Skip: leave one more period free, so a
+      // scan that ran long does not immediately eat into the next one.
+      const long long behind = (end - deadline) / period + 1 + (opt.policy == OverrunPolicy::Skip ? 1 : 0);
       st.skipped_deadlines += static_cast<std::uint64_t>(behind);
       deadline += behind * period;
-      if (opt.policy == OverrunPolicy::Fault && consecutive >= static_cast<std::uint64_t>(opt.fault_after)) break;
+      if (opt.policy == OverrunPolicy::Fault && consecutive >= static_cast<std::uint64_t>(opt.fault_after)) {
+        st.overrun_fault = true;
+        break;
+      }
     } else {
       consecutive = 0;
     }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "plcrt/io/plants/angle_manipulator.hpp"
@@ -288,8 +289,142 @@ TEST(PhLdr, ModuleLockstepDeterministicAndReset) {
   buf[static_cast<std::size_t>(cmd)][0] = std::nan("");
   m->write({});
   m->read({});
-  EXPECT_EQ(buf[static_cast<std::size_t>(m->channel_index("health"))][0], static_cast<double>(Health::OutOfRange));
+  const auto& health = buf[static_cast<std::size_t>(m->channel_index("health"))];
+  EXPECT_EQ(health[0], static_cast<double>(Health::OutOfRange));
+  EXPECT_EQ(health[static_cast<std::size_t>(1 + cmd)], static_cast<double>(Health::OutOfRange));
+  EXPECT_EQ(health[static_cast<std::size_t>(1 + q)], 0.0);
   EXPECT_TRUE(std::isfinite(buf[static_cast<std::size_t>(tq)][0]));
+}
+
+namespace {
+
+// A bound emulator.ph_ldr with the given fault_policy, driven by hand one scan at a time.
+struct BoundLdr {
+  std::unique_ptr<IoModule> m;
+  PhLdrPlant* plant = nullptr;
+  std::vector<std::vector<double>> buf;
+  int cmd = -1, health = -1;
+  long long k = 0;
+  explicit BoundLdr(const std::string& policy) {
+    m = build("emulator.ph_ldr", {{"fault_policy", policy}});
+    if (!m) return;
+    plant = dynamic_cast<PhLdrPlant*>(m.get());
+    for (const auto& ch : m->channels()) buf.emplace_back(static_cast<std::size_t>(ch.size), 0.0);
+    for (std::size_t i = 0; i < buf.size(); ++i) m->bind(static_cast<int>(i), buf[i]);
+    cmd = m->channel_index("valve_cmd");
+    health = m->channel_index("health");
+  }
+  void scan(double u0, double u1, double u2) {
+    const ScanInfo si{k, static_cast<double>(k) * 0.001, 0.001};
+    ++k;
+    m->read(si);
+    set(u0, u1, u2);
+    m->write(si);
+  }
+  void set(double u0, double u1, double u2) {  // in place: the bound span stays valid
+    auto& c = buf[static_cast<std::size_t>(cmd)];
+    c[0] = u0;
+    c[1] = u1;
+    c[2] = u2;
+  }
+  double h(int element) const { return buf[static_cast<std::size_t>(health)][static_cast<std::size_t>(element)]; }
+};
+
+}  // namespace
+
+TEST(PhLdr, HealthChannelHasModuleThenEveryChannel) {
+  BoundLdr b("safe");
+  ASSERT_TRUE(b.m);
+  const auto& chans = b.m->channels();
+  EXPECT_EQ(b.health, static_cast<int>(chans.size()) - 1);  // added last by ModuleBase
+  EXPECT_EQ(chans[static_cast<std::size_t>(b.health)].size, static_cast<int>(chans.size()));  // 1 + N
+  int n = 0;
+  for (const auto& ch : chans) n += ch.name == "health";
+  EXPECT_EQ(n, 1);
+  b.scan(5.0, 5.0, 5.0);
+  b.m->read({});
+  for (double v : b.buf[static_cast<std::size_t>(b.health)]) EXPECT_EQ(v, 0.0);
+  b.scan(11.0, 5.0, 5.0);  // beyond 0..10 V: clamped, out of range
+  b.m->read({});
+  EXPECT_EQ(b.plant->commands()[0], 10.0);
+  EXPECT_EQ(b.h(0), static_cast<double>(Health::OutOfRange));
+  EXPECT_EQ(b.h(1 + b.cmd), static_cast<double>(Health::OutOfRange));
+  EXPECT_FALSE(b.m->fault_requested());
+}
+
+TEST(PhLdr, FaultPolicySafeDrivesClosedCentreOnNaN) {
+  BoundLdr b("safe");
+  ASSERT_TRUE(b.m);
+  for (int i = 0; i < 5; ++i) b.scan(6.5, 4.0, 5.5);
+  EXPECT_EQ(b.plant->commands(), Vec3(6.5, 4.0, 5.5));
+  b.scan(std::nan(""), 4.0, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(b.plant->commands(), Vec3(5.0, 4.0, 5.0));  // safe value 5 V = closed centre
+  b.m->read({});
+  EXPECT_EQ(b.h(0), static_cast<double>(Health::OutOfRange));
+  EXPECT_EQ(b.h(1 + b.cmd), static_cast<double>(Health::OutOfRange));
+  EXPECT_FALSE(b.m->fault_requested());
+  EXPECT_TRUE(b.plant->state().allFinite());
+  b.set(7.0, 4.0, 5.5);  // a good value again: taken, health clears
+  b.m->write({});
+  b.m->read({});
+  EXPECT_EQ(b.plant->commands(), Vec3(7.0, 4.0, 5.5));
+  EXPECT_EQ(b.h(0), 0.0);
+}
+
+TEST(PhLdr, FaultPolicyHoldKeepsLastGoodValueOnNaN) {
+  BoundLdr b("hold");
+  ASSERT_TRUE(b.m);
+  b.scan(6.5, 4.0, 5.5);
+  b.scan(6.25, 4.0, 5.5);
+  b.scan(std::nan(""), 3.5, 5.5);
+  EXPECT_EQ(b.plant->commands(), Vec3(6.25, 3.5, 5.5));  // element 0 held, the others taken
+  b.scan(std::nan(""), 3.5, 5.5);
+  EXPECT_EQ(b.plant->commands()[0], 6.25);
+  b.m->read({});
+  EXPECT_EQ(b.h(1 + b.cmd), static_cast<double>(Health::OutOfRange));
+  EXPECT_FALSE(b.m->fault_requested());
+  // Before any good value, hold drives the safe value.
+  b.m->reset();
+  b.scan(std::nan(""), 5.0, 5.0);
+  EXPECT_EQ(b.plant->commands()[0], 5.0);
+}
+
+TEST(PhLdr, FaultPolicyFaultRequestsDiagramFaultOnNaN) {
+  BoundLdr b("fault");
+  ASSERT_TRUE(b.m);
+  b.scan(6.5, 4.0, 5.5);
+  EXPECT_FALSE(b.m->fault_requested());
+  b.scan(6.5, std::nan(""), 5.5);
+  EXPECT_TRUE(b.m->fault_requested());
+  EXPECT_EQ(b.plant->commands()[1], 5.0);  // the safe value reaches the valve
+  EXPECT_NE(std::string(b.m->fault_reason()).find("valve_cmd"), std::string::npos) << b.m->fault_reason();
+  b.scan(6.5, 4.0, 5.5);  // latched until reset()
+  EXPECT_TRUE(b.m->fault_requested());
+  b.m->reset();
+  EXPECT_FALSE(b.m->fault_requested());
+  EXPECT_STREQ(b.m->fault_reason(), "");
+}
+
+TEST(PhLdr, NonFiniteStateMarksTheValvesLost) {
+  for (const char* policy : {"safe", "fault"}) {
+    BoundLdr b(policy);
+    ASSERT_TRUE(b.m);
+    b.scan(6.5, 4.0, 5.5);
+    b.plant->mutable_state()[6] = std::nan("");  // chamber A1 pressure
+    b.scan(6.5, 4.0, 5.5);                        // read() finds the state lost, write() applies the policy
+    EXPECT_TRUE(b.plant->state_lost()) << policy;
+    EXPECT_EQ(b.plant->commands(), Vec3(5.0, 5.0, 5.0)) << policy;
+    b.m->read({});
+    EXPECT_EQ(b.h(0), static_cast<double>(Health::Lost)) << policy;
+    EXPECT_EQ(b.h(1 + b.cmd), static_cast<double>(Health::Lost)) << policy;
+    EXPECT_EQ(b.m->fault_requested(), std::string(policy) == "fault") << policy;
+    b.m->reset();
+    EXPECT_FALSE(b.plant->state_lost());
+    EXPECT_FALSE(b.m->fault_requested());
+    b.scan(6.5, 4.0, 5.5);
+    b.m->read({});
+    EXPECT_EQ(b.h(0), 0.0) << policy;
+  }
 }
 
 TEST(PhLdr, BadParametersReportedWithMarks) {
@@ -321,6 +456,14 @@ TEST(Plants, EveryExampleBuildsAndRunsFinite) {
     EXPECT_FALSE(m->fault_requested()) << name;
     for (const auto& b : buf)
       for (double v : b) EXPECT_TRUE(std::isfinite(v)) << name;
+    // ModuleBase: one `health` channel, last, 1 + N elements; every plant has fault_policy.
+    const int h = m->channel_index("health");
+    EXPECT_EQ(h, static_cast<int>(m->channels().size()) - 1) << name;
+    EXPECT_EQ(m->channels().back().size, static_cast<int>(m->channels().size())) << name;
+    EXPECT_TRUE(dynamic_cast<ModuleBase*>(m.get())) << name;
+    bool policy = false;
+    for (const auto& ps : reg.find(name)->params) policy = policy || ps.name == "fault_policy";
+    EXPECT_TRUE(policy) << name;
   }
 }
 

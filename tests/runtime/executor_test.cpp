@@ -8,6 +8,7 @@
 #include "plcrt/diagrams/yaml_reader.hpp"
 #include "plcrt/runtime/executor.hpp"
 #include "plcrt/runtime/probe.hpp"
+#include "plcrt/runtime/realtime.hpp"
 #include "plcrt/runtime/sim.hpp"
 
 using namespace plcrt;
@@ -178,4 +179,26 @@ blocks:
   EXPECT_NEAR(p[2].value(), std::sqrt(999.0 * 1000.0 * 1999.0 / 6.0 / 1e9), 1e-12);  // sqrt(sum k^2 / n) / 1000
   EXPECT_NEAR(p[3].value(), 0.5, 1e-12);
   EXPECT_NEAR(p[4].value(), 0.25, 1e-12);
+}
+
+TEST(Realtime, RunsTheRequestedScansOnAbsoluteDeadlinesAndStopsOnRequest) {
+  auto d = compile_text(R"(
+blocks:
+  a: {type: math.constant, value: 1}
+)");
+  ASSERT_TRUE(d);
+  Executor ex(*d);
+  RealtimeOptions o;
+  o.period = 0.001;
+  o.max_scans = 20;
+  std::atomic<bool> stop{false};
+  RealtimeStats st = run_realtime(ex, o, stop);
+  EXPECT_EQ(st.scans, 20u);
+  EXPECT_EQ(ex.tick(), 20);
+  // Every scan is either on time or counted as an overrun with its skipped deadlines: the
+  // schedule never runs a backlog, so scans + skipped deadlines cover the elapsed periods.
+  EXPECT_LE(st.overruns, st.scans);
+  stop = true;
+  RealtimeStats none = run_realtime(ex, o, stop);
+  EXPECT_EQ(none.scans, 0u);
 }

@@ -521,12 +521,17 @@ void add_core_commands(CLI::App& app, Env& env) {
       std::signal(SIGTERM, old_term);
       for (auto* m : ex.modules()) m->deactivate();
       if (!st.setup_warnings.empty()) env.err << "warning: " << st.setup_warnings << "\n";
+      auto us = [](double s) { return fmt(std::round(s * 1e7) / 10); };  // microseconds, 0.1 us
       env.out << *file << ": stopped after " << st.scans << " scans; overruns " << st.overruns << " (skipped deadlines "
               << st.skipped_deadlines << ", longest run " << st.max_consecutive_overruns << "); worst lateness "
-              << fmt(st.worst_lateness * 1e6) << " us; scan time mean " << fmt(st.mean_scan_time * 1e6) << " us, worst "
-              << fmt(st.worst_scan_time * 1e6) << " us\n";
+              << us(st.worst_lateness) << " us; scan time mean " << us(st.mean_scan_time) << " us, worst "
+              << us(st.worst_scan_time) << " us\n";
       if (ex.fault().active) {
         env.err << *file << ": " << ex.fault_message() << "\n";
+        env.exit_code = 1;
+      }
+      if (st.overrun_fault) {
+        env.err << *file << ": stopped: " << ro.fault_after << " overruns in a row (policy fault)\n";
         env.exit_code = 1;
       }
     });

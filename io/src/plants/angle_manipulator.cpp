@@ -9,24 +9,33 @@
 
 namespace plcrt::plants {
 
+namespace {
+// The hand constructor's unused Diagnostics: a temporary living until the delegated constructor
+// returns (ModuleBase reports nothing into it).
+Diagnostics& scratch(Diagnostics&& d) { return d; }
+}  // namespace
+
 AngleManipulatorPlant::AngleManipulatorPlant(std::string name, const AngleManipulatorConfig& cfg, double base_period)
-    : IoModule(std::move(name)), cfg_(cfg), base_period_(base_period) {
-  ch_cmd_ = add_channel({"valve_cmd", Direction::Output, 2, "V", "MPYE setpoints of the two cylinders, 5 V = centre", 5.0});
-  ch_angle_ = add_channel({"angle", Direction::Input, 1, "rad", "arm angle from the encoder (quantized)", 0.0});
-  ch_health_ = add_channel({"health", Direction::Input, 1, "1", "module health code (0 ok)", 0.0});
-  ch_pressure_ = add_channel({"pressure", Direction::Input, 4, "Pa", "gauge pressures A1 B1 A2 B2", 0.0});
-  ch_true_angle_ = add_channel({"true_angle", Direction::Input, 1, "rad", "ground truth angle", 0.0});
-  ch_true_rate_ = add_channel({"true_rate", Direction::Input, 1, "rad/s", "ground truth angular rate", 0.0});
+    : AngleManipulatorPlant(name, cfg, ParamSet{}, IoContext{name, {}, base_period, {}}, scratch(Diagnostics{})) {}
+
+AngleManipulatorPlant::AngleManipulatorPlant(std::string name, const AngleManipulatorConfig& cfg, const ParamSet& p,
+                                             const IoContext& ctx, Diagnostics& d)
+    : ModuleBase(std::move(name), p, ctx, d), cfg_(cfg), base_period_(ctx.base_period) {
+  ch_cmd_ = add_out("valve_cmd", 2, "V", "MPYE setpoints of the two cylinders, 5 V = centre", 5.0);
+  ch_angle_ = add_in("angle", 1, "rad", "arm angle from the encoder (quantized)");
+  ch_pressure_ = add_in("pressure", 4, "Pa", "gauge pressures A1 B1 A2 B2");
+  ch_true_angle_ = add_in("true_angle", 1, "rad", "ground truth angle");
+  ch_true_rate_ = add_in("true_rate", 1, "rad/s", "ground truth angular rate");
+  finish_channels(p);
   const double peq = centre_equilibrium_pressure(cfg_.valve, cfg_.supply_abs, cfg_.atmosphere, cfg_.temperature);
   x0_ << cfg_.initial_angle, 0.0, peq, peq, peq, peq;
-  reset();
+  on_reset();
 }
 
-void AngleManipulatorPlant::reset() {
+void AngleManipulatorPlant::on_reset() {
   x_ = x0_;
   u_ = {5.0, 5.0};
-  fault_ = false;
-  health_ = Health::Ok;
+  lost_ = false;
 }
 
 void AngleManipulatorPlant::derivative(const State& x, State& dx) const {
@@ -66,40 +75,29 @@ bool AngleManipulatorPlant::advance(double dt) {
   return x_.allFinite();
 }
 
-void AngleManipulatorPlant::write(const ScanInfo&) {
-  std::span<double> cmd = slot(ch_cmd_);
-  if (cmd.size() < 2) return;
-  Health h = Health::Ok;
+// The command image is sanitised by ModuleBase (finite: the diagram's value, or the policy's).
+void AngleManipulatorPlant::apply(const ScanInfo&) {
   for (int j = 0; j < 2; ++j) {
-    const double v = cmd[static_cast<std::size_t>(j)];
-    if (!std::isfinite(v)) {
-      u_[j] = 5.0;
-      h = Health::OutOfRange;
-    } else {
-      if (v < 0.0 || v > 10.0) h = Health::OutOfRange;
-      u_[j] = std::clamp(v, 0.0, 10.0);
-    }
+    const double v = cmd(ch_cmd_, j);
+    if (v < 0.0 || v > 10.0) set_health(ch_cmd_, Health::OutOfRange);
+    u_[j] = std::clamp(v, 0.0, 10.0);
   }
-  if (!fault_) health_ = h;
 }
 
-void AngleManipulatorPlant::write_safe(const ScanInfo&) { u_ = {5.0, 5.0}; }
-
-void AngleManipulatorPlant::read(const ScanInfo&) {
-  if (!fault_ && !advance(base_period_)) {
-    fault_ = true;
-    health_ = Health::Lost;
+void AngleManipulatorPlant::sample(const ScanInfo&) {
+  if (!lost_ && !advance(base_period_)) {
+    // Non-finite state: the plant is lost; the fault policy acts on valve_cmd from the next write.
+    lost_ = true;
+    mark_device_fault(ch_cmd_, Health::Lost);
     x_ = x0_;
   }
-  std::span<double> a = slot(ch_angle_), hl = slot(ch_health_), pr = slot(ch_pressure_), ta = slot(ch_true_angle_),
-                    tr = slot(ch_true_rate_);
-  if (a.empty() || hl.empty() || pr.size() < 4 || ta.empty() || tr.empty()) return;
+  std::span<double> a = in(ch_angle_), pr = in(ch_pressure_), ta = in(ch_true_angle_), tr = in(ch_true_rate_);
+  if (a.empty() || pr.size() < 4 || ta.empty() || tr.empty()) return;
   const double step = 2.0 * std::numbers::pi / cfg_.encoder_counts;
   a[0] = step * std::round(x_[0] / step);
   ta[0] = x_[0];
   tr[0] = x_[1];
   for (std::size_t i = 0; i < 4; ++i) pr[i] = x_[2 + static_cast<int>(i)] - cfg_.atmosphere;
-  hl[0] = static_cast<double>(static_cast<int>(health_));
 }
 
 IoModuleType angle_manipulator_type() {
@@ -107,8 +105,9 @@ IoModuleType angle_manipulator_type() {
   t.name = "emulator.angle_manipulator";
   t.summary = "angle manipulator of seed 002 §2: arm driven by two double-acting cylinders through a gear";
   t.doc =
-      "Output channels: valve_cmd (2, V, safe 5 V). Input channels: angle (rad, encoder quantized), health, "
-      "pressure (4, Pa gauge), true_angle, true_rate. Horizontal arm of length L with mass m at its end, "
+      "Output channels: valve_cmd (2, V, safe 5 V; fault_policy on a non-finite command or a lost state). Input "
+      "channels: angle (rad, encoder quantized), pressure (4, Pa gauge), true_angle, true_rate, health (1 + 5: "
+      "module, then valve_cmd angle pressure true_angle true_rate; 4 = lost after a non-finite state). Horizontal arm of length L with mass m at its end, "
       "pinion lever l, two double-acting cylinders on MPYE valves (ISO 6358), chambers by Richer & Hurmuzlu "
       "2000; linearized this is seed 002 eq (2.1.1) with V = one chamber volume at mid-stroke.";
   t.reference = "seed 002 §2.1, eqs (2.1.1)-(2.1.3), Fig. 1; Richer & Hurmuzlu 2000; ISO 6358; devices-facts §2";
@@ -126,6 +125,8 @@ IoModuleType angle_manipulator_type() {
       real_param("encoder_counts", "1", "encoder counts per revolution (assumed)").def("40000").above(0),
   };
   append_params(t.params);
+  // Default "fault": a plant whose state became non-finite cannot be continued meaningfully.
+  for (auto& c : ModuleBase::common_params("fault")) t.params.push_back(std::move(c));
   t.example = {{"mass", "5 kg"}};
   t.factory = [](const ParamSet& p, const IoContext& c, Diagnostics& d) -> std::unique_ptr<IoModule> {
     AngleManipulatorConfig cfg;
@@ -153,7 +154,7 @@ IoModuleType angle_manipulator_type() {
       ok = false;
     }
     if (!ok) return nullptr;
-    return std::make_unique<AngleManipulatorPlant>(c.instance, cfg, c.base_period);
+    return std::make_unique<AngleManipulatorPlant>(c.instance, cfg, p, c, d);
   };
   return t;
 }

@@ -26,25 +26,34 @@ double MuscleModel::potential(double p, double L) const {
   return std::numbers::pi * r0 * r0 * p * (a * length0 * s * s * s / (3.0 * k) - b * L);
 }
 
+namespace {
+// The hand constructor's unused Diagnostics: a temporary living until the delegated constructor
+// returns (ModuleBase reports nothing into it).
+Diagnostics& scratch(Diagnostics&& d) { return d; }
+}  // namespace
+
 MusclePlatformPlant::MusclePlatformPlant(std::string name, const MusclePlatformConfig& cfg, double base_period)
-    : IoModule(std::move(name)), cfg_(cfg), base_period_(base_period) {
-  ch_cmd_ = add_channel({"pressure_cmd", Direction::Output, 4, "Pa",
-                         "gauge pressure setpoints: muscles 1..3, cylinder (safe 0 = vented, plate on its stop)", 0.0});
-  ch_pose_ = add_channel({"pose", Direction::Input, 3, "", "measured roll [rad], pitch [rad], height [m] (quantized; mixed units)", 0.0});
-  ch_len_ = add_channel({"muscle_length", Direction::Input, 3, "m", "muscle lengths (displacement sensors, quantized)", 0.0});
-  ch_pressure_ = add_channel({"pressure", Direction::Input, 4, "Pa", "gauge pressures of muscles 1..3 and cylinder", 0.0});
-  ch_true_pose_ = add_channel({"true_pose", Direction::Input, 3, "", "ground truth roll [rad], pitch [rad], height [m] (mixed units)", 0.0});
-  ch_health_ = add_channel({"health", Direction::Input, 1, "1", "module health code (0 ok)", 0.0});
+    : MusclePlatformPlant(name, cfg, ParamSet{}, IoContext{name, {}, base_period, {}}, scratch(Diagnostics{})) {}
+
+MusclePlatformPlant::MusclePlatformPlant(std::string name, const MusclePlatformConfig& cfg, const ParamSet& p,
+                                         const IoContext& ctx, Diagnostics& d)
+    : ModuleBase(std::move(name), p, ctx, d), cfg_(cfg), base_period_(ctx.base_period) {
+  ch_cmd_ = add_out("pressure_cmd", 4, "Pa",
+                    "gauge pressure setpoints: muscles 1..3, cylinder (safe 0 = vented, plate on its stop)", 0.0);
+  ch_pose_ = add_in("pose", 3, "", "measured roll [rad], pitch [rad], height [m] (quantized; mixed units)");
+  ch_len_ = add_in("muscle_length", 3, "m", "muscle lengths (displacement sensors, quantized)");
+  ch_pressure_ = add_in("pressure", 4, "Pa", "gauge pressures of muscles 1..3 and cylinder");
+  ch_true_pose_ = add_in("true_pose", 3, "", "ground truth roll [rad], pitch [rad], height [m] (mixed units)");
+  finish_channels(p);
   x0_.setZero();
   x0_.head<3>() = cfg_.initial_pose;
-  reset();
+  on_reset();
 }
 
-void MusclePlatformPlant::reset() {
+void MusclePlatformPlant::on_reset() {
   x_ = x0_;
   cmd_.setZero();
-  fault_ = false;
-  health_ = Health::Ok;
+  lost_ = false;
 }
 
 void MusclePlatformPlant::muscle_geometry(const Vector3d& X, Vector3d& L, Matrix3d& dLdX) const {
@@ -125,34 +134,24 @@ double MusclePlatformPlant::total_energy() const {
   return e;
 }
 
-void MusclePlatformPlant::write(const ScanInfo&) {
-  std::span<double> c = slot(ch_cmd_);
-  if (c.size() < 4) return;
-  Health h = Health::Ok;
+// The command image is sanitised by ModuleBase (finite: the diagram's value, or the policy's).
+void MusclePlatformPlant::apply(const ScanInfo&) {
   for (int i = 0; i < 4; ++i) {
-    const double v = c[static_cast<std::size_t>(i)];
-    if (!std::isfinite(v)) {
-      cmd_[i] = 0.0;
-      h = Health::OutOfRange;
-    } else {
-      if (v < 0.0 || v > cfg_.supply_gauge) h = Health::OutOfRange;
-      cmd_[i] = std::clamp(v, 0.0, cfg_.supply_gauge);
-    }
+    const double v = cmd(ch_cmd_, i);
+    if (v < 0.0 || v > cfg_.supply_gauge) set_health(ch_cmd_, Health::OutOfRange);
+    cmd_[i] = std::clamp(v, 0.0, cfg_.supply_gauge);
   }
-  if (!fault_) health_ = h;
 }
 
-void MusclePlatformPlant::write_safe(const ScanInfo&) { cmd_.setZero(); }
-
-void MusclePlatformPlant::read(const ScanInfo&) {
-  if (!fault_ && !advance(base_period_)) {
-    fault_ = true;
-    health_ = Health::Lost;
+void MusclePlatformPlant::sample(const ScanInfo&) {
+  if (!lost_ && !advance(base_period_)) {
+    // Non-finite state: the plant is lost; the fault policy acts on pressure_cmd from the next write.
+    lost_ = true;
+    mark_device_fault(ch_cmd_, Health::Lost);
     x_ = x0_;
   }
-  std::span<double> pose = slot(ch_pose_), len = slot(ch_len_), pr = slot(ch_pressure_), tp = slot(ch_true_pose_),
-                    hl = slot(ch_health_);
-  if (pose.size() < 3 || len.size() < 3 || pr.size() < 4 || tp.size() < 3 || hl.empty()) return;
+  std::span<double> pose = in(ch_pose_), len = in(ch_len_), pr = in(ch_pressure_), tp = in(ch_true_pose_);
+  if (pose.size() < 3 || len.size() < 3 || pr.size() < 4 || tp.size() < 3) return;
   const auto quant = [](double v, double r) { return r > 0.0 ? r * std::round(v / r) : v; };
   Vector3d L;
   Matrix3d dL;
@@ -164,7 +163,6 @@ void MusclePlatformPlant::read(const ScanInfo&) {
     len[i] = quant(L[j], cfg_.height_resolution);
   }
   for (std::size_t i = 0; i < 4; ++i) pr[i] = x_[6 + static_cast<int>(i)];
-  hl[0] = static_cast<double>(static_cast<int>(health_));
 }
 
 IoModuleType muscle_platform_type() {
@@ -172,8 +170,10 @@ IoModuleType muscle_platform_type() {
   t.name = "emulator.muscle_platform";
   t.summary = "parallel platform of seed 003: three pneumatic muscles around a central cylinder (roll, pitch, height)";
   t.doc =
-      "Output channels: pressure_cmd (4, Pa gauge: muscles 1..3, cylinder; safe 0 = vented). Input channels: pose "
-      "(roll, pitch, height; quantized), muscle_length (3), pressure (4), true_pose, health. Muscle force by "
+      "Output channels: pressure_cmd (4, Pa gauge: muscles 1..3, cylinder; safe 0 = vented; fault_policy on a "
+      "non-finite command or a lost state). Input channels: pose (roll, pitch, height; quantized), muscle_length "
+      "(3), pressure (4), true_pose, health (1 + 5: module, then pressure_cmd pose muscle_length pressure "
+      "true_pose; 4 = lost after a non-finite state). Muscle force by "
       "Tondu & Lopez 2000 fitted to the Festo DMSP-40 (6 kN at 6 bar, 25 % max contraction); pressures follow "
       "the proportional pressure valves as first-order lags (time constants assumed); plate dynamics by "
       "Lagrange in roll/pitch/height with the cylinder's Coulomb + viscous friction.";
@@ -193,6 +193,8 @@ IoModuleType muscle_platform_type() {
       vector_param("initial_pose", "1", "initial roll [rad], pitch [rad], height [m]").def("[0, 0, 0.40]"),
       int_param("substeps", "fixed RK4 substeps per base period").def("10").range(1, 1000),
   };
+  // Default "fault": a plant whose state became non-finite cannot be continued meaningfully.
+  for (auto& c : ModuleBase::common_params("fault")) t.params.push_back(std::move(c));
   t.example = {{"plate_mass", "10 kg"}};
   t.factory = [](const ParamSet& p, const IoContext& c, Diagnostics& d) -> std::unique_ptr<IoModule> {
     MusclePlatformConfig cfg;
@@ -227,7 +229,7 @@ IoModuleType muscle_platform_type() {
       ok = false;
     }
     if (!ok) return nullptr;
-    return std::make_unique<MusclePlatformPlant>(c.instance, cfg, c.base_period);
+    return std::make_unique<MusclePlatformPlant>(c.instance, cfg, p, c, d);
   };
   return t;
 }

@@ -7,18 +7,25 @@
 
 namespace plcrt::plants {
 
+namespace {
+// The hand constructor's unused Diagnostics: a temporary living until the delegated constructor
+// returns (ModuleBase reports nothing into it).
+Diagnostics& scratch(Diagnostics&& d) { return d; }
+}  // namespace
+
 PhLdrPlant::PhLdrPlant(std::string name, const PhLdrConfig& cfg, double base_period)
-    : IoModule(std::move(name)), cfg_(cfg), base_period_(base_period), rng_(cfg.seed) {
-  ch_cmd_ = add_channel({"valve_cmd", Direction::Output, 3, "V",
-                         "MPYE setpoints, 0..10 V, 5 V = closed centre (safe value)", 5.0});
-  ch_q_ = add_channel({"q", Direction::Input, 3, "m", "carriage positions from the 1 um encoders (quantized)", 0.0});
-  ch_temp_ = add_channel({"temperature", Direction::Input, 1, "K", "ambient temperature reading (seeded noise)", 0.0});
-  ch_health_ = add_channel({"health", Direction::Input, 1, "1", "module health code (0 ok, see Health)", 0.0});
-  ch_pressure_ = add_channel({"pressure", Direction::Input, 6, "Pa",
-                              "chamber gauge pressures A1 B1 A2 B2 A3 B3 (SDE1 sensors, unquantized)", 0.0});
-  ch_true_q_ = add_channel({"true_q", Direction::Input, 3, "m", "ground truth carriage positions", 0.0});
-  ch_true_p_ = add_channel({"true_p", Direction::Input, 3, "m", "ground truth platform position x y z", 0.0});
-  ch_true_qdot_ = add_channel({"true_qdot", Direction::Input, 3, "m/s", "ground truth carriage velocities", 0.0});
+    : PhLdrPlant(name, cfg, ParamSet{}, IoContext{name, {}, base_period, {}}, scratch(Diagnostics{})) {}
+
+PhLdrPlant::PhLdrPlant(std::string name, const PhLdrConfig& cfg, const ParamSet& p, const IoContext& ctx, Diagnostics& d)
+    : ModuleBase(std::move(name), p, ctx, d), cfg_(cfg), base_period_(ctx.base_period), rng_(cfg.seed) {
+  ch_cmd_ = add_out("valve_cmd", 3, "V", "MPYE setpoints, 0..10 V, 5 V = closed centre (safe value)", 5.0);
+  ch_q_ = add_in("q", 3, "m", "carriage positions from the 1 um encoders (quantized)");
+  ch_temp_ = add_in("temperature", 1, "K", "ambient temperature reading (seeded noise)");
+  ch_pressure_ = add_in("pressure", 6, "Pa", "chamber gauge pressures A1 B1 A2 B2 A3 B3 (SDE1 sensors, unquantized)");
+  ch_true_q_ = add_in("true_q", 3, "m", "ground truth carriage positions");
+  ch_true_p_ = add_in("true_p", 3, "m", "ground truth platform position x y z");
+  ch_true_qdot_ = add_in("true_qdot", 3, "m/s", "ground truth carriage velocities");
+  finish_channels(p);
   // The seed's temperature effect (seed 000 §4: the NNPC compensates 24 vs 28 degC) is taken as
   // friction of the seals falling linearly with temperature (coefficient assumed); the flow's
   // own sqrt(T0/T) dependence comes from ISO 6358.
@@ -31,19 +38,17 @@ PhLdrPlant::PhLdrPlant(std::string name, const PhLdrConfig& cfg, double base_per
   x0_.segment<3>(0) = q0;
   x0_.segment<3>(6).setConstant(peq);
   x0_.segment<3>(9).setConstant(peq);
-  reset();
+  on_reset();
 }
 
-void PhLdrPlant::reset() {
+void PhLdrPlant::on_reset() {
   x_ = x0_;
   ldr_fk(cfg_.geometry, x_.segment<3>(0), p_);
   u_ = Vec3::Constant(5.0);
   const bool can_stick = cfg_.friction.static_force * friction_scale_ > 0.0;
   stuck_ = {can_stick, can_stick, can_stick};
   slide_dir_ = {0.0, 0.0, 0.0};
-  fault_ = false;
-  fault_reason_ = "";
-  health_ = Health::Ok;
+  lost_ = false;
   rng_.seed(cfg_.seed);
   noise_.reset();
 }
@@ -203,38 +208,29 @@ double PhLdrPlant::chamber_mass(int axis, int side) const {
   return phys::chamber_mass(x_[6 + 3 * side + axis], V, cfg_.temperature);
 }
 
-void PhLdrPlant::write(const ScanInfo&) {
-  std::span<double> cmd = slot(ch_cmd_);
-  if (cmd.size() < 3) return;  // unbound (a module stepped by hand in a test)
-  Health h = Health::Ok;
+// The command image is sanitised by ModuleBase (finite: the diagram's value, or the policy's).
+void PhLdrPlant::apply(const ScanInfo&) {
   for (int i = 0; i < 3; ++i) {
-    const double v = cmd[static_cast<std::size_t>(i)];
-    if (!std::isfinite(v)) {
-      u_[i] = 5.0;  // never pass a non-finite value to the valve: closed centre
-      h = Health::OutOfRange;
-    } else {
-      if (v < 0.0 || v > 10.0) h = Health::OutOfRange;
-      u_[i] = std::clamp(v, 0.0, 10.0);
-    }
+    const double v = cmd(ch_cmd_, i);
+    if (v < 0.0 || v > 10.0) set_health(ch_cmd_, Health::OutOfRange);
+    u_[i] = std::clamp(v, 0.0, 10.0);
   }
-  if (!fault_) health_ = h;
 }
 
-void PhLdrPlant::write_safe(const ScanInfo&) { u_ = Vec3::Constant(5.0); }
-
-void PhLdrPlant::read(const ScanInfo&) {
-  if (!fault_ && !advance(base_period_)) {
-    fault_ = true;
-    fault_reason_ = "emulator.ph_ldr: the integration left the workspace or became non-finite";
-    health_ = Health::Lost;
+void PhLdrPlant::sample(const ScanInfo&) {
+  if (!lost_ && !advance(base_period_)) {
+    // The integration left the workspace or became non-finite: the valves' plant is lost; the
+    // fault policy acts on valve_cmd from the next write (fault: the diagram faults).
+    lost_ = true;
+    mark_device_fault(ch_cmd_, Health::Lost);
   }
   publish();
 }
 
 void PhLdrPlant::publish() {
   const double res = cfg_.encoder_resolution;
-  std::span<double> q = slot(ch_q_), tq = slot(ch_true_q_), tp = slot(ch_true_p_), tv = slot(ch_true_qdot_),
-                    pr = slot(ch_pressure_);
+  std::span<double> q = in(ch_q_), tq = in(ch_true_q_), tp = in(ch_true_p_), tv = in(ch_true_qdot_),
+                    pr = in(ch_pressure_);
   if (q.size() < 3 || tq.size() < 3 || tp.size() < 3 || tv.size() < 3 || pr.size() < 6) return;  // unbound
   for (std::size_t i = 0; i < 3; ++i) {
     const double qi = x_[static_cast<int>(i)];
@@ -245,9 +241,8 @@ void PhLdrPlant::publish() {
     pr[2 * i] = x_[6 + static_cast<int>(i)] - cfg_.atmosphere;
     pr[2 * i + 1] = x_[9 + static_cast<int>(i)] - cfg_.atmosphere;
   }
-  if (slot(ch_temp_).empty() || slot(ch_health_).empty()) return;
-  slot(ch_temp_)[0] = cfg_.temperature + cfg_.temperature_noise * noise_(rng_);
-  slot(ch_health_)[0] = static_cast<double>(static_cast<int>(health_));
+  if (in(ch_temp_).empty()) return;
+  in(ch_temp_)[0] = cfg_.temperature + cfg_.temperature_noise * noise_(rng_);
 }
 
 }  // namespace plcrt::plants

@@ -42,8 +42,10 @@ IoModuleType ph_ldr_type() {
   t.name = "emulator.ph_ldr";
   t.summary = "PH-LDR of seed 000: three rod-less cylinders on MPYE valves driving a linear delta robot";
   t.doc =
-      "Output channels: valve_cmd (3, V, 0..10 V, safe 5 V = closed centre). Input channels: q (3, m, encoder "
-      "quantized), temperature (K), health, pressure (6, Pa gauge), true_q, true_p (platform x y z), true_qdot. "
+      "Output channels: valve_cmd (3, V, 0..10 V, safe 5 V = closed centre; fault_policy on a non-finite command "
+      "or a lost state). Input channels: q (3, m, encoder quantized), temperature (K), pressure (6, Pa gauge), "
+      "true_q, true_p (platform x y z), true_qdot, health (1 + 7: module, then valve_cmd q temperature pressure "
+      "true_q true_p true_qdot; 4 = lost after a non-finite state). "
       "Coupled dynamics of three carriages and a translating platform through the delta kinematics (seed 000 "
       "eqs 1-23, h32 of eq 20 corrected): (m_c I + m_P K^T K) q'' = F - m_P K^T (K' q' + g e_z), K = dp/dq, "
       "half of each arm's mass lumped to its carriage and half to the platform. Chambers: Richer & Hurmuzlu "
@@ -66,6 +68,8 @@ IoModuleType ph_ldr_type() {
   };
   append(t.params, friction_params("50 N", "35 N"));
   plants::append_params(t.params, "5");
+  // Default "fault": a plant whose state became non-finite cannot be continued meaningfully.
+  append(t.params, ModuleBase::common_params("fault"));
   t.example = {{"temperature", "24 degC"}, {"payload", "0.5 kg"}};
   t.factory = [](const ParamSet& p, const IoContext& c, Diagnostics& d) -> std::unique_ptr<IoModule> {
     plants::PhLdrConfig cfg;
@@ -115,7 +119,7 @@ IoModuleType ph_ldr_type() {
       ok = false;
     }
     if (!ok) return nullptr;
-    return std::make_unique<plants::PhLdrPlant>(c.instance, cfg, c.base_period);
+    return std::make_unique<plants::PhLdrPlant>(c.instance, cfg, p, c, d);
   };
   return t;
 }

@@ -49,6 +49,9 @@ bool parse_override(const std::string& text, const SourceMark& m, std::pair<std:
 std::unique_ptr<Diagram> build_diagram(const DiagramDoc& doc, const Registry& reg, const IoRegistry* io,
                                        Diagnostics& diag);
 
+// Reports every key of `map` that is not in `allowed`, with a suggestion and the choices.
+void check_keys(const Node& map, const std::vector<std::string>& allowed, const std::string& where, Diagnostics& diag);
+
 // Reads a duration or other quantity node against an SI unit; reports into diag.
 bool read_quantity(const Node& n, const std::string& unit, double& out, Diagnostics& diag, const std::string& what);
 

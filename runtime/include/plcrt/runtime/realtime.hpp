@@ -10,6 +10,8 @@
 
 namespace plcrt {
 
+// What an overrun does besides being counted: Log resumes at the next deadline in the future,
+// Skip leaves one more period out, Fault stops the loop after `fault_after` in a row.
 enum class OverrunPolicy { Log, Skip, Fault };
 
 struct RealtimeOptions {
@@ -29,6 +31,7 @@ struct RealtimeStats {
   double worst_lateness = 0;           // [s] wake-up later than the deadline, worst
   double worst_scan_time = 0;          // [s]
   double mean_scan_time = 0;           // [s]
+  bool overrun_fault = false;          // policy Fault: stopped after fault_after overruns in a row
   std::string setup_warnings;          // SCHED_FIFO / mlockall refused, and why
 };
 

@@ -10,11 +10,13 @@
 // eq (2.1.1)/(2.1.2): phi'' = p 2 A l/(m L^2), p' = -2 P A l phi'/V + ..., with p the pressure
 // difference of one cylinder and V the volume of ONE chamber at mid-stroke (not the full
 // cylinder volume as the extracted text says; the factor is checked by a test).
+// A ModuleBase: `health` (1 + N elements), `fault_policy` on valve_cmd (safe 5 V); a non-finite
+// state restarts from the initial state and marks valve_cmd's device lost (health 4).
 #include <Eigen/Dense>
 #include <random>
 
 #include "plcrt/io/plants/pneumatic_axis.hpp"
-#include "plcrt/runtime/io_module.hpp"
+#include "plcrt/io/module_base.hpp"
 
 namespace plcrt::plants {
 
@@ -38,22 +40,27 @@ struct AngleManipulatorConfig {
   double angle_limit() const { return 0.5 * cylinder.stroke / lever; }
 };
 
-class AngleManipulatorPlant final : public IoModule {
+class AngleManipulatorPlant final : public ModuleBase {
  public:
   using State = Eigen::Matrix<double, 6, 1>;  // phi, phi', pA1, pB1, pA2, pB2
+  // The module (base period from ctx, fault_policy from p).
+  AngleManipulatorPlant(std::string name, const AngleManipulatorConfig& cfg, const ParamSet& p, const IoContext& ctx,
+                        Diagnostics& d);
+  // For tests and benchmarks: no parameters (fault_policy safe).
   AngleManipulatorPlant(std::string name, const AngleManipulatorConfig& cfg, double base_period);
-  void read(const ScanInfo& si) override;
-  void write(const ScanInfo& si) override;
-  void write_safe(const ScanInfo& si) override;
-  bool fault_requested() const override { return fault_; }
-  const char* fault_reason() const override { return fault_ ? "emulator.angle_manipulator: non-finite state" : ""; }
-  void reset() override;
 
   void set_commands(double u1, double u2) { u_ = {u1, u2}; }
   bool advance(double dt);
   const State& state() const { return x_; }
   State& mutable_state() { return x_; }
   const AngleManipulatorConfig& config() const { return cfg_; }
+  // The state became non-finite (latched until reset()).
+  bool state_lost() const { return lost_; }
+
+ protected:
+  void sample(const ScanInfo& si) override;
+  void apply(const ScanInfo& si) override;
+  void on_reset() override;
 
  private:
   void derivative(const State& x, State& dx) const;
@@ -61,9 +68,8 @@ class AngleManipulatorPlant final : public IoModule {
   double base_period_;
   State x_, x0_;
   Eigen::Vector2d u_{5.0, 5.0};
-  bool fault_ = false;
-  Health health_ = Health::Ok;
-  int ch_cmd_, ch_angle_, ch_health_, ch_pressure_, ch_true_angle_, ch_true_rate_;
+  bool lost_ = false;
+  int ch_cmd_, ch_angle_, ch_pressure_, ch_true_angle_, ch_true_rate_;
 };
 
 IoModuleType angle_manipulator_type();

@@ -14,11 +14,13 @@
 //   I thy'' - (Iz - I) s c thx'^2                     = Q_y
 //   m z''                                           = Q_z
 // with Q = -sum_i F_i dL_i/dX + (F_N - f_N - m g) e_z (virtual work).
+// A ModuleBase: `health` (1 + N elements), `fault_policy` on pressure_cmd (safe 0 = vented); a
+// non-finite state restarts from the initial state and marks pressure_cmd's device lost (health 4).
 #include <Eigen/Dense>
 #include <array>
 
 #include "plcrt/io/plants/pneumatic_axis.hpp"
-#include "plcrt/runtime/io_module.hpp"
+#include "plcrt/io/module_base.hpp"
 
 namespace plcrt::plants {
 
@@ -54,16 +56,14 @@ struct MusclePlatformConfig {
   double angle_resolution = 1e-4, height_resolution = 1e-5;  // sensor quantization (assumed)
 };
 
-class MusclePlatformPlant final : public IoModule {
+class MusclePlatformPlant final : public ModuleBase {
  public:
   using State = Eigen::Matrix<double, 10, 1>;  // thx, thy, z, rates (3), p1 p2 p3 pN (gauge)
+  // The module (base period from ctx, fault_policy from p).
+  MusclePlatformPlant(std::string name, const MusclePlatformConfig& cfg, const ParamSet& p, const IoContext& ctx,
+                      Diagnostics& d);
+  // For tests and benchmarks: no parameters (fault_policy safe).
   MusclePlatformPlant(std::string name, const MusclePlatformConfig& cfg, double base_period);
-  void read(const ScanInfo& si) override;
-  void write(const ScanInfo& si) override;
-  void write_safe(const ScanInfo& si) override;
-  bool fault_requested() const override { return fault_; }
-  const char* fault_reason() const override { return fault_ ? "emulator.muscle_platform: non-finite state" : ""; }
-  void reset() override;
 
   void set_commands(const Eigen::Vector4d& p) { cmd_ = p; }
   bool advance(double dt);
@@ -76,6 +76,13 @@ class MusclePlatformPlant final : public IoModule {
   // Kinetic + gravity + muscle (at current pressures) + cylinder potential: conserved with all
   // damping off and pressures constant.
   double total_energy() const;
+  // The state became non-finite (latched until reset()).
+  bool state_lost() const { return lost_; }
+
+ protected:
+  void sample(const ScanInfo& si) override;
+  void apply(const ScanInfo& si) override;
+  void on_reset() override;
 
  private:
   void derivative(const State& x, State& dx) const;
@@ -83,9 +90,8 @@ class MusclePlatformPlant final : public IoModule {
   double base_period_;
   State x_, x0_;
   Eigen::Vector4d cmd_ = Eigen::Vector4d::Zero();
-  bool fault_ = false;
-  Health health_ = Health::Ok;
-  int ch_cmd_, ch_pose_, ch_len_, ch_pressure_, ch_true_pose_, ch_health_;
+  bool lost_ = false;
+  int ch_cmd_, ch_pose_, ch_len_, ch_pressure_, ch_true_pose_;
 };
 
 IoModuleType muscle_platform_type();

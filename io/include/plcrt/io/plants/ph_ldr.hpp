@@ -4,13 +4,15 @@
 // chamber pressures follow Richer & Hurmuzlu 2000 with ISO 6358 valve flow
 // (plcrt/io/physics/pneumatics.hpp); friction is Stribeck with stick/slip. read() integrates one
 // base period in fixed RK4 substeps with the valve commands latched by the previous write().
+// A ModuleBase: `health` (1 + N elements), `fault_policy` on valve_cmd (safe value 5 V = closed
+// centre); a non-finite state marks valve_cmd's device lost (health 4), and the policy acts on it.
 #include <Eigen/Dense>
 #include <array>
 #include <random>
 
 #include "plcrt/io/plants/ldr_mechanics.hpp"
 #include "plcrt/io/plants/pneumatic_axis.hpp"
-#include "plcrt/runtime/io_module.hpp"
+#include "plcrt/io/module_base.hpp"
 
 namespace plcrt::plants {
 
@@ -33,24 +35,22 @@ struct PhLdrConfig {
   unsigned long long seed = 1;
 };
 
-class PhLdrPlant final : public IoModule {
+class PhLdrPlant final : public ModuleBase {
  public:
   // State: q(3), qdot(3), pA(3), pB(3), cumulative net mass into A(3), into B(3).
   using State = Eigen::Matrix<double, 18, 1>;
 
+  // The module (base period from ctx, fault_policy from p).
+  PhLdrPlant(std::string name, const PhLdrConfig& cfg, const ParamSet& p, const IoContext& ctx, Diagnostics& d);
+  // For tests and benchmarks: no parameters (fault_policy safe).
   PhLdrPlant(std::string name, const PhLdrConfig& cfg, double base_period);
 
-  void read(const ScanInfo& si) override;
-  void write(const ScanInfo& si) override;
-  void write_safe(const ScanInfo& si) override;
-  bool fault_requested() const override { return fault_; }
-  const char* fault_reason() const override { return fault_reason_; }
-  void reset() override;
   std::vector<std::pair<std::string, std::string>> derived() const override;
 
   // For tests and benchmarks (not the scan path of a diagram): set commands directly, step the
   // physics, inspect the truth.
   void set_commands(const Vec3& u) { u_ = u; }
+  const Vec3& commands() const { return u_; }  // what the valve models get (after policy, clamp)
   bool advance(double dt);  // integrates dt in cfg.substeps RK4 steps; false on a numerical fault
   const State& state() const { return x_; }
   State& mutable_state() { return x_; }
@@ -63,6 +63,13 @@ class PhLdrPlant final : public IoModule {
   double chamber_mass(int axis, int side) const;  // side 0 = A, 1 = B
   const PhLdrConfig& config() const { return cfg_; }
   std::array<bool, 3> stuck() const { return stuck_; }
+  // The integration left the workspace or became non-finite (latched until reset()).
+  bool state_lost() const { return lost_; }
+
+ protected:
+  void sample(const ScanInfo& si) override;
+  void apply(const ScanInfo& si) override;
+  void on_reset() override;
 
  private:
   bool derivative(const State& x, const Vec3& u, State& dx, Vec3& p_guess) const;
@@ -78,12 +85,10 @@ class PhLdrPlant final : public IoModule {
   Vec3 u_ = Vec3::Constant(5.0);
   std::array<bool, 3> stuck_{};
   std::array<double, 3> slide_dir_{};  // sign of the sliding friction during a substep
-  bool fault_ = false;
-  const char* fault_reason_ = "";
-  Health health_ = Health::Ok;
+  bool lost_ = false;
   std::mt19937_64 rng_;
   std::normal_distribution<double> noise_{0.0, 1.0};
-  int ch_cmd_, ch_q_, ch_temp_, ch_health_, ch_pressure_, ch_true_q_, ch_true_p_, ch_true_qdot_;
+  int ch_cmd_, ch_q_, ch_temp_, ch_pressure_, ch_true_q_, ch_true_p_, ch_true_qdot_;
 };
 
 }  // namespace plcrt::plants
