@@ -46,3 +46,9 @@ endforeach()
 # The exported CMake package works for another project (install into a temporary prefix).
 add_test(NAME install:find_package COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_install.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(install:find_package PROPERTIES LABELS install TIMEOUT 600)
+
+if(PLCRT_SOAK)
+  # Long runs, only with -DPLCRT_SOAK=ON: 200,000 mutated diagrams.
+  add_test(NAME soak:fuzz_diagrams COMMAND plcrt_test_diagrams --gtest_filter=Fuzz.*)
+  set_tests_properties(soak:fuzz_diagrams PROPERTIES LABELS soak TIMEOUT 7200 ENVIRONMENT PLCRT_FUZZ_ITERATIONS=200000)
+endif()

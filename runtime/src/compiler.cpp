@@ -2,6 +2,7 @@
 #include <cmath>
 #include <functional>
 #include <queue>
+#include <stdexcept>
 #include <unordered_map>
 
 #include "plcrt/runtime/diagram.hpp"
@@ -178,7 +179,14 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
     BlockContext ctx{bs.name, bs.mark, spec.base_period, d->tasks_[static_cast<std::size_t>(task)].period};
     Diagnostics local;
     std::unique_ptr<Block> blk;
-    blk = bt->factory(ps, ctx, local);
+    try {
+      blk = bt->factory(ps, ctx, local);
+    } catch (const std::exception& e) {
+      // A factory should report into diagnostics; if one throws (an allocation that cannot be
+      // made), the diagram is still refused with a message instead of a crash.
+      local.error(bs.mark, where + ": could not be built: " + e.what());
+      blk.reset();
+    }
     diag.append(local);
     if (!blk || local.has_errors()) {
       if (!local.has_errors()) diag.error(bs.mark, where + ": could not be built");
@@ -231,7 +239,13 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
     }
     IoContext ctx{ms.name, ms.mark, spec.base_period, ms.base_dir};
     Diagnostics local;
-    std::unique_ptr<IoModule> mod = mt->factory(ps, ctx, local);
+    std::unique_ptr<IoModule> mod;
+    try {
+      mod = mt->factory(ps, ctx, local);
+    } catch (const std::exception& e) {
+      local.error(ms.mark, where + ": could not be built: " + e.what());
+      mod.reset();
+    }
     diag.append(local);
     if (!mod || local.has_errors()) {
       if (!local.has_errors()) diag.error(ms.mark, where + ": could not be built");
@@ -432,25 +446,31 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
   }
 
   // Arenas, laid out in execution order for locality.
-  int off = 0, xr = 0, xw = 0, wk = 0;
+  // 64-bit sums: sizes come from parameters, and their total is checked before it is narrowed.
+  long long off = 0, xr = 0, xw = 0, wk = 0;
   for (int b : d->order_) {
     auto& cb = d->blocks_[static_cast<std::size_t>(b)];
     for (int s : cb.output_signal) {
-      d->signals_[static_cast<std::size_t>(s)].offset = off;
+      d->signals_[static_cast<std::size_t>(s)].offset = static_cast<int>(std::min<long long>(off, 1LL << 30));
       off += d->signals_[static_cast<std::size_t>(s)].size;
     }
-    cb.state_real_offset = xr;
-    cb.state_word_offset = xw;
-    cb.work_offset = wk;
+    cb.state_real_offset = static_cast<int>(std::min<long long>(xr, 1LL << 30));
+    cb.state_word_offset = static_cast<int>(std::min<long long>(xw, 1LL << 30));
     xr += cb.block->state_reals();
     xw += cb.block->state_words();
-    wk = std::max(wk, cb.block->work_reals());  // scratch is shared: blocks run one at a time
+    wk = std::max<long long>(wk, cb.block->work_reals());  // scratch is shared: blocks run one at a time
   }
   for (auto& cb : d->blocks_) cb.work_offset = 0;
-  d->arena_size_ = off;
-  d->state_reals_ = xr;
-  d->state_words_ = xw;
-  d->work_reals_ = wk;
+  constexpr long long kMaxReals = 1LL << 27;  // 1 GiB of doubles: far beyond any real machine
+  if (static_cast<long long>(off) + xr + wk > kMaxReals || xw > kMaxReals) {
+    diag.error(spec.mark, "the diagram needs " + std::to_string(off) + " signal values and " + std::to_string(xr + xw) +
+                              " state values; more than " + std::to_string(kMaxReals) + " are refused");
+    return nullptr;
+  }
+  d->arena_size_ = static_cast<int>(off);
+  d->state_reals_ = static_cast<int>(xr);
+  d->state_words_ = static_cast<int>(xw);
+  d->work_reals_ = static_cast<int>(wk);
   return d;
 }
 

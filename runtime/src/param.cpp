@@ -1,6 +1,7 @@
 #include "plcrt/runtime/param.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include "plcrt/runtime/units.hpp"
@@ -181,6 +182,10 @@ bool convert_param(const ParamSpec& spec, const Node& n, ParamValue& out, Diagno
       if (!n.as_int(out.integer)) {
         diag.error(n.mark(), "parameter '" + spec.name + "': expected an integer, found " +
                                  (n.is_scalar() ? "'" + n.text() + "'" : std::string("a ") + n.kind_name()));
+      } else if (!spec.max && std::llabs(out.integer) > 10'000'000) {
+        // Integers size memory (widths, counts, resolutions): an absurd one is an error here,
+        // not an allocation failure later.
+        diag.error(n.mark(), "parameter '" + spec.name + "': " + n.text() + " is too large; expected at most 10000000");
       } else {
         check_bounds(spec, static_cast<double>(out.integer), n.mark(), diag);
       }

@@ -143,7 +143,12 @@ std::optional<UnitValue> parse_unit(const std::string& unit_in, std::string* err
         if (error) *error = "expected an integer exponent after '^' in '" + unit + "'";
         return std::nullopt;
       }
-      power = std::stoi(unit.substr(k0, k - k0));
+      // from_chars: no exception on an absurd exponent ("m^99999999999"), just an error.
+      const auto [pe, ec] = std::from_chars(unit.data() + k0, unit.data() + k, power);
+      if (ec != std::errc() || pe != unit.data() + k || power < -12 || power > 12) {
+        if (error) *error = "exponent out of range in '" + unit + "'";
+        return std::nullopt;
+      }
       j = k;
     }
     UnitDef d;

@@ -26,6 +26,10 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     // --help and --version exit 0; usage errors exit 2.
     int code = app.exit(e, out, err);
     return code == 0 ? 0 : 2;
+  } catch (const std::exception& e) {
+    // Nothing should get here (errors are diagnostics), but a crash is never the answer.
+    err << "error: internal: " << e.what() << "\n";
+    return 2;
   }
   return env.exit_code;
 }
