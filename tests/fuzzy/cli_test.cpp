@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -112,4 +113,23 @@ TEST(FuzzyCli, SurfacePngNeedsPython) {
   char sig[8] = {};
   f.read(sig, 8);
   EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+}
+
+TEST(FuzzyCli, ExportFllToFisEvaluatesTheSame) {
+  // fuzzylite file in, MATLAB file out: both must give the same outputs on the same inputs.
+  const std::string fll = std::string(PLCRT_SOURCE_DIR) + "/tests/data/fuzzy/tipper.fll";
+  const std::string fis = (tmpdir() / "tipper.fis").string();
+  std::string out, err;
+  ASSERT_EQ(cli({"fuzzy", "export", fll, "-o", fis}, out, err), 0) << err;
+  std::ifstream in(fis);
+  std::string first;
+  std::getline(in, first);
+  EXPECT_EQ(first, "[System]");
+  const std::string csv = write("tipper_in.csv", "1,2\n5,5\n9.5,0.5\n3,8\n");
+  std::string a, b;
+  ASSERT_EQ(cli({"fuzzy", "eval", fll, "--input", csv}, a, err), 0) << err;
+  ASSERT_EQ(cli({"fuzzy", "eval", fis, "--input", csv}, b, err), 0) << err;
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), 4);
+  ASSERT_EQ(cli({"fuzzy", "export", "/nonexistent.fis"}, out, err), 2);
 }

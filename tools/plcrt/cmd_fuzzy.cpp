@@ -11,6 +11,7 @@
 #include <random>
 #include <sstream>
 
+#include <cstdio>
 #include "cli.hpp"
 #include "plcrt/blocks/fuzzy/fis.hpp"
 #include "plcrt/blocks/fuzzy/fis_io.hpp"
@@ -173,6 +174,40 @@ void add_fuzzy_commands(CLI::App& app, Env& env) {
       std::snprintf(buf, sizeof buf, "%.1f ns/eval", ns);
       env.out << buf << (std::isfinite(sink) ? "" : " ") << "\n";
       env.exit_code = 0;
+    });
+  }
+
+  // export
+  {
+    auto* c = fz->add_subcommand("export", "Write a rule base (.fis, .fll, .yaml) as a MATLAB .fis file");
+    auto file = std::make_shared<std::string>();
+    auto outp = std::make_shared<std::string>();
+    c->add_option("file", *file, "rule base (.fis, .fll, .yaml)")->required();
+    c->add_option("-o,--output-file", *outp, "out.fis (default: stdout)");
+    c->callback([&env, file, outp] {
+      fuzzy::FisSpec spec;
+      if (!load(env, *file, spec)) return;
+      const std::string text = fuzzy::write_fis(spec);
+      if (outp->empty()) {
+        env.out << text;
+        return;
+      }
+      // Write beside the target, then rename: an interrupted export never leaves half a file.
+      const std::string tmp = *outp + ".tmp";
+      {
+        std::ofstream o(tmp, std::ios::binary);
+        o << text;
+        if (!o.flush()) {
+          env.err << "error: cannot write '" << *outp << "'\n";
+          env.exit_code = 2;
+          return;
+        }
+      }
+      if (std::rename(tmp.c_str(), outp->c_str()) != 0) {
+        env.err << "error: cannot write '" << *outp << "'\n";
+        std::remove(tmp.c_str());
+        env.exit_code = 2;
+      }
     });
   }
 
