@@ -181,3 +181,20 @@ cases:
   CliRun b = cli({"test", (t / "bad.test.yaml").string()});
   EXPECT_EQ(b.code, 2);
 }
+
+TEST(Cli, SimCreatesOutputDirectoriesAndPlots) {
+  const fs::path t = tmpdir() / "nested" / "deeper";
+  fs::remove_all(tmpdir() / "nested");
+  CliRun r = cli({"sim", src("diagrams/examples/pid_fopdt.yaml"), "--metrics-json", (t / "m.json").string(), "--plot",
+                  (t / "p.png").string(), "-q"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(t / "m.json"));
+  if (!fs::exists("/usr/bin/python3")) GTEST_SKIP() << "no /usr/bin/python3 (Debian python3-matplotlib): plot not checked";
+  const std::string png = slurp((t / "p.png").string());
+  ASSERT_GE(png.size(), 8u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  // The temporary trace behind the plot is gone; only the requested files remain.
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(t)) (void)e, ++files;
+  EXPECT_EQ(files, 2u);
+}

@@ -35,9 +35,17 @@ std::string fmt(double v) {
 
 ojson json_number(double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
 
+// Creates the parent directory of an output file (out/run1/trace.csv) when it is missing.
+void make_parent(const std::string& path) {
+  std::error_code ec;
+  const fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty()) fs::create_directories(parent, ec);
+}
+
 bool write_file(Env& env, const std::string& path, const std::string& text) {
   // Write to a temporary file next to the target, then rename: a crash never leaves a
   // half-written file where the user's file was.
+  make_parent(path);
   fs::path tmp = fs::path(path).string() + ".tmp" + std::to_string(getpid());
   {
     std::ofstream o(tmp, std::ios::binary);
@@ -128,10 +136,14 @@ int do_sim(Env& env, const SimOpts& o) {
     return env.exit_code = 2;
   }
   std::string trace_path = o.trace;
-  if (trace_path.empty() && !o.plot.empty()) trace_path = o.plot + ".csv";
+  // --plot without --trace: the trace is a temporary file next to the plot, removed afterwards.
+  const bool temp_trace = trace_path.empty() && !o.plot.empty();
+  if (temp_trace) trace_path = o.plot + ".trace" + std::to_string(getpid()) + ".csv";
   std::ofstream trace;
   std::string trace_tmp;
   if (want_trace) {
+    make_parent(trace_path);
+    if (!o.plot.empty()) make_parent(o.plot);
     trace_tmp = trace_path + ".tmp" + std::to_string(getpid());
     trace.open(trace_tmp, std::ios::binary);
     if (!trace) {
@@ -182,7 +194,7 @@ int do_sim(Env& env, const SimOpts& o) {
   if (!o.quiet) {
     env.out << o.file << ": simulated " << fmt(static_cast<double>(r.scans) * d->base_period()) << " s (" << r.scans
             << " scans) in " << fmt(std::round(wall * 1000) / 1000) << " s wall";
-    if (want_trace) env.out << "; trace " << trace_path;
+    if (want_trace && !temp_trace) env.out << "; trace " << trace_path;
     env.out << "\n";
     for (auto& p : probes) env.out << "  " << p.spec().name << " = " << fmt(p.value()) << "\n";
   }
@@ -194,6 +206,10 @@ int do_sim(Env& env, const SimOpts& o) {
       env.err << "error: plotting failed (needs /usr/bin/python3 with matplotlib, Debian python3-matplotlib); the trace is in "
               << trace_path << "\n";
       return env.exit_code = 2;
+    }
+    if (temp_trace) {
+      std::error_code ec;
+      fs::remove(trace_path, ec);
     }
     if (!o.quiet) env.out << "  plot " << o.plot << "\n";
   }
