@@ -21,6 +21,9 @@ foreach(child ${children})
       set(t plcrt_test_${child})
       add_executable(${t} ${srcs})
       target_link_libraries(${t} PRIVATE plcrt_test_support GTest::gtest_main plcrt_options)
+      # Tests that count allocations replace operator new/delete with malloc/free pairs; GCC
+      # cannot see the pairing through inlining at some optimisation levels and warns.
+      target_compile_options(${t} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-mismatched-new-delete>)
       add_dependencies(${t} plcrt)
       gtest_discover_tests(${t} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 600 LABELS unit)
