@@ -35,9 +35,6 @@ if(PLCRT_SANITIZE)
   target_compile_options(plcrt_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                          -fno-sanitize-recover=undefined)
   target_link_options(plcrt_options INTERFACE -fsanitize=address,undefined)
-  # GCC documents that -fsanitize=address can make -Wmaybe-uninitialized report false
-  # positives (seen in std::regex / std::function at -O1); the Release build keeps the warning.
-  target_compile_options(plcrt_options INTERFACE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
