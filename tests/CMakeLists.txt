@@ -24,6 +24,11 @@ foreach(child ${children})
       # Tests that count allocations replace operator new/delete with malloc/free pairs; GCC
       # cannot see the pairing through inlining at some optimisation levels and warns.
       target_compile_options(${t} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-mismatched-new-delete>)
+      # GCC documents that -fsanitize=address can make -Wmaybe-uninitialized report false
+      # positives (seen in std::regex / std::function at -O1); the Release build keeps it.
+      if(PLCRT_SANITIZE)
+        target_compile_options(${t} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+      endif()
       add_dependencies(${t} plcrt)
       gtest_discover_tests(${t} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 600 LABELS unit)
