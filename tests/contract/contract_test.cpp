@@ -128,6 +128,11 @@ DiagramSpec all_types_spec(const std::vector<std::string>& types, bool with_modu
   return spec;
 }
 
+// Bitwise equality; an empty span may have a null data pointer, which memcmp must not see.
+bool same_bits(std::span<const double> a, std::span<const double> b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+}
+
 std::unique_ptr<Diagram> compile(const DiagramSpec& spec) {
   Diagnostics diag;
   Compiler c(plcrt::testing::standard_registry(), &io_registry());
@@ -202,8 +207,8 @@ TEST(Contract, EveryBlockTypeRunsWithoutAllocationAndRerunsBitIdentically) {
     EXPECT_EQ(g_allocs.load(), 0) << "heap allocations during 20000 scans";
     EXPECT_FALSE(e1.fault().active) << e1.fault_message();
     ASSERT_EQ(e1.arena().size(), e2.arena().size());
-    EXPECT_EQ(std::memcmp(e1.arena().data(), e2.arena().data(), e1.arena().size() * sizeof(double)), 0);
-    EXPECT_EQ(std::memcmp(e1.state_reals().data(), e2.state_reals().data(), e1.state_reals().size() * sizeof(double)), 0);
+    EXPECT_TRUE(same_bits(e1.arena(), e2.arena()));
+    EXPECT_TRUE(same_bits(e1.state_reals(), e2.state_reals()));
   }
 }
 
