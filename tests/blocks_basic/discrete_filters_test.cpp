@@ -198,3 +198,34 @@ TEST(DiscreteFilter2, InitialAtRestAndErrors) {
   const std::string w = build_errors("discrete.filter2", {{"wn", "5000"}, {"zeta", "0.7"}});
   EXPECT_NE(w.find("warning: block 'b': wn = 5000.000000 rad/s is above the Nyquist frequency"), std::string::npos) << w;
 }
+
+TEST(DiscreteDerivative, PlainDifferenceIsExactOnARamp) {
+  // u = 3 t: the backward difference is 3 from the second scan on; the first scan has no
+  // previous sample and gives 0 (no kick).
+  const double dt = 0.002;
+  BlockHarness b("discrete.derivative", {}, dt);
+  ASSERT_TRUE(b.ok()) << b.errors();
+  EXPECT_TRUE(b.block().feedthrough(0, 0));
+  for (int k = 0; k < 50; ++k) {
+    b.set_input(0, 1.0 + 3.0 * k * dt);
+    b.step();
+    ASSERT_NEAR(b.y(), k == 0 ? 0.0 : 3.0, 1e-9) << k;
+  }
+}
+
+TEST(DiscreteDerivative, FilteredRateFollowsTheFirstOrderLag) {
+  // u = 2 t from k = 0: the rate seen from k = 1 on is a step of 2 into the ZOH low-pass
+  // a = exp(-dt/tau), so y_k = 2 (1 - a^k) for k >= 1 (closed form of the recursion).
+  const double dt = 0.001, tau = 0.01, a = std::exp(-dt / tau);
+  BlockHarness b("discrete.derivative", {{"tau", "10 ms"}, {"width", "2"}}, dt);
+  ASSERT_TRUE(b.ok()) << b.errors();
+  for (int k = 0; k < 100; ++k) {
+    b.set_input(0, {2.0 * k * dt, -1.0 * k * dt});
+    b.step();
+    const double expect = k == 0 ? 0.0 : 2.0 * (1.0 - std::pow(a, k));
+    ASSERT_NEAR(b.y(0, 0), expect, 1e-9) << k;
+    ASSERT_NEAR(b.y(0, 1), -expect / 2.0, 1e-9) << k;
+  }
+  b.set_input(0, {kNaN, 0.0});
+  EXPECT_EQ(b.step(), BlockStatus::NonFiniteInput);
+}

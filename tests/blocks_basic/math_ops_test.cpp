@@ -181,3 +181,18 @@ TEST(MathMinMax, AcrossInputsAndOverElements) {
   one.set_input(0, {1, kNaN, -3, 4});
   EXPECT_EQ(one.step(), BlockStatus::NonFiniteInput);
 }
+
+TEST(MathNorm, EuclideanNormOfAVector) {
+  // 3-4-12 gives 13 exactly (a Pythagorean quadruple); the default width is 3 (seed 000 eq 34).
+  BlockHarness b("math.norm", {});
+  ASSERT_TRUE(b.ok()) << b.errors();
+  b.set_input(0, {3, -4, 12});
+  EXPECT_EQ(b.step(), BlockStatus::Ok);
+  EXPECT_DOUBLE_EQ(b.y(), 13.0);
+  BlockHarness one("math.norm", {{"width", "1"}});
+  one.set_input(0, {-2.5});
+  one.step();
+  EXPECT_DOUBLE_EQ(one.y(), 2.5);
+  b.set_input(0, {1, kNaN, 0});
+  EXPECT_EQ(b.step(), BlockStatus::NonFiniteInput);
+}

@@ -157,6 +157,58 @@ class Filter1 final : public Block {
   double k_, tau_, init_, dt_, a_ = 0;
 };
 
+// Filtered backward difference, the discrete form of s / (tau s + 1):
+//   y_k = a y_{k-1} + (1 - a) (u_k - u_{k-1}) / h,  a = exp(-h/tau)  (a = 0 when tau = 0),
+// i.e. the rate (u_k - u_{k-1})/h through the ZOH first-order low-pass of discrete.filter1. The
+// first scan (no u_{-1}) gives y_0 = 0, so a loop starting away from zero sees no derivative kick.
+// Direct feedthrough from u (the difference uses u_k). State x = [y_prev, u_prev] per element,
+// w = [first-scan flag].
+class Derivative final : public Block {
+ public:
+  Derivative(const ParamSet& p, const BlockContext& c, Diagnostics&)
+      : width_(static_cast<int>(p.integer("width"))), tau_(p.real("tau")), dt_(c.period) {
+    a_ = tau_ > 0 ? std::exp(-dt_ / tau_) : 0.0;
+    add_input("u", width_);
+    add_output("y", width_);
+    declare_state(2 * width_, 1);
+  }
+  void initialize(State s) const override {
+    std::fill(s.x.begin(), s.x.end(), 0.0);
+    s.w[0] = 1;
+  }
+  BlockStatus output(const ScanInfo&, In u, ConstState x, Out y, std::span<double>) const override {
+    if (!all_finite(u)) return BlockStatus::NonFiniteInput;
+    for (int e = 0; e < width_; ++e) y[0][us(e)] = value(u, x, e);
+    return BlockStatus::Ok;
+  }
+  void update(const ScanInfo&, In u, State x) const override {
+    if (!all_finite(u)) return;
+    for (int e = 0; e < width_; ++e) {
+      x.x[us(e)] = value(u, ConstState{x.x, x.w}, e);
+      x.x[us(width_ + e)] = u[0][us(e)];
+    }
+    x.w[0] = 0;
+  }
+  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
+    if (name == "tau") {
+      tau_ = v.real;
+      a_ = tau_ > 0 ? std::exp(-dt_ / tau_) : 0.0;  // not on the scan path
+      return true;
+    }
+    return Block::tune(name, v, d);
+  }
+  std::vector<std::pair<std::string, std::string>> derived() const override { return {{"a", std::to_string(a_)}}; }
+
+ private:
+  double value(In u, ConstState x, int e) const {
+    if (x.w[0]) return 0.0;
+    const double rate = (u[0][us(e)] - x.x[us(width_ + e)]) / dt_;
+    return a_ * x.x[us(e)] + (1.0 - a_) * rate;
+  }
+  int width_;
+  double tau_, dt_, a_ = 0;
+};
+
 // Second-order low-pass wn^2/(s^2 + 2 zeta wn s + wn^2), exact ZOH discretisation (see
 // math::zoh_second_order): x = [y, dy/dt], x_{k+1} = Phi x_k + Gamma u_k, y_k = x_k[0].
 // ZOH rather than Tustin for the reasons given at Filter1; besides, Tustin warps the resonance
@@ -244,6 +296,17 @@ void register_discrete_filters(Registry& r) {
                     real_param("initial", "1", "initial output").def("0"), width_param()},
          .example = {{"tau", "20 ms"}},
          .factory = blk::factory<Filter1>()});
+  r.add({.name = "discrete.derivative",
+         .summary = "Filtered derivative s/(tau s + 1): backward difference through a first-order low-pass.",
+         .doc = "y_k = a y_{k-1} + (1 - a) (u_k - u_{k-1})/dt, a = exp(-dt/tau) (tau = 0: the plain backward "
+                "difference). y_0 = 0 on the first scan (no previous sample, no kick). Direct feedthrough; tau is "
+                "tunable. Use it for the error rate de/dt of a fuzzy gain scheduler (seed 000 §4.1).",
+         .reference = "Franklin, Powell, Workman, Digital Control of Dynamic Systems, 3rd ed., sec. 4.3 (backward "
+                      "difference), the low-pass as discrete.filter1",
+         .params = {real_param("tau", "s", "filter time constant (0 = none)").def("0").at_least(0).tune(),
+                    width_param()},
+         .example = {{"tau", "5 ms"}},
+         .factory = blk::factory<Derivative>()});
   r.add({.name = "discrete.filter2",
          .summary = "Second-order low-pass wn^2/(s^2 + 2 zeta wn s + wn^2), exact zero-order-hold discretisation.",
          .doc = "State x = [y, dy/dt]: x_{k+1} = Phi x_k + Gamma u_k, y_k = x_k[0], Phi = e^{A dt}, "

@@ -220,6 +220,27 @@ class Atan2 final : public Block {
   int width_;
 };
 
+// y = ||u||_2 over the elements of u, as the overall error e_3D = sqrt(ex^2 + ey^2 + ez^2) of
+// seed 000 eq (34). std::hypot is not used for more than 3 elements; the plain sum of squares is
+// exact enough for the positions and errors this is meant for (no overflow below 1e150).
+class Norm final : public Block {
+ public:
+  Norm(const ParamSet& p, const BlockContext&, Diagnostics&) : width_(static_cast<int>(p.integer("width"))) {
+    add_input("u", width_);
+    add_output("y", 1);
+  }
+  BlockStatus output(const ScanInfo&, In u, ConstState, Out y, std::span<double>) const override {
+    if (!all_finite(u)) return BlockStatus::NonFiniteInput;
+    double s = 0.0;
+    for (int e = 0; e < width_; ++e) s += u[0][us(e)] * u[0][us(e)];
+    y[0][0] = std::sqrt(s);
+    return BlockStatus::Ok;
+  }
+
+ private:
+  int width_;
+};
+
 // n >= 2 inputs: element-wise min/max across them. n = 1: the min/max over the elements of the
 // one input (a scalar output), as Simulink's MinMax with one input.
 class MinMax final : public Block {
@@ -334,6 +355,15 @@ void register_math_ops(Registry& r) {
          .params = {width_param()},
          .example = {{"width", "1"}},
          .factory = blk::factory<Atan2>()});
+  r.add({.name = "math.norm",
+         .summary = "Euclidean norm of a vector: y = sqrt(u_1^2 + ... + u_n^2).",
+         .doc = "One input u of `width` elements, one scalar output y = ||u||_2 (e.g. the overall tracking error "
+                "e_3D of seed 000 eq (34) from the three Cartesian errors). A non-finite input raises "
+                "NonFiniteInput.",
+         .reference = "seed 000 eq (34)",
+         .params = {int_param("width", "number of elements of u").def("3").at_least(1)},
+         .example = {{"width", "3"}},
+         .factory = blk::factory<Norm>()});
   for (bool is_max : {false, true}) {
     r.add({.name = is_max ? "math.max" : "math.min",
            .summary = is_max ? "Largest of n inputs (element-wise)." : "Smallest of n inputs (element-wise).",
