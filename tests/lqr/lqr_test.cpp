@@ -286,6 +286,55 @@ TEST(LqrGainBlock, RefusesNonStabilizableAtBuild) {
             "positive definite matrix\n");
 }
 
+// Seed 002 eq (2.1.2) in SI units (pressure in Pa; diagrams/seeds/angle_manipulator_lqr.yaml uses
+// bar): entries 11 decades apart. The block balances the state before the PBH tests and the solve,
+// so it accepts this stabilizable, detectable problem (it used to refuse it as "not stabilizable")
+// and gives SciPy's gain: solve_continuous_are, SciPy 1.10.1, K = [18.263387582482252,
+// 50.000000000000085, 5.4307983401449194e-05], eigenvalues -156.365, -10.2868, -3.76557.
+TEST(LqrGainBlock, BalancesABadlyScaledModelInSIUnits) {
+  BlockHarness b("lqr.gain", {{"a", "[[0, 0, 3.8603904e-5], [1, 0, 0], [-6.1242116e5, 0, 0]]"},
+                              {"b", "[[0], [0], [3.1379859e6]]"},
+                              {"q", "[[8, 0, 0], [0, 100, 0], [0, 0, 1e-10]]"},
+                              {"r", "0.04"}});
+  ASSERT_TRUE(b.ok()) << b.errors();
+  const double kref[3] = {18.263387582482252, 50.000000000000085, 5.4307983401449194e-05};
+  for (int j = 0; j < 3; ++j) {
+    std::vector<double> x(3, 0.0);
+    x[static_cast<std::size_t>(j)] = 1.0;
+    b.set_input(0, x);
+    ASSERT_EQ(b.step(), BlockStatus::Ok);
+    EXPECT_NEAR(-b.y(), kref[j], 1e-9 * std::abs(kref[j])) << j;
+  }
+  // The same problem in bar (x3 / 1e5) gives K3 * 1e-5 per Pa: the scaling is undone exactly.
+  BlockHarness bar("lqr.gain", {{"a", "[[0, 0, 3.8603904], [1, 0, 0], [-6.1242116, 0, 0]]"},
+                                {"b", "[[0], [0], [31.379859]]"},
+                                {"q", "[[8, 0, 0], [0, 100, 0], [0, 0, 1]]"},
+                                {"r", "0.04"}});
+  ASSERT_TRUE(bar.ok()) << bar.errors();
+  bar.set_input(0, {0.0, 0.0, 1.0});
+  bar.step();
+  EXPECT_NEAR(-bar.y() * 1e-5, kref[2], 1e-9 * kref[2]);
+  // derived(): the residual is that of the problem as given, and the eigenvalues SciPy's.
+  bool residual = false, eig = false;
+  for (const auto& [k, v] : b.block().derived()) {
+    if (k == "riccati_residual") {
+      residual = true;
+      EXPECT_LT(std::stod(v), 1e-9) << v;
+    }
+    if (k == "closed_loop_eigenvalues") {
+      eig = true;
+      EXPECT_NE(v.find("-156.365"), std::string::npos) << v;
+      EXPECT_NE(v.find("-3.76557"), std::string::npos) << v;
+    }
+  }
+  EXPECT_TRUE(residual && eig);
+  // Still refused when truly uncontrollable, however it is scaled.
+  EXPECT_NE(build_errors("lqr.gain", {{"a", "[[1e6, 0], [0, -1e-6]]"}, {"b", "[[0], [1e-3]]"}, {"q", "[[1, 0], [0, 1]]"},
+                                      {"r", "1"}})
+                .find("not stabilizable"),
+            std::string::npos);
+}
+
 TEST(StateFeedbackBlock, ModesAndErrors) {
   BlockHarness n("control.state_feedback", {{"k", "[[1, 2], [3, 4]]"}});
   ASSERT_TRUE(n.ok()) << n.errors();
