@@ -116,3 +116,43 @@ TEST(ArcAxis, CoupledErrorInputsReplaceDesiredPosition) {
 }
 
 }  // namespace
+
+namespace {
+// compensation: desired (DCARC, seed 003 eq 16): the model compensation uses v_d, so with the same
+// errors the command does not depend on the measured velocity; with measured it does (B_hat v).
+TEST(ArcAxis, DesiredCompensationUsesDesiredVelocity) {
+  const std::vector<std::pair<std::string, std::string>> base = {
+      {"theta0", "[5, 30, 10, 2]"}, {"theta_min", "[1, 0, 0, -200]"}, {"theta_max", "[20, 200, 100, 200]"},
+      {"coupled_error", "true"}};
+  auto with = [&](const char* comp) {
+    auto p = base;
+    p.push_back({"compensation", comp});
+    return p;
+  };
+  BlockHarness d("adaptive.arc_axis", with("desired"), kH);
+  ASSERT_TRUE(d.ok()) << d.errors();
+  ASSERT_EQ(d.block().inputs().size(), 6u);
+  EXPECT_EQ(d.block().inputs()[5].name, "v_d");
+  // E = 0.01, dE = 0.002, a_d = 0.1, x = 0, v = 0.5 (measured), v_d = 0.02.
+  const double E = 0.01, dE = 0.002, ad = 0.1, vd = 0.02, lam = 30;
+  const double r = dE + lam * E;
+  const double expect = 5 * (ad + lam * dE) + 30 * vd + 10 * std::tanh(vd / 0.005) - 2 + 200 * r +
+                        5 * std::tanh(5 * r / 1.0);
+  d.set_input(0, E);
+  d.set_input(1, dE);
+  d.set_input(2, ad);
+  d.set_input(4, 0.5);
+  d.set_input(5, vd);
+  d.step();
+  EXPECT_NEAR(d.y(0), expect, 1e-9);
+  BlockHarness m("adaptive.arc_axis", with("measured"), kH);
+  ASSERT_TRUE(m.ok()) << m.errors();
+  ASSERT_EQ(m.block().inputs().size(), 5u);
+  m.set_input(0, E);
+  m.set_input(1, dE);
+  m.set_input(2, ad);
+  m.set_input(4, 0.5);
+  m.step();
+  EXPECT_NEAR(m.y(0), expect - 30 * vd - 10 * std::tanh(vd / 0.005) + 30 * 0.5 + 10 * std::tanh(0.5 / 0.005), 1e-9);
+}
+}  // namespace

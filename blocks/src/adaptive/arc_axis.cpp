@@ -26,6 +26,13 @@
 // pass through the same Butterworth low-pass (seed 003 eqs 34-35, order 3 by default), so no
 // differentiated noise enters the regression. All filters start from zero state, which is
 // consistent with the regression (all signals taken as 0 before the first scan).
+// compensation: desired (seed 003 eq 16 text: "similar as the DCARC control method [29], fc2
+// depending on reference trajectory was used in practice"; B. Yao, M. Al-Majed, M. Tomizuka,
+// IEEE/ASME TMech 2(2) 1997): the model compensation uses phi_c = [a_d + lambda de, v_d, S(v_d),
+// -1], so measured-velocity noise and an over-estimated B do not feed back through phi_c^T theta
+// (with measured v, B_hat v is positive velocity feedback: B_hat above the plant's damping at the
+// loop's crossover destabilises it). The estimator's phi_id always uses the measured v. With
+// coupled_error the desired velocity comes on an extra input v_d.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -47,7 +54,7 @@ class ArcAxis final : public Block {
       : lambda_(p.real("lambda")), ks_(p.real("ks")), ki_(p.real("ki")), hb_(p.real("h")), eps_(p.real("eps")),
         gamma_(p.real("gamma")), fd_min_(p.real("fd_min")), fd_max_(p.real("fd_max")), fd_rate_(p.real("fd_rate")),
         vsm_(p.real("v_smooth")), umin_(p.real("u_min")), umax_(p.real("u_max")), p0_(p.real("p0")),
-        h_(c.period), coupled_(p.boolean("coupled_error")) {
+        h_(c.period), coupled_(p.boolean("coupled_error")), desired_(p.text("compensation") == "desired") {
     bool ok = blk::check_size(p, "theta0", kN, c, d);
     ok = blk::check_size(p, "theta_min", kN, c, d) && ok;
     ok = blk::check_size(p, "theta_max", kN, c, d) && ok;
@@ -91,6 +98,7 @@ class ArcAxis final : public Block {
     add_input("a_d", 1, "m/s^2", "desired acceleration");
     add_input("x", 1, "m", "measured position");
     add_input("v", 1, "m/s", "measured velocity");
+    if (coupled_ && desired_) add_input("v_d", 1, "m/s", "desired velocity for the DCARC regressor");
     add_output("u", 1, "N", "force command");
     const int th = add_output("theta", static_cast<int>(kN), "", "RLS estimate [M, B, Fc, d_n]");
     const int fd = add_output("f_d", 1, "N", "direct slow-disturbance estimate");
@@ -165,10 +173,12 @@ class ArcAxis final : public Block {
       e = u[0][0] - u[3][0];
       de = u[1][0] - u[4][0];
     }
-    const double ad = u[2][0], v = u[4][0];
+    const double ad = u[2][0];
+    // Regressor velocity: measured v, or the desired velocity (DCARC).
+    const double vc = !desired_ ? u[4][0] : coupled_ ? u[5][0] : u[1][0];
     Law l;
     l.r = de + lambda_ * e;
-    const std::array<double, kN> phi = {ad + lambda_ * de, v, std::tanh(v / vsm_), -1.0};
+    const std::array<double, kN> phi = {ad + lambda_ * de, vc, std::tanh(vc / vsm_), -1.0};
     double ua = -x[kFd];
     for (std::size_t i = 0; i < kN; ++i) ua += phi[i] * x[kTheta + i];
     const double us1 = ks_ * l.r + ki_ * x[kIr];
@@ -190,7 +200,7 @@ class ArcAxis final : public Block {
     kSize
   };
   double lambda_, ks_, ki_, hb_, eps_, gamma_, fd_min_, fd_max_, fd_rate_, vsm_, umin_, umax_, p0_, h_;
-  bool coupled_;
+  bool coupled_, desired_;
   std::array<double, kN> theta0_{}, lo_{}, hi_{}, rate_{};
   std::vector<butter::Biquad> sos_;
   std::size_t fs_ = 0;
@@ -205,12 +215,13 @@ void register_arc_axis(Registry& r) {
          .doc = "Model M a + B v + Fc S(v) - d_n = u + d_r, S(v) = tanh(v/v_smooth). r = de + lambda e, e = x_d - x, "
                 "de = v_d - v (coupled_error: e = E, de = dE from adaptive.cross_coupling). u = sat(phi^T theta_hat - "
                 "f_d + ks r + ki integral(r) + h tanh(h r/eps)), phi = [a_d + lambda de, v, S(v), -1], theta = [M, B, "
-                "Fc, d_n]. theta_hat: RLS with forgetting, covariance bound rho_max, projection onto [theta_min, "
-                "theta_max] and rate limit, on u_{k-1} = phi_id^T theta with phi_id = [(v_k - v_{k-1})/h, vbar, "
-                "S(vbar), -1], both sides through a Butterworth low-pass of filter_order at filter_fc. f_d: direct "
-                "adaptation f_d' = -gamma r, |f_d'| <= fd_rate, f_d in [fd_min, fd_max]. With |model error| <= h the "
-                "robust term bounds r's growth by kappa eps, kappa = 0.2785. The integral of r stops while u is "
-                "limited in r's direction. Outputs theta and f_d are the estimates before this scan's update.",
+                "Fc, d_n] (compensation desired: v_d for v in phi, DCARC). theta_hat: RLS with forgetting, covariance "
+                "bound rho_max, projection onto [theta_min, theta_max] and rate limit, on u_{k-1} = phi_id^T theta "
+                "with phi_id = [(v_k - v_{k-1})/h, vbar, S(vbar), -1], both sides through a Butterworth low-pass of "
+                "filter_order at filter_fc. f_d: direct adaptation f_d' = -gamma r, |f_d'| <= fd_rate, f_d in "
+                "[fd_min, fd_max]. With |model error| <= h the robust term bounds r's growth by kappa eps, kappa = "
+                "0.2785. The integral of r stops while u is limited in r's direction. Outputs theta and f_d are the "
+                "estimates before this scan's update.",
          .reference = "seed 003 §3-§4 (eqs 12-41, mostly lost in extraction; re-derived): B. Yao, M. Tomizuka, "
                       "Automatica 33(5) 1997; L. Xu, B. Yao, IEEE/ASME TMech 6(4) 2001; B. Yao, ACC 2003 (DIARC)",
          .params = {real_param("lambda", "1/s", "error bandwidth in r = de + lambda e").def("30").above(0),
@@ -234,7 +245,11 @@ void register_arc_axis(Registry& r) {
                     real_param("v_smooth", "m/s", "width of S(v) = tanh(v/v_smooth)").def("5 mm/s").above(0),
                     real_param("u_min", "N", "lower force limit").def("-1e300"),
                     real_param("u_max", "N", "upper force limit").def("1e300"),
-                    bool_param("coupled_error", "take E, dE inputs instead of x_d, v_d").def("false")},
+                    bool_param("coupled_error", "take E, dE inputs instead of x_d, v_d").def("false"),
+                    enum_param("compensation", {"measured", "desired"},
+                               "velocity in the model compensation phi_c: measured v (ARC) or desired v_d "
+                               "(DCARC, seed 003 eq 16; with coupled_error an extra input v_d)")
+                        .def("measured")},
          .example = {{"theta0", "[5, 30, 10, 0]"}, {"theta_min", "[1, 0, 0, -200]"}, {"theta_max", "[20, 200, 100, 200]"},
                      {"ki", "100"}, {"gamma", "500"}, {"u_min", "-2000 N"}, {"u_max", "2000 N"}},
          .factory = blk::factory<ArcAxis>()});
