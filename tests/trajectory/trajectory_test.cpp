@@ -262,3 +262,33 @@ TEST(MultiSine, SeededPhasesAndDerivatives) {
   m.eval(2, 3.7, p, v, a);
   EXPECT_NEAR(b.y(0, 2), p, 1e-12);
 }
+
+TEST(Helix, RampTimeGivesContinuousVelocityAndMatchesFiniteDifferences) {
+  math::Helix h;
+  h.ramp_time = 0.5;
+  EXPECT_NEAR(h.duration(), 30.5, 1e-12);
+  math::Pva3 o, lo, hi;
+  h.eval(0.0, o);
+  EXPECT_EQ(o.v, (std::array<double, 3>{0, 0, 0}));  // starts at rest: no velocity step
+  // v and a against central differences of p (and of v), across both ramps and the middle.
+  const double dt = 1e-5;
+  for (double t : {0.01, 0.2, 0.49, 0.51, 3.3, 17.0, 30.05, 30.3, 30.49}) {
+    h.eval(t, o);
+    h.eval(t - dt, lo);
+    h.eval(t + dt, hi);
+    for (std::size_t i = 0; i < 3; ++i) {
+      EXPECT_NEAR(o.v[i], (hi.p[i] - lo.p[i]) / (2 * dt), 1e-7) << t << " " << i;
+      EXPECT_NEAR(o.a[i], (hi.v[i] - lo.v[i]) / (2 * dt), 1e-5) << t << " " << i;
+    }
+  }
+  // Between the ramps it is the plain helix delayed by ramp_time / 2.
+  math::Helix plain;
+  plain.eval(12.3 - 0.25, lo);
+  h.eval(12.3, o);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_NEAR(o.p[i], lo.p[i], 1e-13);
+  // It ends at theta_end at rest, on the plain helix's end point.
+  h.eval(30.5, o);
+  plain.eval(30.0, lo);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_NEAR(o.p[i], lo.p[i], 1e-13);
+  EXPECT_NEAR(std::hypot(o.v[0], o.v[1]), 0.0, 1e-13);
+}

@@ -98,7 +98,7 @@ void StarLoop::eval(double t, Pva3& out) const {
   line(v[e], v[(e + 1) % 5], s, ds, dds, out);
 }
 
-double Helix::duration() const { return (approach ? approach_time : 0.0) + theta_end / omega(); }
+double Helix::duration() const { return (approach ? approach_time : 0.0) + theta_end / omega() + ramp_time; }
 
 void Helix::eval(double t, Pva3& out) const {
   const std::array<double, 3> first{cx, cy + radius, z_start};  // theta = 0 in eq (36)
@@ -111,8 +111,32 @@ void Helix::eval(double t, Pva3& out) const {
     tau -= approach_time;
   }
   const double w = omega();
-  double th = w * tau, dth = w;
-  if (tau <= 0) {
+  double th = w * tau, dth = w, ddth = 0.0;
+  if (ramp_time > 0) {
+    // Speed profile w f(t): f rises from 0 to 1 over ramp_time by the smoothstep 3u^2 - 2u^3,
+    // stays 1, and falls back symmetrically, so theta' and theta'' are continuous (no velocity
+    // step at either end) and theta_end is reached ramp_time later than with the plain rule.
+    // theta = w * integral of f: R (u^3 - u^4/2) on the ramps, R/2 + (tau - R) between.
+    const double R = ramp_time, T = theta_end / w + R;
+    if (tau <= 0) {
+      th = dth = 0;
+    } else if (tau >= T) {
+      th = theta_end;
+      dth = 0;
+    } else if (tau < R) {
+      const double u = tau / R;
+      th = w * R * (u * u * u - 0.5 * u * u * u * u);
+      dth = w * (3 * u * u - 2 * u * u * u);
+      ddth = w * (6 * u - 6 * u * u) / R;
+    } else if (tau > T - R) {
+      const double u = (T - tau) / R;
+      th = theta_end - w * R * (u * u * u - 0.5 * u * u * u * u);
+      dth = w * (3 * u * u - 2 * u * u * u);
+      ddth = -w * (6 * u - 6 * u * u) / R;
+    } else {
+      th = w * (0.5 * R + (tau - R));
+    }
+  } else if (tau <= 0) {
     th = 0;
     dth = 0;
   } else if (th >= theta_end) {
@@ -123,7 +147,7 @@ void Helix::eval(double t, Pva3& out) const {
   const double dz = (z_end - z_start) / theta_end;  // per radian
   out.p = {cx + radius * s, cy + radius * c, z_start + dz * th};
   out.v = {radius * c * dth, -radius * s * dth, dz * dth};
-  out.a = {-radius * s * dth * dth, -radius * c * dth * dth, 0.0};
+  out.a = {-radius * s * dth * dth + radius * c * ddth, -radius * c * dth * dth - radius * s * ddth, dz * ddth};
 }
 
 void sine_eval(double amplitude, double frequency_hz, double phase, double offset, double t, double& p, double& v,

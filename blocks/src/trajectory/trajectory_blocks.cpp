@@ -134,6 +134,11 @@ class HelixBlock final : public TrajBlock {
     h_.z_start = p.real("z_start");
     h_.z_end = p.real("z_end");
     h_.start_time = p.real("start_time");
+    h_.ramp_time = p.real("ramp_time");
+    if (h_.ramp_time > 0 && h_.ramp_time > h_.theta_end / h_.omega())
+      d.error(p.mark("ramp_time"), blk::where(c) + ": 'ramp_time' (" + std::to_string(h_.ramp_time) +
+                                       " s) is longer than the helix itself (" +
+                                       std::to_string(h_.theta_end / h_.omega()) + " s)");
     read_approach(p, c, d, h_.approach, h_.home, h_.approach_time);
     add_pva(3, "m");
   }
@@ -266,7 +271,9 @@ void register_trajectory_family(Registry& r) {
                 "Seed 000 gives dtheta = pi/300 per step but no step time (step_time is an assumption, 10 ms by "
                 "default: 5 turns in 30 s, 0.105 m/s along the circle), and dz = 1/50 mm per step, which would "
                 "give 6 cm over the 3000 steps against the stated -65 to -60 cm; z is interpolated to end at z_end "
-                "(1/60 mm per step). The velocity steps from 0 to its constant value at the start, as in eq (36). "
+                "(1/60 mm per step). The velocity steps from 0 to its constant value at the start, as in eq (36), unless "
+                "ramp_time > 0: then theta' rises (and at the end falls) by a smoothstep over ramp_time, so "
+                "velocity and acceleration are continuous and the helix ends ramp_time later. "
                 "With home given, a fifth-order approach from home to the first point (cx, cy + gamma, z_start) "
                 "in approach_time comes first.",
          .reference = "seed 000 §5.2, eq (36), Fig. 14",
@@ -278,6 +285,9 @@ void register_trajectory_family(Registry& r) {
                     real_param("z_start", "m", "z at theta = 0").def("-65 cm"),
                     real_param("z_end", "m", "z at theta_end").def("-60 cm"),
                     real_param("start_time", "s", "time the helix (or its approach) starts").def("0").at_least(0),
+                    real_param("ramp_time", "s", "smooth start and stop of theta' (0 = eq 36's velocity steps)")
+                        .def("0")
+                        .at_least(0),
                     home_param(), approach_time_param()},
          .example = {},
          .factory = blk::factory<HelixBlock>()});

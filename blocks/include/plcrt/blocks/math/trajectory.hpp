@@ -65,9 +65,10 @@ struct Helix {
   bool approach = false;
   std::array<double, 3> home{};
   double approach_time = 3.0;  // [s]
+  double ramp_time = 0.0;      // [s] smooth start/stop of theta' (0: the velocity steps of eq 36)
 
   double omega() const { return dtheta / step_time; }
-  double duration() const;  // approach + theta_end / omega
+  double duration() const;  // approach + theta_end / omega + ramp_time
   void eval(double t, Pva3& out) const;
 };
 
