@@ -140,7 +140,8 @@ TEST_P(ScipyReference, MatchesKAndPWithSmallResidualAndStableLoop) {
 
 INSTANTIATE_TEST_SUITE_P(Cases, ScipyReference,
                          ::testing::Values("double_integrator", "angle_manipulator", "random4_cross",
-                                           "double_integrator_zoh", "random3_discrete_cross", "angle_manipulator_zoh"));
+                                           "double_integrator_zoh", "random3_discrete_cross", "angle_manipulator_zoh",
+                                           "angle_manipulator_si"));
 
 TEST(Riccati, DoubleIntegratorClosedForm) {
   // x1' = x2, x2' = u, Q = I, R = 1: K = [1, sqrt(3)], P = [[sqrt3, 1], [1, sqrt3]].
@@ -366,7 +367,8 @@ TEST(StateFeedbackBlock, ModesAndErrors) {
 }
 
 TEST(LqrCli, PrintsJsonMatchingScipy) {
-  for (const std::string name : {"double_integrator", "angle_manipulator", "random4_cross", "double_integrator_zoh"}) {
+  for (const std::string name :
+       {"double_integrator", "angle_manipulator", "random4_cross", "double_integrator_zoh", "angle_manipulator_si"}) {
     Case c = load(name);
     const std::string d = kData + name + "/";
     std::vector<std::string> args{"lqr", "--A", d + "A.csv", "--B", d + "B.csv", "--Q", d + "Q.csv", "--R", d + "R.csv", "--json"};

@@ -114,6 +114,12 @@ def main():
     bad_case(root, "not_detectable", [[1, 0], [0, -2]], [[1], [1]], np.diag([0.0, 1.0]), [[1]],
              "eigenvalue +1 is unobservable through Q: no stabilizing solution")
 
+    # The same model in SI units as diagrams/seeds/angle_manipulator_lqr.yaml derives it from the
+    # emulator (pressure in Pa: entries 11 decades apart), Q = diag(8, 100, 1e-10), R = 0.04:
+    # SciPy balances it (balanced=True); plcrt must give the same K (docs/seeds/angle_manipulator.md).
+    case(root, "angle_manipulator_si", [[0, 0, 3.8603904e-5], [1, 0, 0], [-6.1242116e5, 0, 0]], [[0], [0], [3.1379859e6]],
+         np.diag([8.0, 100.0, 1e-10]), [[0.04]], note="seed 002 eq (2.1.2) in SI units (Pa), badly scaled")
+
     case(root, "angle_manipulator_zoh", [[0, 0, a13], [1, 0, 0], [-a31, 0, 0]], [[0], [0], [1]],
          np.diag([0.0, 100.0, 0.01]), [[0.1]], domain="zoh", dt=0.001, note="seed 002 eq (2.1.2) at 1 ms")
 

@@ -20,77 +20,6 @@ Eigen::MatrixXd to_eigen(const Matrix& m) {
   return e;
 }
 
-// Diagonal state scaling x = D z for a well-conditioned solve. A model in mixed SI units (seed
-// 002 eq 2.1.2 with the pressure in Pa: a13 ~ 4e-5, a31 ~ 6e5, B ~ 3e6) has entries 11 decades
-// apart; the PBH rank tests, whose tolerance is relative to the largest singular value, then
-// called that stabilizable pair not stabilizable. D follows SciPy's solve_continuous_are /
-// solve_discrete_are (balanced=True; Benner 1998): balance |.| of the extended pencil matrix
-// [[A, 0, B], [Q, A', N], [N', B', R]] (diagonal ignored) with the EISPACK balanc iteration in
-// powers of 2 (no permutations), then D_i = 2^round((log2 d_i - log2 d_(n+i)) / 2), the nearest
-// symplectic scaling diag(D, D^-1). Powers of 2 make the scaling exact in floating point. The
-// problem is solved in z and transformed back: A_z = D^-1 A D, B_z = D^-1 B, Q_z = D Q D,
-// N_z = D N; P = D^-1 P_z D^-1, K = K_z D^-1 (closed-loop eigenvalues are those of a similar matrix).
-Eigen::VectorXd balance_powers_of_two(Eigen::MatrixXd M) {
-  const Eigen::Index n = M.rows();
-  Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
-  M = M.cwiseAbs();
-  M.diagonal().setZero();
-  bool changed = true;
-  for (int sweep = 0; changed && sweep < 200; ++sweep) {
-    changed = false;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double c = M.col(i).sum(), r = M.row(i).sum();
-      if (!(c > 0) || !(r > 0)) continue;  // a decoupled row or column: leave it alone
-      double f = 1, cc = c;
-      while (cc < r / 2) {
-        f *= 2;
-        cc *= 4;
-      }
-      while (cc >= 2 * r) {
-        f /= 2;
-        cc /= 4;
-      }
-      if (c * f + r / f < 0.95 * (c + r)) {
-        changed = true;
-        d(i) *= f;
-        M.row(i) /= f;
-        M.col(i) *= f;
-      }
-    }
-  }
-  return d;
-}
-
-Eigen::VectorXd balancing_scale(const math::LqrProblem& p) {
-  const Eigen::Index n = p.A.rows(), m = p.B.cols();
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(2 * n + m, 2 * n + m);
-  M.block(0, 0, n, n) = p.A;
-  M.block(0, 2 * n, n, m) = p.B;
-  M.block(n, 0, n, n) = p.Q;
-  M.block(n, n, n, n) = p.A.transpose();
-  M.block(2 * n, n, m, n) = p.B.transpose();
-  M.block(2 * n, 2 * n, m, m) = p.R;
-  if (p.N.size() > 0) {
-    M.block(n, 2 * n, n, m) = p.N;
-    M.block(2 * n, 0, m, n) = p.N.transpose();
-  }
-  Eigen::VectorXd D = Eigen::VectorXd::Ones(n);
-  if (!M.allFinite()) return D;
-  const Eigen::VectorXd d = balance_powers_of_two(M);
-  for (Eigen::Index i = 0; i < n; ++i) D(i) = std::exp2(std::round(0.5 * (std::log2(d(i)) - std::log2(d(n + i)))));
-  return D;
-}
-
-math::LqrProblem scaled(const math::LqrProblem& p, const Eigen::VectorXd& d) {
-  const Eigen::VectorXd inv = d.cwiseInverse();
-  math::LqrProblem z = p;
-  z.A = inv.asDiagonal() * p.A * d.asDiagonal();
-  z.B = inv.asDiagonal() * p.B;
-  z.Q = d.asDiagonal() * p.Q * d.asDiagonal();
-  if (p.N.size() > 0) z.N = d.asDiagonal() * p.N;
-  return z;
-}
-
 class LqrGain final : public Block {
  public:
   LqrGain(const ParamSet& p, const BlockContext& c, Diagnostics& d) : where_(blk::where(c)), block_mark_(c.mark) {
@@ -184,22 +113,9 @@ class LqrGain final : public Block {
  private:
   bool solve(const math::LqrProblem& prob, Diagnostics& d) {
     math::RiccatiSolution s;
-    // Shape and weight checks on the problem as given (their messages quote its numbers); then
-    // the solve in balanced coordinates (see balancing_scale), transformed back.
-    std::vector<math::RiccatiIssue> issues = math::check_lqr_shape(prob);
-    bool ok = issues.empty();
-    if (ok) {
-      const Eigen::VectorXd D = balancing_scale(prob);
-      ok = math::solve_lqr(scaled(prob, D), domain_, s, issues);
-      if (ok) {
-        const Eigen::VectorXd inv = D.cwiseInverse();
-        s.P = inv.asDiagonal() * s.P * inv.asDiagonal();
-        s.P = 0.5 * (s.P + s.P.transpose());
-        s.K = s.K * inv.asDiagonal();
-        s.residual = math::riccati_residual(prob, domain_, s.P);
-      }
-    }
-    if (!ok) {
+    // solve_lqr balances the states first, so models in mixed SI units (Pa next to rad) solve.
+    std::vector<math::RiccatiIssue> issues;
+    if (!math::solve_lqr(prob, domain_, s, issues)) {
       for (const auto& is : issues) {
         const std::string key = is.matrix.empty() ? "" : std::string(1, static_cast<char>(std::tolower(is.matrix[0])));
         const SourceMark& mk = key.empty() || !marks_.count(key) ? block_mark_ : marks_.at(key);

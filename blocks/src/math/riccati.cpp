@@ -168,7 +168,81 @@ double riccati_residual(const LqrProblem& p, RiccatiDomain d, const Eigen::Matri
   return den > 0 ? res.norm() / den : res.norm();
 }
 
-bool solve_lqr(const LqrProblem& p, RiccatiDomain d, RiccatiSolution& out, std::vector<RiccatiIssue>& issues) {
+namespace {
+
+// Diagonal state scaling x = D z for a well-conditioned solve. A model in mixed SI units (seed
+// 002 eq 2.1.2 with the pressure in Pa: a13 ~ 4e-5, a31 ~ 6e5, B ~ 3e6) has entries 11 decades
+// apart; the PBH rank tests, whose tolerance is relative to the largest singular value, then
+// called that stabilizable pair not stabilizable. D follows SciPy's solve_continuous_are /
+// solve_discrete_are (balanced=True; Benner 1998): balance |.| of the extended pencil matrix
+// [[A, 0, B], [Q, A', N], [N', B', R]] (diagonal ignored) with the EISPACK balanc iteration in
+// powers of 2 (no permutations), then D_i = 2^round((log2 d_i - log2 d_(n+i)) / 2), the nearest
+// symplectic scaling diag(D, D^-1). Powers of 2 make the scaling exact in floating point. The
+// problem is solved in z and transformed back: A_z = D^-1 A D, B_z = D^-1 B, Q_z = D Q D,
+// N_z = D N; P = D^-1 P_z D^-1, K = K_z D^-1 (closed-loop eigenvalues are those of a similar matrix).
+Eigen::VectorXd balance_powers_of_two(Eigen::MatrixXd M) {
+  const Eigen::Index n = M.rows();
+  Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
+  M = M.cwiseAbs();
+  M.diagonal().setZero();
+  bool changed = true;
+  for (int sweep = 0; changed && sweep < 200; ++sweep) {
+    changed = false;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double c = M.col(i).sum(), r = M.row(i).sum();
+      if (!(c > 0) || !(r > 0)) continue;  // a decoupled row or column: leave it alone
+      double f = 1, cc = c;
+      while (cc < r / 2) {
+        f *= 2;
+        cc *= 4;
+      }
+      while (cc >= 2 * r) {
+        f /= 2;
+        cc /= 4;
+      }
+      if (c * f + r / f < 0.95 * (c + r)) {
+        changed = true;
+        d(i) *= f;
+        M.row(i) /= f;
+        M.col(i) *= f;
+      }
+    }
+  }
+  return d;
+}
+
+Eigen::VectorXd balancing_scale(const LqrProblem& p) {
+  const Eigen::Index n = p.A.rows(), m = p.B.cols();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(2 * n + m, 2 * n + m);
+  M.block(0, 0, n, n) = p.A;
+  M.block(0, 2 * n, n, m) = p.B;
+  M.block(n, 0, n, n) = p.Q;
+  M.block(n, n, n, n) = p.A.transpose();
+  M.block(2 * n, n, m, n) = p.B.transpose();
+  M.block(2 * n, 2 * n, m, m) = p.R;
+  if (p.N.size() > 0) {
+    M.block(n, 2 * n, n, m) = p.N;
+    M.block(2 * n, 0, m, n) = p.N.transpose();
+  }
+  Eigen::VectorXd D = Eigen::VectorXd::Ones(n);
+  if (!M.allFinite()) return D;
+  const Eigen::VectorXd d = balance_powers_of_two(M);
+  for (Eigen::Index i = 0; i < n; ++i) D(i) = std::exp2(std::round(0.5 * (std::log2(d(i)) - std::log2(d(n + i)))));
+  return D;
+}
+
+LqrProblem scaled(const LqrProblem& p, const Eigen::VectorXd& d) {
+  const Eigen::VectorXd inv = d.cwiseInverse();
+  LqrProblem z = p;
+  z.A = inv.asDiagonal() * p.A * d.asDiagonal();
+  z.B = inv.asDiagonal() * p.B;
+  z.Q = d.asDiagonal() * p.Q * d.asDiagonal();
+  if (p.N.size() > 0) z.N = d.asDiagonal() * p.N;
+  return z;
+}
+
+// SB02OD on the problem as given (no scaling); solve_lqr below wraps it in the balancing.
+bool solve_lqr_unbalanced(const LqrProblem& p, RiccatiDomain d, RiccatiSolution& out, std::vector<RiccatiIssue>& issues) {
   issues = check_lqr_shape(p);
   if (!issues.empty()) return false;
   const int n = static_cast<int>(p.A.rows()), m = static_cast<int>(p.B.cols());
@@ -240,6 +314,26 @@ bool solve_lqr(const LqrProblem& p, RiccatiDomain d, RiccatiSolution& out, std::
     return false;
   }
   out = std::move(sol);
+  return true;
+}
+
+}  // namespace
+
+bool solve_lqr(const LqrProblem& p, RiccatiDomain d, RiccatiSolution& out, std::vector<RiccatiIssue>& issues) {
+  // Shape and weight checks on the problem as given (their messages quote its numbers); then the
+  // rank tests and the solve in balanced coordinates, transformed back: P = D^-1 P_z D^-1,
+  // K = K_z D^-1; the closed-loop eigenvalues are those of a similar matrix.
+  issues = check_lqr_shape(p);
+  if (!issues.empty()) return false;
+  const Eigen::VectorXd D = balancing_scale(p);
+  RiccatiSolution s;
+  if (!solve_lqr_unbalanced(scaled(p, D), d, s, issues)) return false;
+  const Eigen::VectorXd inv = D.cwiseInverse();
+  s.P = inv.asDiagonal() * s.P * inv.asDiagonal();
+  s.P = 0.5 * (s.P + s.P.transpose());
+  s.K = s.K * inv.asDiagonal();
+  s.residual = riccati_residual(p, d, s.P);
+  out = std::move(s);
   return true;
 }
 

@@ -53,7 +53,10 @@ std::string check_stabilizable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& 
 std::string check_detectable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Qbar, RiccatiDomain d);
 
 // Solves the Riccati equation of the domain. On failure returns false with the issues (shape
-// problems, not stabilizable, not detectable, solver failure); `out` is then untouched.
+// problems, not stabilizable, not detectable, solver failure); `out` is then untouched. The
+// states are balanced first by a diagonal power-of-2 scaling (as SciPy's solve_*_are with
+// balanced=True), so a model in mixed SI units (a pressure in Pa next to an angle in rad) gets
+// the same K as the same model in well-scaled units.
 bool solve_lqr(const LqrProblem& p, RiccatiDomain d, RiccatiSolution& out, std::vector<RiccatiIssue>& issues);
 
 // Relative residual of P in the Riccati equation of the domain (the definition in
