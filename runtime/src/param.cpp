@@ -1,5 +1,6 @@
 #include "plcrt/runtime/param.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -44,17 +45,11 @@ ParamSpec matrix_param(std::string n, std::string u, std::string d) { return mak
 ParamSpec tree_param(std::string n, std::string d) { return make(std::move(n), ParamKind::Tree, "1", std::move(d)); }
 
 static std::string fmt_num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  // Shortest form that round-trips: try increasing precision.
-  for (int p = 1; p <= 17; ++p) {
-    std::ostringstream t;
-    t.precision(p);
-    t << v;
-    if (std::stod(t.str()) == v) return t.str();
-  }
-  return os.str();
+  // Shortest form that round-trips, fixed or scientific whichever is shorter (20, not 2e+01;
+  // 1e-10, not 0.0000000001): std::to_chars without a format (C++17 [charconv.to.chars]).
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 std::string ParamValue::str() const {
