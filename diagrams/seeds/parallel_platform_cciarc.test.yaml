@@ -24,6 +24,18 @@ cases:
       # the RLS estimates stay inside their projection box (seed 003 eq 28)
       - {always: "arc1.theta[0]", min: 1, max: 10}
       - {always: "arc1.theta[3]", min: 0, max: 600}
+  - name: CCIARC holds its bands when the plant differs from its nominal model
+    # The controller's force model is the emulator's nominal one; here the plate is 20 % heavier,
+    # the muscle pressure lag 20 % slower and the muscle damping 25 % lower than that model
+    # (measured: eM 0.0041 / 0.0040 deg, 0.052 mm; em 0.0003 / 0.0003 deg, 0.013 mm).
+    set: {plant.plate_mass: 12 kg, plant.tau_muscle: 60 ms, plant.muscle_damping: 150}
+    expect:
+      - {metric: eM_roll, max: 1.2e-4}
+      - {metric: eM_pitch, max: 1.4e-4}
+      - {metric: eM_z, max: 1.0e-4}
+      - {metric: em_roll, max: 8.0e-6}
+      - {metric: em_pitch, max: 1.0e-5}
+      - {metric: em_z, max: 2.5e-5}
   - name: CCIARC on the multi-sine is inside the paper's pseudo-random indices
     set: {ref/mode.value: [1]}
     expect:
