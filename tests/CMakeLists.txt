@@ -51,6 +51,11 @@ foreach(f ${PLCRT_DIAGRAM_FILES})
   endif()
 endforeach()
 
+# The README's five-minute tour runs as written (tools/check_readme_tour.sh).
+add_test(NAME readme:tour COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_readme_tour.sh $<TARGET_FILE:plcrt>
+                                  ${PROJECT_SOURCE_DIR})
+set_tests_properties(readme:tour PROPERTIES LABELS diagram TIMEOUT 300)
+
 # The exported CMake package works for another project (install into a temporary prefix).
 add_test(NAME install:find_package COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_install.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(install:find_package PROPERTIES LABELS install TIMEOUT 600)
