@@ -271,9 +271,10 @@ bool run_test_case(const TestFileSpec& file, const TestCaseSpec& tc, const Regis
         m.from = a.from;
         m.to = a.to;
         m.kind = MetricKind::Max;
-        c.p1.bind(*d, m, diag);
-        m.kind = MetricKind::Min;
-        c.p2.bind(*d, m, diag);
+        if (c.p1.bind(*d, m, diag)) {  // the same signal: one error is enough
+          m.kind = MetricKind::Min;
+          c.p2.bind(*d, m, diag);
+        }
         break;
       }
       case AssertionSpec::Kind::Eventually:

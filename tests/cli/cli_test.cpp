@@ -54,6 +54,22 @@ TEST(Cli, CheckValidAndInvalid) {
       << bad.err;
   CliRun missing = cli({"check", "/nonexistent/x.yaml"});
   EXPECT_EQ(missing.code, 2);
+  // A test file is checked case by case against its diagram, without simulating it.
+  CliRun tf = cli({"check", src("diagrams/examples/pid_fopdt.test.yaml")});
+  EXPECT_EQ(tf.code, 0) << tf.err;
+  EXPECT_NE(tf.out.find("ok (test file, 4 cases of "), std::string::npos) << tf.out;
+  fs::path t = tmpdir() / "bad.test.yaml";
+  std::ofstream(t) << "diagram: " << src("diagrams/examples/pid_fopdt.yaml")
+                   << "\ncases:\n  - name: x\n    expect:\n      - {metric: nope, max: 1}\n"
+                      "      - {always: plant.yy, max: 1}\n";
+  CliRun badt = cli({"check", t.string()});
+  EXPECT_EQ(badt.code, 2);
+  EXPECT_NE(badt.err.find(t.string() + ":5:9: error: unknown metric 'nope'; the diagram defines 'overshoot'"),
+            std::string::npos)
+      << badt.err;
+  const std::string yy = t.string() + ":6:9: error: block 'plant' (plant.fopdt) has no output 'yy'";
+  ASSERT_NE(badt.err.find(yy), std::string::npos) << badt.err;
+  EXPECT_EQ(badt.err.find(yy, badt.err.find(yy) + 1), std::string::npos) << "reported twice:\n" << badt.err;
   CliRun usage = cli({"check"});
   EXPECT_EQ(usage.code, 2);
   CliRun nocmd = cli({});

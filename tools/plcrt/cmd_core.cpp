@@ -239,12 +239,34 @@ std::string xml_escape(const std::string& s) {
 void add_core_commands(CLI::App& app, Env& env) {
   // check
   {
-    auto* c = app.add_subcommand("check", "Check diagrams: parse and compile, report every problem (exit 0 valid, 2 otherwise)");
+    auto* c = app.add_subcommand("check", "Check diagrams (parse and compile) and test files (*.test.yaml: every case compiled, every signal resolved); report every problem (exit 0 valid, 2 otherwise)");
     auto files = std::make_shared<std::vector<std::string>>();
-    c->add_option("files", *files, "diagram files")->required();
+    c->add_option("files", *files, "diagram or test files")->required();
     c->callback([&env, files] {
       int worst = 0;
       for (const auto& f : *files) {
+        if (f.size() > 10 && f.compare(f.size() - 10, 10, ".test.yaml") == 0) {
+          // A test file: load it, then compile its diagram once per case with the case's
+          // overrides and bind every stimulus and assertion, running a single scan (a dry run:
+          // wrong signal names, metrics or overrides are reported without simulating).
+          Diagnostics diag;
+          TestFileSpec tf;
+          bool ok = load_test_file(f, tf, diag);
+          if (ok) {
+            for (auto tc : tf.cases) {
+              tc.duration = 0.0;
+              CaseResult r;
+              ok = run_test_case(tf, tc, env.registry, &standard_io(), r, diag) && ok;
+            }
+          }
+          print_diagnostics(env, diag);
+          if (!ok) {
+            worst = 2;
+            continue;
+          }
+          env.out << f << ": ok (test file, " << tf.cases.size() << " cases of " << tf.diagram << ")\n";
+          continue;
+        }
         DiagramDoc doc;
         env.exit_code = 0;
         auto d = load_and_compile(env, f, {}, doc);
