@@ -12,6 +12,15 @@ target_compile_definitions(plcrt_test_support PUBLIC
   PLCRT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PLCRT_BINARY_DIR="${PROJECT_BINARY_DIR}"
   PLCRT_EXE="$<TARGET_FILE:plcrt>")
 
+# The allocation counter (replaces the global operator new) for the executables that prove the
+# scan path does not allocate; the others keep the standard operators.
+add_library(plcrt_test_alloc STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/alloc/alloc_counter.cpp)
+target_include_directories(plcrt_test_alloc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support/alloc)
+target_link_libraries(plcrt_test_alloc PRIVATE plcrt_options)
+# The replaced operators pair malloc with free themselves; GCC cannot always see that and warns.
+target_compile_options(plcrt_test_alloc PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-mismatched-new-delete>)
+set(PLCRT_ALLOC_TESTS adaptive contract fuzzy io nn)
+
 file(GLOB children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(child ${children})
   if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${child} AND NOT child STREQUAL "support" AND NOT child STREQUAL "data"
@@ -21,9 +30,9 @@ foreach(child ${children})
       set(t plcrt_test_${child})
       add_executable(${t} ${srcs})
       target_link_libraries(${t} PRIVATE plcrt_test_support GTest::gtest_main plcrt_options)
-      # Tests that count allocations replace operator new/delete with malloc/free pairs; GCC
-      # cannot see the pairing through inlining at some optimisation levels and warns.
-      target_compile_options(${t} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-mismatched-new-delete>)
+      if(child IN_LIST PLCRT_ALLOC_TESTS)
+        target_link_libraries(${t} PRIVATE plcrt_test_alloc)
+      endif()
       # GCC documents that -fsanitize=address can make -Wmaybe-uninitialized report false
       # positives (seen in std::regex / std::function at -O1); the Release build keeps it.
       if(PLCRT_SANITIZE)

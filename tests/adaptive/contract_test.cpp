@@ -4,26 +4,13 @@
 // NaN on an input raises NonFiniteInput without a non-finite output.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
-#include <new>
 
+#include "alloc_counter.hpp"
 #include "harness.hpp"
-
-namespace {
-std::atomic<long> g_allocs{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -67,15 +54,15 @@ TEST(FamilyContract, ExamplesRunWithoutFaultAllocationOrNondeterminism) {
     EXPECT_FALSE(bt->reference.empty());
     std::vector<double> first_run;
     for (int run = 0; run < 2; ++run) {
-      const long at_build = g_allocs.load();
+      plcrt::testing::CountAllocations count;
       plcrt::testing::BlockHarness h(type, bt->example, dt);
       ASSERT_TRUE(h.ok()) << type << ": " << h.errors();
       Runner r(h.block());
-      ASSERT_GT(g_allocs.load(), at_build) << "the allocation counter does not count";
-      const long before = g_allocs.load();
+      ASSERT_GT(count.count(), 0) << "the allocation counter does not count";
+      count.reset();
       bool ok = true;
       for (std::int64_t k = 0; k < 10000; ++k) ok = ok && r.step(k, dt) == plcrt::BlockStatus::Ok;
-      const long allocs = g_allocs.load() - before;
+      const long long allocs = count.count();
       EXPECT_TRUE(ok) << type;
       EXPECT_EQ(allocs, 0) << type << " allocated on the scan path";
       std::vector<double> flat = r.x;

@@ -1,43 +1,16 @@
 // The contract every registered block type and I/O module type keeps (DESIGN.md, issue 2):
 // builds from its documented example, ports as declared, no heap allocation in a scan, and
-// bitwise-identical results on a rerun. The global operator new is replaced in this test
-// executable to count allocations.
+// bitwise-identical results on a rerun. Allocations are counted by the replaced global
+// operator new of plcrt_test_alloc.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
 #include <cstring>
-#include <new>
 #include <set>
 
+#include "alloc_counter.hpp"
 #include "harness.hpp"
 #include "plcrt/io/standard.hpp"
 #include "plcrt/runtime/executor.hpp"
-
-// The replaced operators pair malloc with free themselves; GCC cannot see that through the
-// inlined operator new and warns.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-namespace {
-std::atomic<long long> g_allocs{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace plcrt;
 
@@ -197,14 +170,16 @@ TEST(Contract, EveryBlockTypeRunsWithoutAllocationAndRerunsBitIdentically) {
     auto d2 = compile(spec);
     if (!d1 || !d2) continue;
     Executor e1(*d1), e2(*d2);
-    g_allocs = 0;
-    g_counting = true;
-    for (int k = 0; k < 10000; ++k) {
-      e1.scan();
-      e2.scan();
+    long long allocs = 0;
+    {
+      plcrt::testing::CountAllocations count;
+      for (int k = 0; k < 10000; ++k) {
+        e1.scan();
+        e2.scan();
+      }
+      allocs = count.count();
     }
-    g_counting = false;
-    EXPECT_EQ(g_allocs.load(), 0) << "heap allocations during 20000 scans";
+    EXPECT_EQ(allocs, 0) << "heap allocations during 20000 scans";
     EXPECT_FALSE(e1.fault().active) << e1.fault_message();
     ASSERT_EQ(e1.arena().size(), e2.arena().size());
     EXPECT_TRUE(same_bits(e1.arena(), e2.arena()));
@@ -218,16 +193,20 @@ TEST(Contract, DiagramWithEveryTypeAndEveryModuleScansWithoutAllocation) {
   ASSERT_TRUE(d);
   Executor ex(*d);
   ex.scan();  // first scan outside the count: nothing is lazily allocated, but be fair to caches
-  g_allocs = 0;
-  g_counting = true;
-  for (int k = 0; k < 10000; ++k) ex.scan();
-  g_counting = false;
-  EXPECT_EQ(g_allocs.load(), 0);
+  long long allocs = 0;
+  {
+    plcrt::testing::CountAllocations count;
+    for (int k = 0; k < 10000; ++k) ex.scan();
+    allocs = count.count();
+  }
+  EXPECT_EQ(allocs, 0);
   EXPECT_FALSE(ex.fault().active) << ex.fault_message();
   // The count is real: the same counter sees an allocation outside the scan.
-  g_counting = true;
-  auto* p = new std::vector<double>(10);
-  g_counting = false;
-  delete p;
-  EXPECT_GE(g_allocs.load(), 1);
+  {
+    plcrt::testing::CountAllocations count;
+    auto* p = new std::vector<double>(10);
+    allocs = count.count();
+    delete p;
+  }
+  EXPECT_GE(allocs, 1);
 }

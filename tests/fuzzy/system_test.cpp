@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "alloc_counter.hpp"
 #include "harness.hpp"
 #include "plcrt/blocks/fuzzy/fis_io.hpp"
 #include "plcrt/diagrams/yaml_reader.hpp"
@@ -163,14 +164,8 @@ TEST(FuzzySeed002, SurfaceIsAntisymmetricAndSensible) {
   }
 }
 
-// The scan allocates nothing: count global operator new calls (alloc_counter.cpp) around
+// The scan allocates nothing: count global operator new calls (plcrt_test_alloc) around
 // 10,000 evaluations.
-namespace fuzzy_test {
-extern std::size_t g_allocs;
-extern bool g_count;
-}  // namespace fuzzy_test
-using fuzzy_test::g_allocs;
-using fuzzy_test::g_count;
 
 TEST(FuzzySystemBlock, NoAllocationInTheScan) {
   BlockHarness h("fuzzy.system", {{"file", "diagrams/examples/fuzzy/seed002_position.fis"}});
@@ -182,13 +177,15 @@ TEST(FuzzySystemBlock, NoAllocationInTheScan) {
   std::vector<double> work(e.work_size()), in(2), out(1);
   h.set_input(0, 0.3);
   h.set_input(1, -0.2);
-  g_allocs = 0;
-  g_count = true;
-  for (int k = 0; k < 10000; ++k) {
-    in[0] = std::sin(k * 0.01);
-    in[1] = std::cos(k * 0.013);
-    e.evaluate(in.data(), out.data(), work);
+  long long allocs = 0;
+  {
+    plcrt::testing::CountAllocations count;
+    for (int k = 0; k < 10000; ++k) {
+      in[0] = std::sin(k * 0.01);
+      in[1] = std::cos(k * 0.013);
+      e.evaluate(in.data(), out.data(), work);
+    }
+    allocs = count.count();
   }
-  g_count = false;
-  EXPECT_EQ(g_allocs, 0u);
+  EXPECT_EQ(allocs, 0);
 }

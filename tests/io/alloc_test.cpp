@@ -1,39 +1,12 @@
-// No heap allocation on the scan path of any module: the global operator new is replaced in
-// this test binary and counts while a flag is set; the emulator (both valves) and the cards run
+// No heap allocation on the scan path of any module: operator new is counted (plcrt_test_alloc)
+// while the scans run; the emulator (both valves) and the cards run
 // 5000 scans each, including non-finite commands and write_safe after a fault.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
 #include <limits>
-#include <new>
 
+#include "alloc_counter.hpp"
 #include "io_spec.hpp"
-
-// The replaced operators pair malloc with free themselves; GCC cannot see that through the
-// inlined operator new and warns (same as tests/contract).
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long long> g_allocs{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace plcrt;
 using namespace plcrt::testing;
@@ -57,14 +30,16 @@ TEST(ScanPath, NoAllocationInAnyModule) {
       if (dia->signals()[i].name == "cmd.y") s = static_cast<int>(i);
     ASSERT_GE(s, 0);
     ex.scan();
-    g_allocs = 0;
-    g_counting = true;
-    for (int i = 0; i < 5000; ++i) {
-      if (i == 4000) ex.force(s, 0, std::numeric_limits<double>::quiet_NaN());  // -> policy fault, write_safe
-      ex.scan();
+    long long allocs = 0;
+    {
+      CountAllocations count;
+      for (int i = 0; i < 5000; ++i) {
+        if (i == 4000) ex.force(s, 0, std::numeric_limits<double>::quiet_NaN());  // -> policy fault, write_safe
+        ex.scan();
+      }
+      allocs = count.count();
     }
-    g_counting = false;
-    EXPECT_EQ(g_allocs.load(), 0) << valve;
+    EXPECT_EQ(allocs, 0) << valve;
     EXPECT_TRUE(ex.fault().active) << valve;
   }
 }

@@ -1,25 +1,9 @@
-// The scan path of the nn blocks must not allocate: global operator new is counted while a scan
-// runs (the counter is off otherwise, so the rest of this test binary is unaffected).
+// The scan path of the nn blocks must not allocate: global operator new is counted
+// (plcrt_test_alloc) while the scans run.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "alloc_counter.hpp"
 #include "harness.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocs{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace plcrt {
 namespace {
@@ -53,16 +37,18 @@ TEST(NnAlloc, ScansDoNotAllocate) {
     std::vector<double> work(static_cast<std::size_t>(b.work_reals())), x(static_cast<std::size_t>(b.state_reals()));
     std::vector<std::uint64_t> w(static_cast<std::size_t>(b.state_words()));
     b.initialize(State{x, w});
-    g_allocs = 0;
-    g_counting = true;
-    for (int k = 0; k < 1000; ++k) {
-      ins.back()[0] = 0.001 * k;
-      ScanInfo si{k, 0.001 * k, 0.001};
-      EXPECT_EQ(b.output(si, In(in), ConstState{x, w}, Out(out), work), BlockStatus::Ok);
-      b.update(si, In(in), State{x, w});
+    long long allocs = 0;
+    {
+      testing::CountAllocations count;
+      for (int k = 0; k < 1000; ++k) {
+        ins.back()[0] = 0.001 * k;
+        ScanInfo si{k, 0.001 * k, 0.001};
+        EXPECT_EQ(b.output(si, In(in), ConstState{x, w}, Out(out), work), BlockStatus::Ok);
+        b.update(si, In(in), State{x, w});
+      }
+      allocs = count.count();
     }
-    g_counting = false;
-    EXPECT_EQ(g_allocs.load(), 0) << type;
+    EXPECT_EQ(allocs, 0) << type;
   }
 }
 
