@@ -65,6 +65,11 @@ add_test(NAME readme:tour COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_readme_
                                   ${PROJECT_SOURCE_DIR})
 set_tests_properties(readme:tour PROPERTIES LABELS diagram TIMEOUT 300)
 
+# The shipped NNPC weights are what tools/train_nnpc.sh makes (about 1.5 min on one core).
+add_test(NAME nnpc:weights_reproduce COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_nnpc_weights.sh
+                                             $<TARGET_FILE:plcrt> ${PROJECT_SOURCE_DIR})
+set_tests_properties(nnpc:weights_reproduce PROPERTIES LABELS diagram TIMEOUT 1200)
+
 # The exported CMake package works for another project (install into a temporary prefix).
 add_test(NAME install:find_package COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_install.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(install:find_package PROPERTIES LABELS install TIMEOUT 600)

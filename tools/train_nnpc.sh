@@ -17,12 +17,13 @@
 #      PID's share makes the target noisy, RMSE 0.18 V, and e_3D on the star grew to 7.9 mm.)
 #   3. `plcrt nn train --layers 3,10,1 --split 0.5` (Fig. 6: 3-10-1, tansig; Levenberg-Marquardt,
 #      half of the samples for training and half for testing, early stopping on the test error).
-# Usage: bash tools/train_nnpc.sh [OUTDIR]   (default: diagrams/seeds/data; work files in out/nnpc/)
+# Usage: bash tools/train_nnpc.sh [OUTDIR]   (default: diagrams/seeds/data; work files in
+# $PLCRT_NNPC_WORK, default out/nnpc/)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PLCRT=${PLCRT:-./build/tools/plcrt}
 OUT=${1:-diagrams/seeds/data}
-WORK=out/nnpc
+WORK=${PLCRT_NNPC_WORK:-out/nnpc}
 mkdir -p "$WORK" "$OUT"
 DIAGRAM=diagrams/seeds/ph_ldr_excitation.yaml
 # The eq (31) defaults of the axis subsystem (diagrams/seeds/data/ph_ldr_axis.yaml).
