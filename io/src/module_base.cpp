@@ -28,7 +28,11 @@ ModuleBase::ModuleBase(std::string name, const ParamSet& p, const IoContext& ctx
 
 int ModuleBase::add_in(const std::string& name, int size, const std::string& unit, const std::string& doc) {
   off_.push_back(-1);
-  return add_channel({name, Direction::Input, size, unit, doc, 0.0});
+  // The project's convention for emulator ground truth (docs/devices.md): input channels named
+  // true_* carry the plant's real state, for metrics only.
+  ChannelSpec c{name, Direction::Input, size, unit, doc, 0.0};
+  c.ground_truth = name.rfind("true_", 0) == 0;
+  return add_channel(c);
 }
 
 int ModuleBase::add_out(const std::string& name, int size, const std::string& unit, const std::string& doc, double safe) {

@@ -361,6 +361,64 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
   }
   if (diag.error_count() != errors_before) return nullptr;
 
+  // Ground truth never reaches an actuator: walk upstream from every output channel of every
+  // module, through all block inputs (feedthrough or not: a delayed copy is still a copy), and
+  // stop at module port blocks, whose outputs are what the machine's sensors deliver. Reaching a
+  // ground-truth channel (an emulator's true_*) is an error: the controller would use a signal
+  // the real machine does not have, and its results would be worth nothing.
+  {
+    std::vector<int> seen(d->blocks_.size(), -1), via(d->blocks_.size(), -1);
+    int root = 0;
+    for (std::size_t m = 0; m < d->blocks_.size(); ++m) {
+      const auto& mb = d->blocks_[m];
+      if (mb.module < 0) continue;
+      for (std::size_t p = 0; p < mb.input_signal.size(); ++p) {
+        std::vector<int> stack;
+        ++root;  // a fresh visit mark per (module, output channel)
+        auto visit_signal = [&](int sig, int from_block) -> int {
+          const auto& si = d->signals_[static_cast<std::size_t>(sig)];
+          const auto& src = d->blocks_[static_cast<std::size_t>(si.block)];
+          if (src.module >= 0) {
+            int k = 0;
+            for (const auto& ch : d->modules_[static_cast<std::size_t>(src.module)]->channels()) {
+              if (ch.dir != Direction::Input) continue;
+              if (k++ == si.port) return ch.ground_truth ? sig : -1;
+            }
+            return -1;
+          }
+          if (seen[static_cast<std::size_t>(si.block)] != root) {
+            seen[static_cast<std::size_t>(si.block)] = root;
+            via[static_cast<std::size_t>(si.block)] = from_block;
+            stack.push_back(si.block);
+          }
+          return -1;
+        };
+        int hit = -1, hit_from = static_cast<int>(m);
+        hit = visit_signal(mb.input_signal[p], static_cast<int>(m));
+        while (hit < 0 && !stack.empty()) {
+          const int b = stack.back();
+          stack.pop_back();
+          for (int sig : d->blocks_[static_cast<std::size_t>(b)].input_signal) {
+            if ((hit = visit_signal(sig, b)) >= 0) {
+              hit_from = b;
+              break;
+            }
+          }
+        }
+        if (hit < 0) continue;
+        std::string path;
+        for (int b = hit_from; b >= 0 && b != static_cast<int>(m); b = via[static_cast<std::size_t>(b)])
+          path += (path.empty() ? "" : " -> ") + d->blocks_[static_cast<std::size_t>(b)].name;
+        diag.error(mb.mark, "output '" + mb.block->inputs()[p].name + "' of I/O module '" + mb.name +
+                                "' depends on the ground-truth channel '" + d->signals_[static_cast<std::size_t>(hit)].name +
+                                "'" + (path.empty() ? "" : " (through " + path + ")") +
+                                "; true_* channels exist only in the emulator, for metrics and displays: feed the "
+                                "controller from the measured channels");
+      }
+    }
+  }
+  if (diag.error_count() != errors_before) return nullptr;
+
   // Execution order: Kahn's algorithm over direct-feedthrough edges, ties by file order.
   const std::size_t n = d->blocks_.size();
   std::vector<std::vector<int>> succ(n);

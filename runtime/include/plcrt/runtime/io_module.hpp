@@ -37,6 +37,11 @@ struct ChannelSpec {
   std::string unit;
   std::string doc;
   double safe_value = 0.0;  // Out channels: what write_safe() drives
+  // In channels only: emulator ground truth (true_* channels: the plant's real state, which no
+  // sensor of the real machine delivers). For metrics and displays; the compiler refuses a
+  // diagram in which one reaches an output channel (a controller that would not exist on the
+  // machine).
+  bool ground_truth = false;
 };
 
 class IoModule {
