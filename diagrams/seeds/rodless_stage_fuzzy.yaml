@@ -30,13 +30,21 @@
 #   commands at 0.24 and 0.6 m of stroke: no motion at 240, motion at 252-260 counts). Without
 #   compensation the loop overshoots 139 mm and limit-cycles by +-100 mm; valve.deadzone_comp
 #   (seed 002 §3.2 DZl/DZr) adds it. DZ = 230 counts and v_th = 49 mm/s are tuned.
-# The 1 mm result is sensitive to the gains (docs/seeds/rodless_stage.md, "Sensitivity").
+# EXTENSION (not in the paper; on by default, off with --set casc.value=0): within |e| < 7.69 mm the
+# FLC hands over to the position -> force cascade of rodless_stage_three_phase.yaml (same blocks and
+# numbers, see its header): F_d = K_x e + I - C_v v, u = sat(K_f g(x) (F_d - A (p_a - p_b))), valve
+# closed while at rest within 0.6 mm. Why: the FLC alone meets its band at the nominal point only; its
+# last stick-slip hop decides (docs/seeds/rodless_stage.md, "Sensitivity", "Robustness": 48 of 54
+# moves of the robustness set miss 1 mm within 5 s; with the cascade 2 do, the 50 mm move
+# 580 -> 530 mm at 35 degC). The FLC still drives every move to within 7.7 mm of the goal. The run is
+# 6.5 s long so that settle_move can see long moves (the FLC tops at ~0.24 m/s); the paper's metrics
+# keep their 0.5-5 s window.
 # Metrics on ground truth (true_position), SI units.
 plcrt: 1
 name: rodless_stage_fuzzy
-doc: Seed 002 §3.3 fuzzy controller, 100 -> 560 mm on the emulated 1200 mm Origa P210 stage (46 kg).
+doc: Seed 002 §3.3 fuzzy controller (+ force cascade near the goal, switchable), 100 -> 560 mm on the emulated 1200 mm Origa P210 stage (46 kg).
 period: 1 ms
-duration: 5 s
+duration: 6.5 s
 
 blocks:
   ref:   {type: signal.step, time: 0.5 s, initial: 0.1, final: 0.56, doc: "100 -> 560 mm (seed 002 Fig. 15)"}
@@ -52,7 +60,34 @@ blocks:
   urel:  {type: math.sum, signs: +-, in: [flc.command, mid.y], doc: "counts about no-flow, + = drive +x"}
   dzc:   {type: valve.deadzone_comp, DZl: -230, DZr: 230, v_th: 0.049, u_tol: 1, in: {u: urel.y, v: vel.y}, doc: "DZl/DZr of seed 002 §3.2 (measured dead zone, see header)"}
   centre: {type: math.constant, value: 2252, doc: "550 mA closed centre in 12-bit codes over 0-1 A"}
-  code:  {type: math.sum, signs: +-, in: [centre.y, dzc.y], doc: "current below centre drives +x"}
+  # EXTENSION: near the goal the position -> force cascade (see header); casc.value = 0 switches it off.
+  casc:  {type: math.constant, value: 1, doc: "1: extension on, 0: the FLC alone (paper)"}
+  one:   {type: math.constant, value: 1}
+  dp:    {type: math.sum, signs: +-, in: [stage.p_a, stage.p_b], doc: "p_a - p_b from the SDE1 sensors [Pa]"}
+  dpf:   {type: discrete.filter1, tau: 2 ms, in: dp.y}
+  fm:    {type: math.gain, k: 4.909e-4, in: dpf.y, doc: "piston force A (p_a - p_b) [N], 25 mm bore"}
+  edb:   {type: math.dead_band, start: -0.000446, end: 0.000446, in: err.y, doc: "dead band +-0.446 mm [m]"}
+  fint:  {type: discrete.integrator, gain: 411800, limited: true, lower: -24.8, upper: 24.8, in: edb.y, doc: "I [N]: K_i int(deadband e), +-24.8 N"}
+  fkx:   {type: math.gain, k: 9285, in: err.y, doc: "K_x [N/m]"}
+  fcv:   {type: math.gain, k: 2901, in: vel.y, doc: "C_v [N s/m]"}
+  fd:    {type: math.sum, signs: ++-, in: [fkx.y, fint.y, fcv.y], doc: "force demand F_d [N]"}
+  ferr:  {type: math.sum, signs: +-, in: [fd.y, fm.y]}
+  gs:    {type: lookup.table1d, in: stage.position, doc: "g(x) = S(0.8 m)/S(x), S = 1/V_a + 1/V_b (chamber stiffness)",
+          breakpoints: [0, 0.02, 0.05, 0.1, 0.2, 0.3, 0.45, 0.6, 0.75, 0.9, 1.0, 1.1, 1.15, 1.18, 1.2],
+          values: [0.121, 0.186, 0.279, 0.423, 0.671, 0.863, 1.048, 1.11, 1.048, 0.863, 0.671, 0.423, 0.279, 0.186, 0.121]}
+  fkf0:  {type: math.gain, k: 1388, in: ferr.y, doc: "K_f [counts/N]"}
+  fkf:   {type: math.product, ops: '***', in: [fkf0.y, gs.y, hold.y]}
+  eabs:  {type: math.abs, in: err.y}
+  efar:  {type: logic.compare_hysteresis, low: 0.0006, high: 0.0008, in: eabs.y, doc: "0 once |e| < 0.6 mm, 1 again above 0.8 mm"}
+  vabs:  {type: math.abs, in: vel.y}
+  vmov:  {type: logic.compare_hysteresis, low: 0.001, high: 0.003, in: vabs.y, doc: "1 while moving (|v| > 3 mm/s, until < 1 mm/s)"}
+  hold:  {type: math.max, in: [efar.y, vmov.y], doc: "0 = hold: at rest within 0.6 mm, valve closed (held by stiction)"}
+  far:   {type: logic.compare_hysteresis, low: 0.0070, high: 0.00769, in: eabs.y, doc: "1 beyond 7.69 mm (FLC), 0 within 7.0 mm (cascade)"}
+  near:  {type: math.sum, signs: +-, in: [one.y, far.y]}
+  cason: {type: math.product, ops: '**', in: [near.y, casc.y]}
+  fsat:  {type: math.saturation, lower: -574.9, upper: 574.9, in: fkf.y, doc: "cascade command limit, as in the three-phase diagram"}
+  ucas:  {type: logic.switch, threshold: 0.5, in: {on_true: fsat.y, control: cason.y, on_false: dzc.y}}
+  code:  {type: math.sum, signs: +-, in: [centre.y, ucas.y], doc: "current below centre drives +x"}
   dac:   {type: valve.dac, bits: 12, v_min: 0, v_max: 1, direction: code_to_volts, in: code.y, doc: "code -> coil current [A]"}
 
 io:
@@ -68,3 +103,7 @@ metrics:
   settle_1mm: {settling_time: stage.true_position, from: 0.5, to: 5, target: 0.56, band: 0.001}
   overshoot: {max: stage.true_position, minus: ref.y, from: 0.5, to: 5}
   final_error: {final: stage.true_position, minus: ref.y}
+  # settle_move measures against ref.y (the step command), so that test cases may change the move.
+  settle_move: {settling_time: stage.true_position, minus: ref.y, from: 0.5, to: 6.5, target: 0, band: 0.001}
+  x_min: {min: stage.true_position}
+  x_max: {max: stage.true_position}

@@ -2,10 +2,10 @@
 # (0 -> 800 mm at 0 s, 800 -> 30 mm at 6 s). Run:
 #   plcrt test diagrams/seeds/rodless_stage_three_phase.test.yaml
 # Paper (seed 002 §3.2, Figs. 7-8): |error| < 1 mm after 4 s and after 3.3 s.
-# Caution: the landing of the last stick-slip hop decides the settling time; the nominal diagram
-# meets both bands, but the down move's time depends on the state the stage rests in when the
-# step comes (docs/seeds/rodless_stage.md, "Sensitivity"). A change to the emulator's friction,
-# valve or chamber model may therefore move these numbers by seconds: re-tune, do not widen.
+# The diagram runs the paper's law plus the phase-3 force cascade (extension, on by default); the
+# cases marked "paper's law" switch it off with the previous tuning (casc.value 0, K1 19040, e2 2.8 mm),
+# which is the diagram before the extension bit for bit. With the paper's law alone the landing of
+# the last stick-slip hop decides the settling time (docs/seeds/rodless_stage.md, "Sensitivity").
 diagram: rodless_stage_three_phase.yaml
 cases:
   - name: both moves settle within 1 mm no later than the paper (4 s up, 3.3 s down)
@@ -18,25 +18,74 @@ cases:
   - name: no end cap is hit, the overshoot is small, the valve current stays within 0-1 A
     expect:
       - {always: stage.true_position, min: 0.005, max: 1.19, from: 1 s}
-      - {metric: overshoot_up, max: 0.03}
-      - {metric: undershoot_down, min: -0.015}
+      - {metric: overshoot_up, max: 0.003}     # measured 0.84 mm (paper's law: 22.6 mm)
+      - {metric: undershoot_down, min: -0.003}  # measured -0.73 mm (paper's law: -11.6 mm)
       - {always: stage.true_valve_cmd, min: 0.0, max: 1.0}
       - {always: dac.clipped, max: 0}
       - {always: ctl.u, min: -574.9, max: 574.9}
-  - name: without the dead-zone signals (DZl = DZr = 0) the stage stalls outside the 1 mm band
+  - name: "paper's law: without the dead-zone signals (DZl = DZr = 0) the stage stalls outside the 1 mm band"
     # Measured: 2.5-7.9 mm beyond 800 mm over 5-6 s, 5.8-17 mm beyond 30 mm over 9-10 s.
-    set: {ctl.DZl: 0, ctl.DZr: 0}
+    set: {casc.value: 0, ctl.K1: 19040, ctl.e2: 2.8 mm, ctl.DZl: 0, ctl.DZr: 0}
     expect:
       - {always: stage.true_position, min: 0.802, from: 5 s, to: 5.99 s}
       - {always: stage.true_position, min: 0.034, from: 9 s}
-  - name: with the paper's e2 = 10 mm (no velocity brake below 10 mm) the down move does not settle
+  - name: "paper's law: with the paper's e2 = 10 mm (no velocity brake below 10 mm) the down move does not settle"
     # Measured: settle_1mm_up 5.99 s; on the way down a limit cycle of hops between 6.6 and 38 mm
     # over 9-10 s (undershoot -23 mm), never inside the 1 mm band.
-    set: {ctl.e2: 0.01}
+    set: {casc.value: 0, ctl.K1: 19040, ctl.e2: 0.01}
     expect:
       - {metric: undershoot_down, max: -0.015}
       - {metric: settle_1mm_up, min: 4.5}
-  - name: with the valve fully open in phase 1 the stage overshoots by 0.36 m into the far half
-    set: {ctl.u_max: 2252, ctl.u_min: -1843}
+  - name: "paper's law: with the valve fully open in phase 1 the stage overshoots by 0.36 m into the far half"
+    set: {casc.value: 0, ctl.K1: 19040, ctl.e2: 2.8 mm, ctl.u_max: 2252, ctl.u_min: -1843, usat.upper: 2252, usat.lower: -1843}
     expect:
       - {metric: overshoot_up, min: 0.2}
+  - name: "paper's law (extension off, previous tuning): the paper's two moves within 4 s and 3.3 s"
+    # Measured: 3.664 s and 3.165 s, overshoot 22.6 mm (the diagram before the extension).
+    set: {casc.value: 0, ctl.K1: 19040, ctl.e2: 2.8 mm}
+    expect:
+      - {metric: settle_1mm_up, min: 3.5, max: 4.0}
+      - {metric: settle_1mm_down, min: 3.0, max: 3.3}
+      - {metric: overshoot_up, min: 0.015}
+  # Robustness set (docs/seeds/rodless_stage.md, "Robustness"): one case per kind of move and
+  # condition; the whole set (72 moves) is measured by the loop documented there.
+  - name: "robustness: 300 -> 1000 -> 100 mm at 35 degC + 10 kg, both moves within 5 s (paper's law: neither)"
+    set: {stage.initial_position: 0.25, xprev.initial: 0.3, up.final: 1.0, down.final: -0.9, stage.temperature: 35 degC, stage.payload_extra: 10 kg}
+    expect:
+      - {metric: settle_move1, min: 0, max: 5.0}
+      - {metric: settle_move2, min: 0, max: 5.0}
+      - {metric: x_min, min: 0.05}
+      - {metric: x_max, max: 1.01}
+      - {always: stage.true_valve_cmd, min: 0.0, max: 1.0}
+      - {always: usat.y, min: -574.9, max: 574.9}
+  - name: "robustness, paper's law: 300 -> 1000 -> 100 mm at 35 degC + 10 kg settles neither move"
+    set: {casc.value: 0, ctl.K1: 19040, ctl.e2: 2.8 mm, stage.initial_position: 0.25, xprev.initial: 0.3, up.final: 1.0, down.final: -0.9, stage.temperature: 35 degC, stage.payload_extra: 10 kg}
+    expect:
+      - {metric: settle_move1, min: 5.9}
+      - {metric: settle_move2, min: 4.9}
+  - name: "robustness: 100 -> 560 -> 200 mm at 15 degC, both moves within 5 s"
+    set: {stage.initial_position: 0.0833333333333, xprev.initial: 0.1, up.final: 0.56, down.final: -0.36, stage.temperature: 15 degC}
+    expect:
+      - {metric: settle_move1, min: 0, max: 5.0}
+      - {metric: settle_move2, min: 0, max: 5.0}
+  - name: "robustness: 0 -> 900 -> 600 mm at 35 degC + 10 kg (softest air spring), both moves within 5 s"
+    set: {up.final: 0.9, down.final: -0.3, stage.temperature: 35 degC, stage.payload_extra: 10 kg}
+    expect:
+      - {metric: settle_move1, min: 0, max: 5.0}
+      - {metric: settle_move2, min: 0, max: 5.0}
+      - {always: stage.true_position, min: 0.59, max: 0.61, from: 10.5 s}
+  - name: "robustness: short moves 560 -> 580 -> 530 mm at 35 degC, within 2.5 s each"
+    set: {stage.initial_position: 0.4666666666667, xprev.initial: 0.56, up.final: 0.58, down.final: -0.05, stage.temperature: 35 degC}
+    expect:
+      - {metric: settle_move1, min: 0, max: 2.5}
+      - {metric: settle_move2, min: 0, max: 2.5}
+  - name: "robustness: 0 -> 800 -> 30 mm at 20 degC + 10 kg: within 4 s and 3.3 s, no end-cap contact"
+    set: {stage.payload_extra: 10 kg}
+    expect:
+      - {metric: settle_1mm_up, min: 0, max: 4.0}
+      - {metric: settle_1mm_down, min: 0, max: 3.3}
+      - {metric: x_min, min: 0.02}
+  - name: "the valve is closed while the stage rests at the goal (no chatter of the force loop)"
+    expect:
+      - {always: usat.y, min: -1, max: 1, from: 5.0 s, to: 5.99 s}
+      - {always: hold.y, max: 0, from: 5.0 s, to: 5.99 s}

@@ -17,7 +17,8 @@
 #   0.6 m of stroke do not move the stage at +-240 counts, do at +-252..260 (valve closed zone
 #   +-205 counts = 50 mA, plus the 34 N breakaway); tuned a little above it so that the pressure
 #   builds to breakaway in ~0.1-0.3 s rather than seconds.
-# - K1 = 19040 counts/m with |u| <= 575 counts (the valve ~45 % open): the command limit caps the
+# - K1 = 19040 counts/m (paper's law; 8000 with the extension, see below) with |u| <= 575 counts
+#   (the valve ~45 % open): the command limit caps the
 #   speed at ~0.6 m/s; a fully open valve reaches 1.3-1.6 m/s, more than the 294 N of the 25 mm
 #   piston can stop within the 50 mm brake band (47 kg), and every run overshot by 0.2-0.3 m.
 # - e1 = 50 mm (paper). e2 = 2.8 mm instead of the paper's 10 mm: DEVIATION. The emulated stage is
@@ -28,13 +29,37 @@
 #   K3 = 60140 counts/m, v_th = 1.8 mm/s, e_tol = 0.6 mm: found by a sequential random/local search
 #   on this diagram (docs/seeds/rodless_stage.md lists the runs and the sensitivity).
 # - velocity: encoder difference over 1 ms, first-order low-pass 14 ms (the seed says nothing).
+# EXTENSION (not in the paper; on by default, off with --set casc.value=0): phase 3 as a
+# position -> force cascade. The paper's phase 3 (u = K3 e + DZ) has no velocity term; on this
+# stage (0.8 Hz air spring, zeta ~0.07, static 34 N -> Coulomb 24 N) every restart from rest then
+# hops by several mm, and the result depends on where the last hop lands (docs/seeds/rodless_stage.md,
+# "Sensitivity", "Robustness"). With a flow valve, feedback of v only stiffens the loop; damping needs
+# the force, i.e. the pressures. In phase 3 (|e| < e2) the command is therefore
+#   F_d = K_x e + I - C_v v,  I = K_i int(deadband(e, 0.446 mm)) limited to +-24.8 N,
+#   u = sat(K_f g(x) (F_d - A (p_a - p_b))),  u = 0 (valve closed) while at rest (|v| < 1 mm/s)
+#   within 0.6 mm of the goal, until |e| > 0.8 mm or |v| > 3 mm/s (else the force loop chatters),
+# with p_a, p_b from the SDE1 sensors (2 ms low-pass), A = 4.909 cm^2 (25 mm bore), and g(x) the
+# chamber stiffness schedule S(0.8 m)/S(x), S = 1/V_a + 1/V_b, V = 1.757e-5 m^3 + A x (dead volume of
+# docs/devices.md §3b): the same valve opening changes the force ~4.6x faster at 30 mm than at 800 mm.
+# K_f = 1388 counts/N: a high-gain force loop (0.15 N of force error crosses the valve's +-205-count
+# closed zone; the command limit +-574.9 applies). K_x = 9285 N/m, C_v = 2901 N s/m, K_i = 4.12e5 N/(m s),
+# e2 = 7.69 mm, K1 = 8000 counts/m (the far band saturates for |e| > 72 mm instead of 30 mm: a slower
+# arrival that the brake band stops at mid-stroke too, where the air spring is softest): found by a
+# sequential random search (~300 runs) over moves to 30, 100, 600 and 200 mm at 20 degC/46 kg,
+# 35 degC/56 kg, 15 degC/56 kg, then checked on the whole robustness set and on a validation set of
+# other moves and conditions not used in the search.
+# Measured (docs/seeds/rodless_stage.md, "Robustness"): 72 of 72 moves of the robustness set within
+# 1 mm by 5 s (paper's law: 28), the paper's moves 3.29 s and 3.07 s.
+# Ablation: --set casc.value=0 --set ctl.K1=19040 --set ctl.e2=2.8mm is the paper's law with the
+# previous tuning bit for bit (the diagram before the extension).
 # Metrics on ground truth (true_position), SI units; settling = time from the step until
-# |true_position - target| stays below 1 mm.
+# |true_position - target| stays below 1 mm. settle_move1/settle_move2 measure against ref.y (the
+# step command), so that test cases may change the targets.
 plcrt: 1
 name: rodless_stage_three_phase
-doc: Seed 002 §3.2 three-phase controller + DZl/DZr, 0 -> 800 -> 30 mm on the emulated 1200 mm stage (46 kg).
+doc: Seed 002 §3.2 three-phase controller + DZl/DZr (+ phase-3 force cascade, switchable), 0 -> 800 -> 30 mm on the emulated 1200 mm stage (46 kg).
 period: 1 ms
-duration: 10 s
+duration: 11 s
 
 blocks:
   up:    {type: signal.step, time: 0 s, initial: 0, final: 0.8, doc: "0 -> 800 mm (seed 002 Fig. 7)"}
@@ -47,20 +72,46 @@ blocks:
   ctl:
     type: control.three_phase
     in: {r: ref.y, x: stage.position, v: vel.y}
-    K1: 19040          # counts/m
+    K1: 8000           # counts/m (paper's law alone: 19040, see header)
     K2: 4403           # counts/m
     K3: 60140          # counts/m
     K_br: 2245         # counts/(m/s)
     e1: 50 mm          # seed 002 §3.2
-    e2: 2.8 mm         # seed 002: 10 mm (deviation, see header)
+    e2: 7.69 mm        # seed 002: 10 mm; paper's law alone: 2.8 mm (deviation, see header)
     DZl: -305.3        # counts, measured dead zone (see header)
     DZr: 288
     v_th: 1.8 mm/s
     e_tol: 0.6 mm
     u_min: -574.9
     u_max: 574.9
+  # EXTENSION: phase 3 as a position -> force cascade (see header); casc.value = 0 switches it off.
+  casc:  {type: math.constant, value: 1, doc: "1: extension on, 0: the paper's phase-3 law"}
+  dp:    {type: math.sum, signs: +-, in: [stage.p_a, stage.p_b], doc: "p_a - p_b from the SDE1 sensors [Pa]"}
+  dpf:   {type: discrete.filter1, tau: 2 ms, in: dp.y}
+  fm:    {type: math.gain, k: 4.909e-4, in: dpf.y, doc: "piston force A (p_a - p_b) [N], 25 mm bore"}
+  ec:    {type: math.sum, signs: +-, in: [ref.y, stage.position], doc: "e = r - x"}
+  edb:   {type: math.dead_band, start: -0.000446, end: 0.000446, in: ec.y, doc: "dead band +-0.446 mm [m]"}
+  fint:  {type: discrete.integrator, gain: 411800, limited: true, lower: -24.8, upper: 24.8, in: edb.y, doc: "I [N]: K_i int(deadband e), +-24.8 N"}
+  fkx:   {type: math.gain, k: 9285, in: ec.y, doc: "K_x [N/m]"}
+  fcv:   {type: math.gain, k: 2901, in: vel.y, doc: "C_v [N s/m]"}
+  fd:    {type: math.sum, signs: ++-, in: [fkx.y, fint.y, fcv.y], doc: "force demand F_d [N]"}
+  ferr:  {type: math.sum, signs: +-, in: [fd.y, fm.y]}
+  gs:    {type: lookup.table1d, in: stage.position, doc: "g(x) = S(0.8 m)/S(x), S = 1/V_a + 1/V_b (chamber stiffness)",
+          breakpoints: [0, 0.02, 0.05, 0.1, 0.2, 0.3, 0.45, 0.6, 0.75, 0.9, 1.0, 1.1, 1.15, 1.18, 1.2],
+          values: [0.121, 0.186, 0.279, 0.423, 0.671, 0.863, 1.048, 1.11, 1.048, 0.863, 0.671, 0.423, 0.279, 0.186, 0.121]}
+  fkf0:  {type: math.gain, k: 1388, in: ferr.y, doc: "K_f [counts/N]"}
+  fkf:   {type: math.product, ops: '***', in: [fkf0.y, gs.y, hold.y]}
+  eabs:  {type: math.abs, in: ec.y}
+  efar:  {type: logic.compare_hysteresis, low: 0.0006, high: 0.0008, in: eabs.y, doc: "0 once |e| < 0.6 mm, 1 again above 0.8 mm"}
+  vabs:  {type: math.abs, in: vel.y}
+  vmov:  {type: logic.compare_hysteresis, low: 0.001, high: 0.003, in: vabs.y, doc: "1 while moving (|v| > 3 mm/s, until < 1 mm/s)"}
+  hold:  {type: math.max, in: [efar.y, vmov.y], doc: "0 = hold: at rest within 0.6 mm, valve closed (the stage is held by stiction)"}
+  inph3: {type: logic.compare_hysteresis, low: 2.5, high: 2.6, in: ctl.phase, doc: "1 in phase 3"}
+  cason: {type: math.product, ops: '**', in: [inph3.y, casc.y]}
+  ucas:  {type: logic.switch, threshold: 0.5, in: {on_true: fkf.y, control: cason.y, on_false: ctl.u}}
+  usat:  {type: math.saturation, lower: -574.9, upper: 574.9, in: ucas.y, doc: "same limits as ctl"}
   centre: {type: math.constant, value: 2252, doc: "550 mA closed centre in 12-bit codes over 0-1 A"}
-  code:  {type: math.sum, signs: +-, in: [centre.y, ctl.u], doc: "current below centre drives +x"}
+  code:  {type: math.sum, signs: +-, in: [centre.y, usat.y], doc: "current below centre drives +x"}
   dac:   {type: valve.dac, bits: 12, v_min: 0, v_max: 1, direction: code_to_volts, in: code.y, doc: "code -> coil current [A]"}
 
 io:
@@ -78,3 +129,7 @@ metrics:
   overshoot_up: {max: stage.true_position, minus: ref.y, from: 0, to: 5.99}
   undershoot_down: {min: stage.true_position, minus: ref.y, from: 6, to: 10}
   final_error: {final: stage.true_position, minus: ref.y}
+  settle_move1: {settling_time: stage.true_position, minus: ref.y, from: 0, to: 5.999, target: 0, band: 0.001}
+  settle_move2: {settling_time: stage.true_position, minus: ref.y, from: 6, to: 11, target: 0, band: 0.001}
+  x_min: {min: stage.true_position, from: 0.5}
+  x_max: {max: stage.true_position}

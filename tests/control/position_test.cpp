@@ -43,6 +43,33 @@ TEST(ThreePhase, GainPerBandBrakingAndDeadZone) {
   }
 }
 
+TEST(ThreePhase, InsideETolDzIsZeroAtRestButSwappedWhileMoving) {
+  // Help text: DZ = 0 when |e(k-1)| <= e_tol and |v| <= v_th; above v_th the swapped DZ applies even
+  // inside e_tol (valve_signal.cpp deadzone_signal checks the velocity first).
+  BlockHarness b("control.three_phase", {{"K1", "2000"}, {"K2", "1000"}, {"K3", "500"}, {"K_br", "100"},
+                                         {"DZl", "-150"}, {"DZr", "120"}, {"v_th", "0.02"}, {"e_tol", "1 mm"}},
+                 kH);
+  ASSERT_TRUE(b.ok()) << b.errors();
+  struct Case { double e_prev, v, u; };
+  const Case cases[] = {
+      {0.0005, 0.0, 500 * 0.0005},           // inside e_tol, at rest: no DZ
+      {-0.0005, 0.01, 500 * -0.0005},        // inside e_tol, slow: no DZ
+      {0.0005, 0.03, 500 * 0.0005 - 150},    // inside e_tol, moving right above v_th: DZl (brakes)
+      {-0.0005, -0.03, 500 * -0.0005 + 120}, // moving left above v_th: DZr
+      {0.002, 0.0, 500 * 0.002 + 120},       // outside e_tol at rest: by error sign
+  };
+  for (const auto& c : cases) {
+    b.reset();
+    b.set_input(0, c.e_prev);
+    b.set_input(1, 0.0);
+    b.set_input(2, 0.0);
+    b.step();
+    b.set_input(2, c.v);
+    b.step();
+    EXPECT_NEAR(b.y(0), c.u, 1e-9) << "e=" << c.e_prev << " v=" << c.v;
+  }
+}
+
 TEST(ThreePhase, NoDirectFeedthroughFromPosition) {
   BlockHarness b("control.three_phase", {}, kH);
   ASSERT_TRUE(b.ok());

@@ -11,7 +11,8 @@
 //   motion. The seed adds that "the velocity gains depend on the velocity error" without saying
 //   how; one constant gain K_br is used (schedule it from outside by tuning if needed).
 // - DZ: chosen as in valve_signal.hpp deadzone_signal(): by the sign of e(k-1) while |v| <= v_th,
-//   swapped by the direction of motion above v_th. |e(k-1)| <= e_tol gives DZ = 0 (at goal).
+//   swapped by the direction of motion above v_th (also inside e_tol: brakes a creep through the goal).
+//   |e(k-1)| <= e_tol with |v| <= v_th gives DZ = 0 (at rest at the goal).
 // - Two-phase (seed 002 §3.2 first paragraph): high-gain P until the end-effector has covered 80 %
 //   (lambda) of the move, then PI with a small proportional gain. A "move" starts when r changes
 //   by more than r_tol; its start position is x at that scan. The phase latches until the next
@@ -160,8 +161,9 @@ void register_position_controllers(Registry& r) {
          .doc = "u(k) = K1 e(k-1) + DZ for |e| > e1 (50 mm); u(k) = K2 e(k-1) + br(k) + DZ for e2 <= |e| <= e1 "
                 "(10..50 mm), br(k) = -K_br v(k); u(k) = K3 e(k-1) + DZ for |e| < e2. DZ = DZr when e(k-1) > "
                 "e_tol and DZl when e(k-1) < -e_tol while |v| <= v_th (start from rest); above v_th DZ = DZl when "
-                "moving right (v > 0) and DZr when moving left (friction-cancel swapped, seed 002 §3.2); DZ = 0 "
-                "when |e(k-1)| <= e_tol. u is clamped to [u_min, u_max]. Output 'phase' = 1, 2, 3." + readings,
+                "moving right (v > 0) and DZr when moving left (friction-cancel swapped, seed 002 §3.2), also inside "
+                "e_tol (a creep through the goal is braked); DZ = 0 when |e(k-1)| <= e_tol and |v| <= v_th. u is "
+                "clamped to [u_min, u_max]. Output 'phase' = 1, 2, 3." + readings,
          .reference = "seed 002 §3.2 (u(k) = K_i e(k-1) + br(k) + DZ, 50/10 mm bands, DZl/DZr)",
          .params = {real_param("K1", "1/m", "gain of the far band (|e| > e1)").def("2000").tune(),
                     real_param("K2", "1/m", "gain of the braking band").def("1000").tune(),
