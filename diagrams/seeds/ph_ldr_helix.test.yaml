@@ -1,6 +1,6 @@
 # Diagram tests of the PH-LDR helix (seed 000 §5.2). Bands: the paper's measured figures
 # (e_3D <= 6.1 mm, axes within 6 / 7 / 7 mm), on the emulator's ground truth.
-# Measured (24 degC): e3D 5.56, axes 4.83 / 4.47 / 4.97 mm; 28 degC: 6.00, 4.66 / 4.22 / 4.46 mm.
+# Measured (24 degC): e3D 5.46, axes 4.89 / 4.32 / 4.60 mm; 28 degC: 5.63, 4.74 / 4.16 / 4.38 mm.
 diagram: ph_ldr_helix.yaml
 cases:
   - name: fuzzy-PID + NNPC at 24 degC within the paper's figures

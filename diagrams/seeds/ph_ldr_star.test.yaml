@@ -1,6 +1,6 @@
 # Diagram tests of the PH-LDR star loop (seed 000 §5.1). Bands: the paper's measured figures
 # (e_3D <= 6.5 mm, axes within 6.0 / 5.8 / 6.0 mm, §5.1), on the emulator's ground truth.
-# Measured (24 degC): e3D 4.75, axes 4.89 / 4.86 / 5.26 mm; 28 degC: 4.56, 4.34 / 4.12 / 3.53 mm.
+# Measured (24 degC): e3D 4.17, axes 4.63 / 5.45 / 4.87 mm; 28 degC: 4.55, 4.35 / 4.11 / 3.56 mm.
 diagram: ph_ldr_star.yaml
 cases:
   - name: fuzzy-PID + NNPC at 24 degC within the paper's figures
@@ -28,7 +28,7 @@ cases:
       - {max_error: "robot.true_p[1]", reference: "ref.p[1]", max: 0.0065, from: 3 s}
   - name: without pre-compensation the turnaround delay costs more than the paper's bound
     # The NNPC is what brings the errors under 6.5 mm: with the valve's median 5 V in its place
-    # the stick at each reversal gives e_3D 9.32 mm (measured).
+    # the stick at each reversal gives e_3D 9.30 mm (measured).
     set: {precomp.value: 0}
     expect:
       - {metric: e3d_max, min: 0.0075}

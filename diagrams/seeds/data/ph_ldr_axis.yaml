@@ -13,20 +13,21 @@ doc: fuzzy-PID + NNPC position loop of one PH-LDR axis (seed 000 §4)
 inputs: [rho, q, temp, precomp]
 outputs: {v: sat.y, e: err.y, u_pid: pid.u, v_pc: ff.y, kp: gains.kp, ki: gains.ki, kd: gains.kd}
 params:
-  # Gains in V/m, V/(m s), V s/m (error in m, PID output in V). The base gains were tuned on the
-  # emulated rig by a Nelder-Mead search on the star loop (docs/seeds/ph_ldr.md). The scheduler
-  # adds dK(e, de) (Tables 2-4, output universe [-1, 1] scaled by dk*) to the base gains
-  # (mode absolute): the incremental rule of eq (28) integrates dK at every 1 ms scan and drove
-  # the gains to their bounds within a second on the emulator (e_3D 28..55 mm, measured), so it
-  # is kept as an option (mode: incremental) but not used.
-  mode: absolute
+  # Gains in V/m, V/(m s), V s/m (error in m, PID output in V). The base gains K0 were tuned on
+  # the emulated rig (a Nelder-Mead search of PID + eq 31 on the star, then a random search over
+  # star and helix at 24 and 28 degC; docs/seeds/ph_ldr.md). The scheduler is seed 000's eq (28):
+  # K(t) = K(t-1) + dK(e, de), dK from Tables 2-4 on an output universe [-1, 1] scaled by dk*
+  # per scan. At 1 kHz the increments must be small: dk* = 0.01 moves kp by at most 10 V/m per
+  # second (kp drifts 125 -> 132 over the 34 s helix); dk* >= 0.5 drove the gains to their bounds
+  # within a second (e_3D 28..55 mm, measured). mode: absolute (K = K0 + dK) is the alternative.
+  mode: incremental
   kp0: 125
   ki0: 42
   kd0: 1.13
   ge: 300
   gde: 10
-  dkp: 0
-  dki: 20
+  dkp: 0.01
+  dki: 0.01
   dkd: 0
   kp_range: [20, 300]
   ki_range: [0, 1000]
