@@ -324,6 +324,7 @@ bool run_test_case(const TestFileSpec& file, const TestCaseSpec& tc, const Regis
         }
         continue;
       }
+      if (c.a->kind == AssertionSpec::Kind::Metric) continue;  // read from metric_probes at the end
       c.p1.sample(t, arena);
       if (c.a->kind == AssertionSpec::Kind::Always) c.p2.sample(t, arena);
     }

@@ -58,6 +58,7 @@ bool MetricProbe::bind(const Diagram& d, const MetricSpec& s, Diagnostics& diag)
 }
 
 void MetricProbe::sample(double t, std::span<const double> arena) {
+  if (a_ < 0) return;  // never bound (or its signal did not resolve): nothing to read
   const double eps = 1e-12;
   if (spec_.kind == MetricKind::ValueAt) {
     // The first sample at or after `at`.

@@ -202,3 +202,24 @@ blocks:
   RealtimeStats none = run_realtime(ex, o, stop);
   EXPECT_EQ(none.scans, 0u);
 }
+
+TEST(Probe, UnboundOrUnresolvedProbeReadsNothing) {
+  // A probe that was never bound, or whose signal did not resolve, must not touch the arena
+  // (it used to read arena[-1]; run under ASan this test catches that).
+  MetricProbe unbound;
+  const std::vector<double> arena{1.0, 2.0};
+  unbound.sample(0.0, std::span<const double>(arena.data() + 1, 1));
+  unbound.sample(0.001, std::span<const double>());
+  EXPECT_TRUE(std::isnan(unbound.value()));
+  auto d = compile_text("blocks:\n  r: {type: signal.ramp, slope: 1}\n");
+  ASSERT_TRUE(d);
+  Diagnostics diag;
+  MetricSpec m;
+  m.signal = "r.nope";
+  m.kind = MetricKind::Max;
+  MetricProbe bad;
+  EXPECT_FALSE(bad.bind(*d, m, diag));
+  EXPECT_TRUE(diag.has_errors());
+  bad.sample(0.0, std::span<const double>());
+  EXPECT_TRUE(std::isnan(bad.value()));
+}
