@@ -44,6 +44,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
+# Boost.Lockfree (header-only): the scan thread's single-producer/single-consumer rings.
+find_package(Boost 1.74 REQUIRED)
 find_package(LAPACK REQUIRED)
 
 add_subdirectory(runtime)

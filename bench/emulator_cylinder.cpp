@@ -10,6 +10,7 @@
 #include "plcrt/io/standard.hpp"
 #include "plcrt/runtime/diagram.hpp"
 #include "plcrt/runtime/executor.hpp"
+#include "plcrt/runtime/io_host.hpp"
 #include "plcrt/runtime/registry.hpp"
 #include "plcrt/runtime/spec.hpp"
 
@@ -47,7 +48,12 @@ void BM_EmulatorCylinder1kHz(benchmark::State& state) {
     state.SkipWithError(d.str().c_str());
     return;
   }
-  plcrt::Executor ex(*dia);
+  plcrt::IoHost host;
+  if (!host.bring_up(*dia, d)) {
+    state.SkipWithError(d.str().c_str());
+    return;
+  }
+  plcrt::Executor ex(*dia, host);
   std::int64_t scans = 0;
   for (auto _ : state) {
     ex.scan();

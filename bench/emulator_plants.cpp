@@ -16,11 +16,26 @@ using namespace plcrt::plants;
 
 namespace {
 
+// The executor's boundary copies, done by hand: input images out after read(), output images
+// in before write().
+void io_read(IoModule& m, const ScanInfo& si, std::vector<std::vector<double>>& buf) {
+  m.read(si);
+  for (std::size_t c = 0; c < m.channels().size(); ++c)
+    if (m.channels()[c].dir == Direction::Input) {
+      const auto img = m.image(static_cast<int>(c));
+      std::copy(img.begin(), img.end(), buf[c].begin());
+    }
+}
+void io_write(IoModule& m, const ScanInfo& si, std::vector<std::vector<double>>& buf) {
+  for (std::size_t c = 0; c < m.channels().size(); ++c)
+    if (m.channels()[c].dir == Direction::Output) std::copy(buf[c].begin(), buf[c].end(), m.image(static_cast<int>(c)).begin());
+  m.write(si);
+}
+
 template <class M>
 std::vector<std::vector<double>> bind_all(M& m) {
   std::vector<std::vector<double>> buf;
   for (const auto& ch : m.channels()) buf.emplace_back(static_cast<std::size_t>(ch.size), ch.safe_value);
-  for (std::size_t i = 0; i < buf.size(); ++i) m.bind(static_cast<int>(i), buf[i]);
   return buf;
 }
 
@@ -34,13 +49,13 @@ void BM_PhLdrWithPController(benchmark::State& state) {
   std::int64_t k = 0;
   for (auto _ : state) {
     const ScanInfo si{k, static_cast<double>(k) * 1e-3, 1e-3};
-    plant.read(si);
+    io_read(plant, si, buf);
     for (std::size_t i = 0; i < 3; ++i) {
       // P controller on each axis towards a slow circle of the carriages
       const double ref = 0.25 + 0.03 * std::sin(1e-3 * static_cast<double>(k) + 2.0 * static_cast<double>(i));
       buf[cmd][i] = std::clamp(5.0 + 150.0 * (ref - buf[q][i]), 0.0, 10.0);
     }
-    plant.write(si);
+    io_write(plant, si, buf);
     ++k;
     if (plant.fault_requested()) {
       plant.reset();
@@ -56,8 +71,8 @@ void BM_AngleManipulator(benchmark::State& state) {
   AngleManipulatorPlant plant("am", AngleManipulatorConfig{}, 1e-3);
   auto buf = bind_all(plant);
   for (auto _ : state) {
-    plant.read({});
-    plant.write({});
+    io_read(plant, {}, buf);
+    io_write(plant, {}, buf);
   }
   state.counters["rt_factor"] = benchmark::Counter(1e-3 * static_cast<double>(state.iterations()),
                                                    benchmark::Counter::kIsRate);
@@ -70,8 +85,8 @@ void BM_MusclePlatform(benchmark::State& state) {
   const auto cmd = static_cast<std::size_t>(plant.channel_index("pressure_cmd"));
   buf[cmd] = {1e5, 1e5, 1e5, 3.5e5};
   for (auto _ : state) {
-    plant.read({});
-    plant.write({});
+    io_read(plant, {}, buf);
+    io_write(plant, {}, buf);
   }
   state.counters["rt_factor"] = benchmark::Counter(1e-3 * static_cast<double>(state.iterations()),
                                                    benchmark::Counter::kIsRate);

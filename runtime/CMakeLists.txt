@@ -6,4 +6,4 @@ add_library(plcrt::runtime ALIAS plcrt_runtime)
 set_target_properties(plcrt_runtime PROPERTIES EXPORT_NAME runtime)
 target_include_directories(plcrt_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                 $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(plcrt_runtime PUBLIC Threads::Threads PRIVATE $<BUILD_INTERFACE:plcrt_options>)
+target_link_libraries(plcrt_runtime PUBLIC Threads::Threads Boost::headers PRIVATE $<BUILD_INTERFACE:plcrt_options>)

@@ -29,6 +29,14 @@ foreach(child ${children})
     if(srcs)
       set(t plcrt_test_${child})
       add_executable(${t} ${srcs})
+      if(child STREQUAL "threads")
+        # The threaded runtime pieces link plcrt_runtime alone, so the ThreadSanitizer stage of
+        # tools/test.sh builds this one target (and the runtime) in about a minute.
+        target_link_libraries(${t} PRIVATE plcrt_runtime GTest::gtest_main plcrt_options)
+        gtest_discover_tests(${t} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 600 LABELS "unit;threads")
+        continue()
+      endif()
       target_link_libraries(${t} PRIVATE plcrt_test_support GTest::gtest_main plcrt_options)
       if(child IN_LIST PLCRT_ALLOC_TESTS)
         target_link_libraries(${t} PRIVATE plcrt_test_alloc)
@@ -59,6 +67,11 @@ foreach(f ${PLCRT_DIAGRAM_FILES})
     set_tests_properties("diagram_check:${rel}" PROPERTIES LABELS diagram)
   endif()
 endforeach()
+
+# The traces of every shipped diagram are byte-identical to the recorded ones
+# (tools/check_traces.sh; a deliberate change of numbers re-records them with --record).
+add_test(NAME traces:identical COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_traces.sh $<TARGET_FILE:plcrt> ${PROJECT_SOURCE_DIR})
+set_tests_properties(traces:identical PROPERTIES LABELS diagram TIMEOUT 900)
 
 # The README's five-minute tour runs as written (tools/check_readme_tour.sh).
 add_test(NAME readme:tour COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_readme_tour.sh $<TARGET_FILE:plcrt>

@@ -5,7 +5,7 @@ set -euo pipefail
 PKGS=(
   build-essential cmake ninja-build pkg-config
   libyaml-cpp-dev libeigen3-dev libcli11-dev libfmt-dev libspdlog-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libboost-dev
   libfuzzylite-dev fuzzylite
   libslicot-dev liblapack-dev libblas-dev gfortran
   graphviz python3 python3-numpy python3-matplotlib python3-scipy

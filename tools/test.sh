@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The test command (README, .ci/run): a Release build with warnings as errors and the whole
-# ctest suite (unit tests, contract tests, golden traces, diagram tests), then the unit tests
-# once more under AddressSanitizer + UndefinedBehaviorSanitizer.
+# ctest suite (unit tests, contract tests, golden traces, diagram tests), then the threaded
+# runtime tests under ThreadSanitizer, then the unit tests once more under AddressSanitizer +
+# UndefinedBehaviorSanitizer.
 #   PLCRT_JOBS=N      parallel build jobs (default 2)
 #   PLCRT_SKIP_ASAN=1 skip the sanitizer pass (local iteration only; CI runs it)
+#   PLCRT_SKIP_TSAN=1 skip the ThreadSanitizer pass (local iteration only; CI runs it)
 #   PLCRT_SOAK=ON     also register the long soak and fuzz runs
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,6 +17,17 @@ cmake -S . -B build "${GEN[@]}" -DCMAKE_BUILD_TYPE=Release -DPLCRT_WERROR=ON -DP
 cmake --build build -j"$JOBS"
 echo "== Tests =="
 ctest --test-dir build --output-on-failure -j"$JOBS"
+
+if [ "${PLCRT_SKIP_TSAN:-0}" != 1 ]; then
+  echo "== ThreadSanitizer: the runtime's threaded pieces =="
+  # Only plcrt_runtime and tests/threads (rings, statistics, tunable swaps, the watchdog with
+  # their real threads): about a minute on two cores.
+  cmake -S . -B build-tsan "${GEN[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
+        -DCMAKE_CXX_FLAGS="-fsanitize=thread" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
+        -DPLCRT_WERROR=ON -DPLCRT_BUILD_BENCHMARKS=OFF >/dev/null
+  cmake --build build-tsan -j"$JOBS" --target plcrt_test_threads
+  TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 ./build-tsan/tests/plcrt_test_threads
+fi
 
 if [ "${PLCRT_SKIP_ASAN:-0}" != 1 ]; then
   echo "== AddressSanitizer + UndefinedBehaviorSanitizer build =="

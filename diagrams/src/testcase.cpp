@@ -8,6 +8,7 @@
 #include "plcrt/diagrams/loader.hpp"
 #include "plcrt/diagrams/yaml_reader.hpp"
 #include "plcrt/runtime/executor.hpp"
+#include "plcrt/runtime/io_host.hpp"
 #include "plcrt/runtime/probe.hpp"
 #include "plcrt/runtime/sim.hpp"
 
@@ -228,7 +229,9 @@ bool run_test_case(const TestFileSpec& file, const TestCaseSpec& tc, const Regis
   if (!apply_overrides(doc.spec, tc.overrides, diag)) return false;
   auto d = build_diagram(doc, reg, io, diag);
   if (!d) return false;
-  Executor ex(*d);
+  IoHost host;
+  if (!host.bring_up(*d, diag)) return false;
+  Executor ex(*d, host);
 
   std::vector<Stimulus> stim;
   for (const auto& s : tc.stimuli) {

@@ -74,7 +74,13 @@ void ModuleBase::request_fault(int ch, const char* why) {
                 channels()[static_cast<std::size_t>(ch)].name.c_str(), why);
 }
 
-void ModuleBase::read(const ScanInfo& si) {
+namespace {
+IoStatus status_of(Health worst) {
+  return worst == Health::Ok ? IoStatus::Ok : worst == Health::Lost ? IoStatus::Failed : IoStatus::Degraded;
+}
+}  // namespace
+
+IoStatus ModuleBase::read(const ScanInfo& si) {
   const int n = health_ch_;
   for (int c = 0; c < n; ++c) {
     if (channels()[static_cast<std::size_t>(c)].dir == Direction::Input) health_[static_cast<std::size_t>(c)] = Health::Ok;
@@ -88,9 +94,11 @@ void ModuleBase::read(const ScanInfo& si) {
     h[static_cast<std::size_t>(1 + c)] = static_cast<double>(x);
   }
   h[0] = static_cast<double>(worst);
+  return status_of(worst);
 }
 
-void ModuleBase::write(const ScanInfo& si) {
+IoStatus ModuleBase::write(const ScanInfo& si) {
+  if (emergency()) return write_safe(si);
   const int n = health_ch_;
   for (int c = 0; c < n; ++c) {
     const auto& ch = channels()[static_cast<std::size_t>(c)];
@@ -120,11 +128,17 @@ void ModuleBase::write(const ScanInfo& si) {
     }
   }
   apply(si);
+  Health worst = Health::Ok;
+  for (int c = 0; c < n; ++c) {
+    if (channels()[static_cast<std::size_t>(c)].dir == Direction::Output) worst = std::max(worst, health_[static_cast<std::size_t>(c)]);
+  }
+  return status_of(worst);
 }
 
-void ModuleBase::write_safe(const ScanInfo& si) {
+IoStatus ModuleBase::write_safe(const ScanInfo& si) {
   std::copy(safe_.begin(), safe_.end(), cmd_.begin());
   apply(si);
+  return IoStatus::Ok;
 }
 
 void ModuleBase::reset() {
@@ -134,6 +148,7 @@ void ModuleBase::reset() {
   std::fill(device_fault_.begin(), device_fault_.end(), Health::Ok);
   fault_ = false;
   reason_[0] = 0;
+  clear_emergency();
   on_reset();
 }
 

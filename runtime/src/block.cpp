@@ -44,11 +44,6 @@ void Block::initialize(State s) const {
 
 void Block::update(const ScanInfo&, In, State) const {}
 
-bool Block::tune(const std::string& name, const ParamValue&, Diagnostics& diag) {
-  diag.error({}, "parameter '" + name + "' of this block cannot be changed while running");
-  return false;
-}
-
 int Block::add_input(std::string name, int size, std::string unit, std::string doc) {
   inputs_.push_back({std::move(name), size, std::move(unit), std::move(doc)});
   return static_cast<int>(inputs_.size()) - 1;

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "plcrt/runtime/compiler_phases.hpp"
 #include "plcrt/runtime/diagram.hpp"
 
 namespace plcrt {
@@ -92,8 +93,8 @@ std::string describe(const CompiledBlock& b) { return "'" + b.name + "' (" + b.t
 // and has no direct feedthrough: values cross it only at the scan boundaries.
 class IoPortBlock final : public Block {
  public:
-  explicit IoPortBlock(const IoModule& m) {
-    for (const auto& c : m.channels()) {
+  explicit IoPortBlock(const std::vector<ChannelSpec>& channels) {
+    for (const auto& c : channels) {
       if (c.dir == Direction::Output) add_input(c.name, c.size, c.unit, c.doc);
       else add_output(c.name, c.size, c.unit, c.doc);
     }
@@ -104,19 +105,42 @@ class IoPortBlock final : public Block {
 
 }  // namespace
 
+int Diagram::find_module(const std::string& name) const {
+  auto it = by_module_.find(name);
+  return it == by_module_.end() ? -1 : it->second;
+}
+
 std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics& diag) const {
-  const std::size_t errors_before = diag.error_count();
-  auto d = std::make_unique<Diagram>();
-  d->name_ = spec.name;
-  d->base_period_ = spec.base_period;
+  CompileState st{spec, reg_, io_, diag, std::make_unique<Diagram>()};
+  st.errors_before = diag.error_count();
+  st.d->name_ = spec.name;
+  st.d->base_period_ = spec.base_period;
   if (!(spec.base_period > 0) || !std::isfinite(spec.base_period)) {
     diag.error(spec.period_mark, "the base period must be a positive duration, found " + std::to_string(spec.base_period));
     return nullptr;
   }
+  // Tasks, blocks and modules report every problem before wiring stops on them; the later
+  // phases need a fully wired diagram.
+  CompilePhases::tasks(st);
+  CompilePhases::blocks(st);
+  CompilePhases::modules(st);
+  if (!CompilePhases::wiring(st)) return nullptr;
+  if (!CompilePhases::ground_truth(st)) return nullptr;
+  if (!CompilePhases::order(st)) return nullptr;
+  if (!CompilePhases::layout(st)) return nullptr;
+  return std::move(st.d);
+}
 
+// Tasks: every period a positive integer multiple of the base period, names unique.
+bool CompilePhases::tasks(CompileState& st) {
+  Diagram* d = st.d.get();
+  Diagnostics& diag = st.diag;
+  const DiagramSpec& spec = st.spec;
+  (void)spec;
   // Tasks.
   d->tasks_.push_back({"base", spec.base_period, 1});
-  std::unordered_map<std::string, int> task_index{{"base", 0}};
+  auto& task_index = st.task_index;
+  task_index = {{"base", 0}};
   for (const auto& t : spec.tasks) {
     double ratio = t.period / spec.base_period;
     double r = std::round(ratio);
@@ -133,12 +157,22 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
     d->tasks_.push_back({t.name, t.period, static_cast<int>(r)});
   }
 
+  return true;
+}
+
+// Blocks: each built by its type's factory from converted parameters; every problem reported.
+bool CompilePhases::blocks(CompileState& st) {
+  Diagram* d = st.d.get();
+  Diagnostics& diag = st.diag;
+  const DiagramSpec& spec = st.spec;
+  (void)spec;
   // Blocks.
-  std::unordered_map<std::string, int> index;
+  auto& index = st.index;
   index.reserve(spec.blocks.size() * 2);
-  std::vector<const BlockSpec*> built_from;
-  std::vector<std::string> all_types = reg_.names();
-  int order_in_file = 0;
+  auto& built_from = st.built_from;
+  auto& task_index = st.task_index;
+  std::vector<std::string> all_types = st.reg.names();
+  int& order_in_file = st.order_in_file;
   for (const auto& bs : spec.blocks) {
     ++order_in_file;
     if (!valid_name(bs.name)) {
@@ -149,7 +183,7 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
       diag.error(bs.mark, "block '" + bs.name + "' defined twice");
       continue;
     }
-    const BlockType* bt = reg_.find(bs.type);
+    const BlockType* bt = st.reg.find(bs.type);
     if (!bt) {
       std::string sug = closest_match(bs.type, all_types);
       diag.error(bs.type_mark.known() ? bs.type_mark : bs.mark,
@@ -196,6 +230,7 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
     CompiledBlock cb;
     cb.name = bs.name;
     cb.type = bs.type;
+    cb.type_info = bt;
     cb.mark = bs.mark;
     cb.block = std::move(blk);
     cb.params = std::move(ps);
@@ -208,7 +243,20 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
     built_from.push_back(&bs);
   }
 
+  return true;
+}
+
+// I/O modules: declared from the I/O registry, each represented by its port block.
+bool CompilePhases::modules(CompileState& st) {
+  Diagram* d = st.d.get();
+  Diagnostics& diag = st.diag;
+  const DiagramSpec& spec = st.spec;
+  (void)spec;
   // I/O modules: built from the I/O registry, each represented by its port block.
+  auto& index = st.index;
+  auto& built_from = st.built_from;
+  int& order_in_file = st.order_in_file;
+  const IoRegistry* io_ = st.io;
   for (const auto& ms : spec.modules) {
     ++order_in_file;
     if (!valid_name(ms.name)) {
@@ -252,21 +300,44 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
       index[ms.name] = -1;
       continue;
     }
+    // The instance served to learn the channels (and what it derived); the IoHost builds the
+    // one that runs. Constructing a module opens no device.
+    ModuleDecl decl;
+    decl.name = ms.name;
+    decl.type = ms.type;
+    decl.type_info = mt;
+    decl.mark = ms.mark;
+    decl.params = ps;
+    decl.context = ctx;
+    decl.channels = mod->channels();
+    decl.derived = mod->derived();
+    decl.port_block = static_cast<int>(d->blocks_.size());
+    mod.reset();
     CompiledBlock cb;
     cb.name = ms.name;
     cb.type = ms.type;
     cb.mark = ms.mark;
-    cb.block = std::make_unique<IoPortBlock>(*mod);
+    cb.block = std::make_unique<IoPortBlock>(decl.channels);
     cb.params = std::move(ps);
     cb.file_order = order_in_file;
     cb.module = static_cast<int>(d->modules_.size());
-    d->modules_.push_back(std::move(mod));
+    d->by_module_[ms.name] = static_cast<int>(d->modules_.size());
+    d->modules_.push_back(std::move(decl));
     index[ms.name] = static_cast<int>(d->blocks_.size());
     d->by_name_[ms.name] = static_cast<int>(d->blocks_.size());
     d->blocks_.push_back(std::move(cb));
     built_from.push_back(&ms);
   }
 
+  return true;
+}
+
+// Signals (one per output port) and wiring: every input driven once, by a signal of its size and rate.
+bool CompilePhases::wiring(CompileState& st) {
+  Diagram* d = st.d.get();
+  Diagnostics& diag = st.diag;
+  const DiagramSpec& spec = st.spec;
+  (void)spec;
   // Signals, one per output port (arena offsets are assigned after ordering).
   for (std::size_t b = 0; b < d->blocks_.size(); ++b) {
     auto& cb = d->blocks_[b];
@@ -281,7 +352,7 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
   // Wiring.
   for (std::size_t b = 0; b < d->blocks_.size(); ++b) {
     auto& cb = d->blocks_[b];
-    const BlockSpec& bs = *built_from[b];
+    const BlockSpec& bs = *st.built_from[b];
     const auto& ins = cb.block->inputs();
     std::vector<std::string> in_names;
     for (const auto& i : ins) in_names.push_back(i.name);
@@ -316,8 +387,8 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
       }
       driver[static_cast<std::size_t>(port)] = &is;
       // Resolve the source.
-      auto it = index.find(is.source.block);
-      if (it == index.end()) {
+      auto it = st.index.find(is.source.block);
+      if (it == st.index.end()) {
         std::vector<std::string> names;
         for (const auto& x : spec.blocks) names.push_back(x.name);
         for (const auto& x : spec.modules) names.push_back(x.name);
@@ -359,8 +430,15 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
       }
     }
   }
-  if (diag.error_count() != errors_before) return nullptr;
+  return diag.error_count() == st.errors_before;
+}
 
+// Ground truth (true_* channels) never reaches an actuator, through any chain of blocks.
+bool CompilePhases::ground_truth(CompileState& st) {
+  Diagram* d = st.d.get();
+  Diagnostics& diag = st.diag;
+  const DiagramSpec& spec = st.spec;
+  (void)spec;
   // Ground truth never reaches an actuator: walk upstream from every output channel of every
   // module, through all block inputs (feedthrough or not: a delayed copy is still a copy), and
   // stop at module port blocks, whose outputs are what the machine's sensors deliver. Reaching a
@@ -380,7 +458,7 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
           const auto& src = d->blocks_[static_cast<std::size_t>(si.block)];
           if (src.module >= 0) {
             int k = 0;
-            for (const auto& ch : d->modules_[static_cast<std::size_t>(src.module)]->channels()) {
+            for (const auto& ch : d->modules_[static_cast<std::size_t>(src.module)].channels) {
               if (ch.dir != Direction::Input) continue;
               if (k++ == si.port) return ch.ground_truth ? sig : -1;
             }
@@ -417,8 +495,15 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
       }
     }
   }
-  if (diag.error_count() != errors_before) return nullptr;
+  return diag.error_count() == st.errors_before;
+}
 
+// Execution order (Kahn, ties by file order); a cycle of feedthrough blocks is printed whole.
+bool CompilePhases::order(CompileState& st) {
+  Diagram* d = st.d.get();
+  Diagnostics& diag = st.diag;
+  const DiagramSpec& spec = st.spec;
+  (void)spec;
   // Execution order: Kahn's algorithm over direct-feedthrough edges, ties by file order.
   const std::size_t n = d->blocks_.size();
   std::vector<std::vector<int>> succ(n);
@@ -500,9 +585,17 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
       diag.error(d->blocks_[static_cast<std::size_t>(cyc[0])].mark, msg);
       ++reported;
     }
-    return nullptr;
+    return false;
   }
+  return true;
+}
 
+// Arena layout in execution order; totals checked before they are narrowed.
+bool CompilePhases::layout(CompileState& st) {
+  Diagram* d = st.d.get();
+  Diagnostics& diag = st.diag;
+  const DiagramSpec& spec = st.spec;
+  (void)spec;
   // Arenas, laid out in execution order for locality.
   // 64-bit sums: sizes come from parameters, and their total is checked before it is narrowed.
   long long off = 0, xr = 0, xw = 0, wk = 0;
@@ -523,13 +616,13 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
   if (static_cast<long long>(off) + xr + wk > kMaxReals || xw > kMaxReals) {
     diag.error(spec.mark, "the diagram needs " + std::to_string(off) + " signal values and " + std::to_string(xr + xw) +
                               " state values; more than " + std::to_string(kMaxReals) + " are refused");
-    return nullptr;
+    return false;
   }
   d->arena_size_ = static_cast<int>(off);
   d->state_reals_ = static_cast<int>(xr);
   d->state_words_ = static_cast<int>(xw);
   d->work_reals_ = static_cast<int>(wk);
-  return d;
+  return true;
 }
 
 }  // namespace plcrt

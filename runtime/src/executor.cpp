@@ -1,21 +1,73 @@
 #include "plcrt/runtime/executor.hpp"
 
 #include <algorithm>
+#include <boost/lockfree/spsc_queue.hpp>
 #include <cmath>
+#include <stdexcept>
+
+#include "plcrt/runtime/clock.hpp"
+#include "plcrt/runtime/io_host.hpp"
 
 namespace plcrt {
 
-Executor::Executor(Diagram& d) : d_(d) {
+// Two single-producer/single-consumer rings between the service thread and the scan thread
+// (Boost.Lockfree: wait-free push and pop, no allocation after construction): rebuilt blocks
+// in, replaced blocks out. Capacity bounds the changes that can wait for one scan boundary.
+struct Executor::Mailboxes {
+  static constexpr std::size_t kCapacity = 64;
+  boost::lockfree::spsc_queue<TunedBlock*, boost::lockfree::capacity<kCapacity>> incoming;
+  boost::lockfree::spsc_queue<TunedBlock*, boost::lockfree::capacity<kCapacity>> retired;
+  std::atomic<std::uint64_t> applied{0};
+};
+
+Executor::Executor(const Diagram& d, IoHost& host) : Executor(d, host.bind(d)) {}
+
+Executor::Executor(const Diagram& d) : Executor(d, std::vector<IoModule*>{}) {}
+
+Executor::Executor(const Diagram& d, std::vector<IoModule*> modules) : d_(d), modules_(std::move(modules)) {
+  if (modules_.size() != d.modules().size())
+    throw std::invalid_argument("diagram '" + d.name() + "' declares " + std::to_string(d.modules().size()) +
+                                " I/O modules but " + std::to_string(modules_.size()) + " were given (attach an IoHost)");
+  for (std::size_t i = 0; i < modules_.size(); ++i)
+    if (!modules_[i])
+      throw std::invalid_argument("I/O module '" + d.modules()[i].name + "' has no instance (IoHost::attach first)");
+  build();
+}
+
+Executor::~Executor() {
+  // Whatever is still in the rings is owned here now.
+  TunedBlock* p = nullptr;
+  while (mb_->incoming.pop(p)) delete p;
+  while (mb_->retired.pop(p)) delete p;
+}
+
+void Executor::build() {
+  const Diagram& d = d_;
+  mb_ = std::make_unique<Mailboxes>();
   arena_.assign(static_cast<std::size_t>(d.arena_size()), 0.0);
   xs_.assign(static_cast<std::size_t>(d.state_reals()), 0.0);
   xw_.assign(static_cast<std::size_t>(d.state_words()), 0);
-  work_.assign(static_cast<std::size_t>(std::max(1, d.work_reals())), 0.0);
+  std::vector<int> task_work(d.tasks().size(), 1);
+  for (const auto& cb : d.blocks())
+    task_work[static_cast<std::size_t>(cb.task)] = std::max(task_work[static_cast<std::size_t>(cb.task)], cb.block->work_reals());
+  work_.resize(d.tasks().size());
+  for (std::size_t t = 0; t < work_.size(); ++t) work_[t].assign(static_cast<std::size_t>(task_work[t]), 0.0);
   forced_.assign(arena_.size(), 0);
   force_value_.assign(arena_.size(), 0.0);
   forced_count_.assign(d.blocks().size(), 0);
   slots_.resize(d.blocks().size());
+  active_.resize(d.blocks().size());
+  tuned_.resize(d.blocks().size());
+  block_ns_.assign(d.blocks().size(), 0);
+  module_ns_.assign(modules_.size(), 0);
+  read_status_.assign(modules_.size(), IoStatus::Ok);
+  write_status_.assign(modules_.size(), IoStatus::Ok);
+  last_run_.assign(d.tasks().size(), -1);
+  due_.assign(d.tasks().size(), 0);
+  task_dt_.assign(d.tasks().size(), 0.0);
   for (std::size_t b = 0; b < d.blocks().size(); ++b) {
     const auto& cb = d.blocks()[b];
+    active_[b] = cb.block.get();
     Slot& s = slots_[b];
     s.in_begin = static_cast<int>(in_spans_.size());
     s.in_count = static_cast<int>(cb.input_signal.size());
@@ -34,23 +86,23 @@ Executor::Executor(Diagram& d) : d_(d) {
       s.out_size += si.size;  // outputs of one block are contiguous (laid out together)
     }
   }
-  // Bind every module's channels to the arena through its port block, and schedule it.
-  for (std::size_t b = 0; b < d.blocks().size(); ++b) {
-    const auto& cb = d.blocks()[b];
-    if (cb.module < 0) continue;
-    IoModule& m = *d.modules()[static_cast<std::size_t>(cb.module)];
+  // Every module channel maps to an arena range through the module's port block: output
+  // channels are the port block's inputs (driven by the diagram), input channels its outputs.
+  for (std::size_t mi = 0; mi < d.modules().size(); ++mi) {
+    const ModuleDecl& decl = d.modules()[mi];
+    IoModule* m = modules_[mi];
+    const auto& cb = d.blocks()[static_cast<std::size_t>(decl.port_block)];
     int in_port = 0, out_port = 0;
-    for (std::size_t c = 0; c < m.channels().size(); ++c) {
-      const Slot& s = slots_[b];
-      (void)s;
-      if (m.channels()[c].dir == Direction::Output) {
+    for (std::size_t c = 0; c < decl.channels.size(); ++c) {
+      const auto& ch = m->channels()[c];
+      if (ch.dir == Direction::Output) {
         const auto& si = d.signals()[static_cast<std::size_t>(cb.input_signal[static_cast<std::size_t>(in_port++)])];
-        m.bind(static_cast<int>(c), std::span<double>(arena_.data() + si.offset, static_cast<std::size_t>(si.size)));
+        out_copies_.push_back({m, static_cast<int>(c), si.offset, si.size});
       } else {
-        m.bind(static_cast<int>(c), out_spans_[static_cast<std::size_t>(s.out_begin + out_port++)]);
+        const auto& si = d.signals()[static_cast<std::size_t>(cb.output_signal[static_cast<std::size_t>(out_port++)])];
+        in_copies_.push_back({m, static_cast<int>(c), si.offset, si.size});
       }
     }
-    modules_.push_back(&m);
   }
   reset();
 }
@@ -58,13 +110,16 @@ Executor::Executor(Diagram& d) : d_(d) {
 void Executor::reset() {
   for (auto* m : modules_) m->reset();
   std::fill(arena_.begin(), arena_.end(), 0.0);
-  for (const auto& cb : d_.blocks()) {
-    State st{std::span<double>(xs_.data() + cb.state_real_offset, static_cast<std::size_t>(cb.block->state_reals())),
-             std::span<std::uint64_t>(xw_.data() + cb.state_word_offset, static_cast<std::size_t>(cb.block->state_words()))};
-    cb.block->initialize(st);
+  for (std::size_t b = 0; b < d_.blocks().size(); ++b) {
+    const auto& cb = d_.blocks()[b];
+    const Block& blk = *active_[b];
+    State st{std::span<double>(xs_.data() + cb.state_real_offset, static_cast<std::size_t>(blk.state_reals())),
+             std::span<std::uint64_t>(xw_.data() + cb.state_word_offset, static_cast<std::size_t>(blk.state_words()))};
+    blk.initialize(st);
   }
   unforce_all();
   fault_ = Fault();
+  std::fill(last_run_.begin(), last_run_.end(), -1);
   k_ = 0;
 }
 
@@ -93,6 +148,11 @@ void Executor::unforce(int signal, int element) {
     if (forced_[idx]) --forced_count_[static_cast<std::size_t>(si.block)];
     forced_[idx] = 0;
   }
+}
+
+bool Executor::forced(int signal, int element) const {
+  const auto& si = d_.signals()[static_cast<std::size_t>(signal)];
+  return forced_[static_cast<std::size_t>(si.offset + (element < 0 ? 0 : element))] != 0;
 }
 
 void Executor::unforce_all() {
@@ -124,32 +184,105 @@ std::string Executor::fault_message() const {
          "; outputs driven to their safe values";
 }
 
-ScanResult Executor::scan() {
+bool Executor::post(std::unique_ptr<TunedBlock>& tb) {
+  if (!tb || tb->block < 0 || static_cast<std::size_t>(tb->block) >= active_.size()) return false;
+  if (!mb_->incoming.push(tb.get())) return false;
+  tb.release();
+  return true;
+}
+
+std::unique_ptr<TunedBlock> Executor::take_retired() {
+  TunedBlock* p = nullptr;
+  if (!mb_->retired.pop(p)) return nullptr;
+  return std::unique_ptr<TunedBlock>(p);
+}
+
+std::uint64_t Executor::swaps_applied() const { return mb_->applied.load(std::memory_order_acquire); }
+
+void Executor::apply_swaps() {
+  // At the scan boundary: swap pointers only. The replaced block goes back to the service
+  // thread through the second ring; a swap waits while that ring is full (it never frees here).
+  TunedBlock* p = nullptr;
+  while (mb_->retired.write_available() > 0 && mb_->incoming.pop(p)) {
+    const auto b = static_cast<std::size_t>(p->block);
+    std::unique_ptr<TunedBlock> in(p);
+    active_[b] = in->instance.get();
+    std::swap(tuned_[b], in);
+    // `in` now holds the block swapped in before (none when the diagram's own instance was the
+    // active one: that stays with the diagram).
+    if (in) mb_->retired.push(in.release());
+    mb_->applied.fetch_add(1, std::memory_order_release);
+  }
+}
+
+std::int64_t Executor::period_ns() const { return std::llround(d_.base_period() * 1e9); }
+
+void Executor::skip(std::int64_t ticks) {
+  if (ticks > 0) k_ += ticks;
+}
+
+ScanResult Executor::scan() { return run_scan(k_ * period_ns()); }
+ScanResult Executor::scan(std::int64_t t_ns) { return run_scan(t_ns); }
+
+ScanResult Executor::run_scan(std::int64_t t_ns) {
+  if (mb_->incoming.read_available() > 0) apply_swaps();
   const double base = d_.base_period();
-  ScanInfo si{k_, static_cast<double>(k_) * base, base};
-  for (auto* m : modules_) m->read(si);
+  ScanInfo si{k_, static_cast<double>(k_) * base, base, t_ns};
+  Clock* pc = profile_clock_;
+  std::int64_t t_prev = pc ? pc->now_ns() : 0;
+  for (std::size_t i = 0; i < modules_.size(); ++i) {
+    read_status_[i] = modules_[i]->read(si);
+    if (pc) {
+      const std::int64_t t = pc->now_ns();
+      module_ns_[i] = t - t_prev;
+      t_prev = t;
+    }
+  }
+  for (const auto& c : in_copies_) {
+    const auto src = c.m->image(c.channel);
+    std::copy(src.begin(), src.end(), arena_.begin() + c.offset);
+  }
   for (std::size_t i = 0; !fault_.active && i < modules_.size(); ++i) {
     if (modules_[i]->fault_requested()) {
       raise(-1, BlockStatus::Tripped);
       fault_.module = static_cast<int>(i);
     }
   }
+  // Which tasks run in this scan, and the time since each last ran. A task runs on the ticks
+  // that are its own (k a multiple of its divisor: phase-aligned); when skipped deadlines took
+  // its tick away it runs on the next one, and only a task that missed a whole period more runs
+  // at once, so overruns can delay a slow task but never starve it. dt is the time since it
+  // last ran (its period, except after skipped deadlines).
+  for (std::size_t t = 0; t < due_.size(); ++t) {
+    const std::int64_t div = d_.tasks()[t].divisor;
+    const std::int64_t last = last_run_[t];
+    due_[t] = k_ % div == 0 || (last >= 0 && k_ - last >= 2 * div);
+    if (!due_[t]) continue;
+    const std::int64_t elapsed = last < 0 ? div : k_ - last;
+    task_dt_[t] = base * static_cast<double>(elapsed);
+    last_run_[t] = k_;
+  }
   ScanResult result = ScanResult::Ok;
   if (fault_.active) {
     result = ScanResult::Halted;
   } else {
     const auto& blocks = d_.blocks();
-    const std::span<double> work(work_.data(), work_.size());
     for (int b : d_.order()) {
-      const auto& cb = blocks[static_cast<std::size_t>(b)];
-      if (k_ % cb.divisor != 0) continue;
-      const Slot& s = slots_[static_cast<std::size_t>(b)];
-      si.dt = base * cb.divisor;
+      const auto bi = static_cast<std::size_t>(b);
+      const auto& cb = blocks[bi];
+      const auto task = static_cast<std::size_t>(cb.task);
+      if (!due_[task]) {
+        if (pc) block_ns_[bi] = 0;
+        continue;
+      }
+      const Block& blk = *active_[bi];
+      const Slot& s = slots_[bi];
+      si.dt = task_dt_[task];
       In u(in_spans_.data() + s.in_begin, static_cast<std::size_t>(s.in_count));
       Out y(out_spans_.data() + s.out_begin, static_cast<std::size_t>(s.out_count));
-      ConstState x{std::span<const double>(xs_.data() + cb.state_real_offset, static_cast<std::size_t>(cb.block->state_reals())),
-                   std::span<const std::uint64_t>(xw_.data() + cb.state_word_offset, static_cast<std::size_t>(cb.block->state_words()))};
-      BlockStatus st = cb.block->output(si, u, x, y, work);
+      ConstState x{std::span<const double>(xs_.data() + cb.state_real_offset, static_cast<std::size_t>(blk.state_reals())),
+                   std::span<const std::uint64_t>(xw_.data() + cb.state_word_offset, static_cast<std::size_t>(blk.state_words()))};
+      BlockStatus st = blk.output(si, u, x, y, std::span<double>(work_[task].data(), work_[task].size()));
       if (st == BlockStatus::Ok) {
         // Safety net for every block: a non-finite value never leaves a block.
         const double* o = arena_.data() + s.out_offset;
@@ -162,31 +295,51 @@ ScanResult Executor::scan() {
         result = ScanResult::Faulted;
         break;
       }
-      if (forced_count_[static_cast<std::size_t>(b)] > 0) {
+      if (forced_count_[bi] > 0) {
         for (int e = 0; e < s.out_size; ++e) {
           auto idx = static_cast<std::size_t>(s.out_offset + e);
           if (forced_[idx]) arena_[idx] = force_value_[idx];
         }
       }
+      if (pc) {
+        const std::int64_t t = pc->now_ns();
+        block_ns_[bi] = t - t_prev;
+        t_prev = t;
+      }
     }
     if (!fault_.active) {
       for (int b : d_.order()) {
-        const auto& cb = blocks[static_cast<std::size_t>(b)];
-        if (k_ % cb.divisor != 0) continue;
-        const Slot& s = slots_[static_cast<std::size_t>(b)];
-        si.dt = base * cb.divisor;
+        const auto bi = static_cast<std::size_t>(b);
+        const auto& cb = blocks[bi];
+        const auto task = static_cast<std::size_t>(cb.task);
+        if (!due_[task]) continue;
+        const Block& blk = *active_[bi];
+        const Slot& s = slots_[bi];
+        si.dt = task_dt_[task];
         In u(in_spans_.data() + s.in_begin, static_cast<std::size_t>(s.in_count));
-        State x{std::span<double>(xs_.data() + cb.state_real_offset, static_cast<std::size_t>(cb.block->state_reals())),
-                std::span<std::uint64_t>(xw_.data() + cb.state_word_offset, static_cast<std::size_t>(cb.block->state_words()))};
-        cb.block->update(si, u, x);
+        State x{std::span<double>(xs_.data() + cb.state_real_offset, static_cast<std::size_t>(blk.state_reals())),
+                std::span<std::uint64_t>(xw_.data() + cb.state_word_offset, static_cast<std::size_t>(blk.state_words()))};
+        blk.update(si, u, x);
+        if (pc) {
+          const std::int64_t t = pc->now_ns();
+          block_ns_[bi] += t - t_prev;
+          t_prev = t;
+        }
       }
     }
   }
   si.dt = base;
-  if (fault_.active) {
-    for (auto* m : modules_) m->write_safe(si);
-  } else {
-    for (auto* m : modules_) m->write(si);
+  for (const auto& c : out_copies_) {
+    auto dst = c.m->image(c.channel);
+    std::copy(arena_.begin() + c.offset, arena_.begin() + c.offset + c.size, dst.begin());
+  }
+  for (std::size_t i = 0; i < modules_.size(); ++i) {
+    write_status_[i] = fault_.active ? modules_[i]->write_safe(si) : modules_[i]->write(si);
+    if (pc) {
+      const std::int64_t t = pc->now_ns();
+      module_ns_[i] += t - t_prev;
+      t_prev = t;
+    }
   }
   ++k_;
   ++scans_;

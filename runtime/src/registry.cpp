@@ -107,4 +107,24 @@ const char* health_name(Health h) {
   return "?";
 }
 
+const char* io_status_name(IoStatus s) {
+  switch (s) {
+    case IoStatus::Ok: return "ok";
+    case IoStatus::Degraded: return "degraded";
+    case IoStatus::Failed: return "failed";
+  }
+  return "?";
+}
+
+const char* module_state_name(ModuleState s) {
+  switch (s) {
+    case ModuleState::Unconfigured: return "unconfigured";
+    case ModuleState::Inactive: return "inactive";
+    case ModuleState::Active: return "active";
+    case ModuleState::Error: return "error";
+    case ModuleState::Finalized: return "finalized";
+  }
+  return "?";
+}
+
 }  // namespace plcrt

@@ -58,14 +58,12 @@ TEST(MathSaturation, ClampsAndTunes) {
   b.set_input(0, {-5, 1.5, 7});
   b.step();
   EXPECT_EQ(b.out(), (std::vector<double>{-2, 1.5, 3}));
-  plcrt::Diagnostics d;
-  plcrt::ParamValue v;
-  v.real = 1.0;
-  EXPECT_TRUE(b.block().tune("upper", v, d));
+  EXPECT_TRUE(b.tune("upper", "1"));
   b.step();
   EXPECT_EQ(b.out(), (std::vector<double>{-2, 1, 1}));
-  v.real = 4.0;  // lower above upper: rejected, block unchanged
-  EXPECT_FALSE(b.block().tune("lower", v, d));
+  std::string why;
+  EXPECT_FALSE(b.tune("lower", "4", &why));  // lower above upper: rejected, block unchanged
+  EXPECT_NE(why.find("must be at most 'upper'"), std::string::npos) << why;
   b.step();
   EXPECT_EQ(b.out(), (std::vector<double>{-2, 1, 1}));
   b.set_input(0, {0, kInf, 0});

@@ -4,6 +4,7 @@
 // operator new of plcrt_test_alloc.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <set>
 
@@ -11,6 +12,7 @@
 #include "harness.hpp"
 #include "plcrt/io/standard.hpp"
 #include "plcrt/runtime/executor.hpp"
+#include "plcrt/runtime/tuning.hpp"
 
 using namespace plcrt;
 
@@ -191,7 +193,8 @@ TEST(Contract, DiagramWithEveryTypeAndEveryModuleScansWithoutAllocation) {
   auto spec = all_types_spec(plcrt::testing::standard_registry().names(), true);
   auto d = compile(spec);
   ASSERT_TRUE(d);
-  Executor ex(*d);
+  plcrt::testing::Rig rig(*d);
+  Executor& ex = rig.ex();
   ex.scan();  // first scan outside the count: nothing is lazily allocated, but be fair to caches
   long long allocs = 0;
   {
@@ -209,4 +212,142 @@ TEST(Contract, DiagramWithEveryTypeAndEveryModuleScansWithoutAllocation) {
     delete p;
   }
   EXPECT_GE(allocs, 1);
+}
+
+namespace {
+
+// Candidate new values for a tunable parameter, in diagram syntax: near the current one, inside
+// the declared bounds. The first one the block accepts is used.
+std::vector<std::string> candidates(const ParamSpec& ps, const ParamValue& v) {
+  auto inside = [&](double x) {
+    if (!std::isfinite(x)) return false;
+    if (ps.min && (ps.min_exclusive ? x <= *ps.min : x < *ps.min)) return false;
+    if (ps.max && x > *ps.max) return false;
+    return true;
+  };
+  auto scalar = [&](double cur) {
+    std::vector<double> xs{cur * 1.1, cur * 0.9, cur + 0.1, cur - 0.1, cur + 1, cur - 1};
+    if (ps.min && ps.max) xs.push_back(0.5 * (*ps.min + *ps.max));
+    std::vector<double> ok;
+    for (double x : xs)
+      if (x != cur && inside(x)) ok.push_back(x);
+    return ok;
+  };
+  std::vector<std::string> out;
+  switch (v.kind) {
+    case ParamKind::Real:
+      for (double x : scalar(v.real)) out.push_back(ParamValue{.kind = ParamKind::Real, .real = x}.str());
+      break;
+    case ParamKind::Int:
+      for (long long x : {v.integer + 1, v.integer - 1, v.integer * 2})
+        if (x != v.integer && inside(static_cast<double>(x))) out.push_back(std::to_string(x));
+      break;
+    case ParamKind::Bool: out.push_back(v.boolean ? "false" : "true"); break;
+    case ParamKind::Enum:
+      for (const auto& c : ps.choices)
+        if (c != v.text) out.push_back(c);
+      break;
+    case ParamKind::Vector:
+      for (double f : {1.1, 0.9}) {
+        ParamValue w = v;
+        for (auto& x : w.vec) x = x == 0 ? 0.1 : x * f;
+        out.push_back(w.str());
+      }
+      break;
+    case ParamKind::Matrix:
+      for (double f : {1.1, 0.9}) {
+        ParamValue w = v;
+        for (auto& x : w.mat.data) x *= f;
+        out.push_back(w.str());
+      }
+      break;
+    case ParamKind::String:
+    case ParamKind::Tree: break;  // re-posted as they are (the rebuild is what is under test)
+  }
+  return out;
+}
+
+}  // namespace
+
+// Every parameter marked tunable, of every block type, changes during a run: accepted,
+// applied at the next scan (not before), with no heap allocation on the scan path, and the
+// replaced block handed back to be freed off the scan thread.
+TEST(Contract, EveryTunableParameterChangesWhileRunning) {
+  const Registry& reg = plcrt::testing::standard_registry();
+  auto spec = all_types_spec(reg.names(), false);
+  auto d = compile(spec);
+  ASSERT_TRUE(d);
+  Executor ex(*d);
+  ParamStager stager(ex);
+  ex.scan();
+  int changed = 0;
+  std::set<std::string> types_with_tunables;
+  for (std::size_t b = 0; b < d->blocks().size(); ++b) {
+    const auto& cb = d->blocks()[b];
+    if (!cb.type_info || cb.name.find("_in") != std::string::npos) continue;
+    for (const auto& ps : cb.type_info->params) {
+      if (!ps.tunable) continue;
+      types_with_tunables.insert(cb.type);
+      const ParamValue& cur = stager.params(static_cast<int>(b)).get(ps.name);
+      TuneResult r;
+      std::string tried;
+      if (cur.kind == ParamKind::Tree || cur.kind == ParamKind::String) {
+        Node n = cur.kind == ParamKind::Tree ? *cur.tree : Node::scalar(cur.text, cur.mark);
+        r = stager.set(static_cast<int>(b), ps.name, n);
+        tried = "(the same value)";
+      } else {
+        for (const auto& text : candidates(ps, cur)) {
+          r = stager.set(cb.name, ps.name, text);
+          tried += " " + text + (r.accepted ? "" : " [" + r.reason + "]");
+          if (r.accepted) break;
+        }
+      }
+      ASSERT_TRUE(r.accepted) << cb.type << "." << ps.name << " (now " << cur.str() << "): no value accepted; tried" << tried;
+      const Block* before = &ex.active_block(static_cast<int>(b));
+      const auto applied = ex.swaps_applied();
+      EXPECT_EQ(stager.pending(), 1u);
+      long long allocs = 0;
+      {
+        plcrt::testing::CountAllocations count;
+        ex.scan();
+        allocs = count.count();
+      }
+      EXPECT_EQ(allocs, 0) << cb.type << "." << ps.name << ": the scan that swapped it in allocated";
+      EXPECT_EQ(ex.swaps_applied(), applied + 1) << cb.type << "." << ps.name;
+      EXPECT_NE(&ex.active_block(static_cast<int>(b)), before) << cb.type << "." << ps.name << ": not applied at the next scan";
+      EXPECT_EQ(stager.pending(), 0u);
+      EXPECT_FALSE(ex.fault().active) << cb.type << "." << ps.name << ": " << ex.fault_message();
+      stager.collect();
+      ++changed;
+    }
+  }
+  EXPECT_GT(changed, 40);  // the library has dozens of tunables; a lost tunable flag shows here
+  EXPECT_GT(types_with_tunables.size(), 20u);
+}
+
+// A structural parameter is refused with the reason, and nothing is staged.
+TEST(Contract, StructuralParametersAreRefusedWhileRunning) {
+  const Registry& reg = plcrt::testing::standard_registry();
+  auto spec = all_types_spec({"math.saturation", "control.pid"}, false);
+  auto d = compile(spec);
+  ASSERT_TRUE(d);
+  Executor ex(*d);
+  ParamStager stager(ex);
+  int sat = -1;
+  for (std::size_t b = 0; b < d->blocks().size(); ++b)
+    if (d->blocks()[b].type == "math.saturation") sat = static_cast<int>(b);
+  ASSERT_GE(sat, 0);
+  const auto name = d->blocks()[static_cast<std::size_t>(sat)].name;
+  TuneResult r = stager.set(name, "width", "5");
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("structural"), std::string::npos) << r.reason;
+  r = stager.set(name, "uper", "5");
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("did you mean 'upper'"), std::string::npos) << r.reason;
+  r = stager.set("nosuch", "upper", "5");
+  EXPECT_FALSE(r.accepted);
+  r = stager.set(name, "upper", "lots");
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(stager.pending(), 0u);
+  (void)reg;
 }

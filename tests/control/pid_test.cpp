@@ -134,12 +134,8 @@ TEST(Pid, BumplessGainChangeThroughTune) {
   double prev = 0.0, max_normal = 0.0, at_change = 0.0, e_at_change = 0.0;
   for (int k = 0; k < 3000; ++k) {
     if (k == 2000) {
-      plcrt::Diagnostics d;
-      plcrt::ParamValue v;
-      v.real = 6.0;
-      ASSERT_TRUE(b.block().tune("kp", v, d));
-      v.real = 0.05;
-      ASSERT_TRUE(b.block().tune("kd", v, d));
+      ASSERT_TRUE(b.tune("kp", "6"));
+      ASSERT_TRUE(b.tune("kd", "0.05"));
     }
     const double r = 0.5 * k * kH;  // a ramp keeps e away from 0
     b.set_input(0, r);

@@ -91,7 +91,8 @@ TEST(Fuzz, MutatedDiagramsNeverCrash) {
       for (const auto& item : diag.items()) EXPECT_FALSE(item.message.empty());
       continue;
     }
-    Executor ex(*d);
+    plcrt::testing::Rig rig(*d);
+    Executor& ex = rig.ex();
     for (int k = 0; k < 20; ++k) ex.scan();
     ++ran;
   }

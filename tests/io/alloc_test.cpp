@@ -24,7 +24,8 @@ TEST(ScanPath, NoAllocationInAnyModule) {
     Diagnostics d;
     auto dia = b.compile(d);
     ASSERT_TRUE(dia) << d.str();
-    Executor ex(*dia);
+    plcrt::testing::Rig rig(*dia);
+    Executor& ex = rig.ex();
     int s = -1;
     for (std::size_t i = 0; i < dia->signals().size(); ++i)
       if (dia->signals()[i].name == "cmd.y") s = static_cast<int>(i);

@@ -14,30 +14,33 @@ using namespace plcrt;
 using namespace plcrt::testing;
 
 namespace {
-struct Rig {
+struct CylRig {
   std::unique_ptr<Diagram> d;
+  std::unique_ptr<IoHost> host;
   std::unique_ptr<Executor> ex;
   EmulatorCylinder* cyl = nullptr;
 };
-Rig rig(const std::string& step_final, std::vector<std::pair<std::string, std::string>> params = {}, double step_time = 0.1,
+CylRig rig(const std::string& step_final, std::vector<std::pair<std::string, std::string>> params = {}, double step_time = 0.1,
         const std::string& initial = "5") {
   SpecBuilder b;
   b.block("cmd", "signal.step", {{"time", std::to_string(step_time)}, {"initial", initial}, {"final", step_final}})
       .module("cyl", "emulator.cylinder", params, {{"valve_cmd", "cmd"}});
   Diagnostics d;
-  Rig r;
+  CylRig r;
   r.d = b.compile(d);
   EXPECT_TRUE(r.d) << d.str();
   if (!r.d) return r;
-  r.ex = std::make_unique<Executor>(*r.d);
-  r.cyl = dynamic_cast<EmulatorCylinder*>(r.d->modules()[0].get());
+  r.host = std::make_unique<IoHost>();
+  EXPECT_TRUE(r.host->bring_up(*r.d, d)) << d.str();
+  r.ex = std::make_unique<Executor>(*r.d, *r.host);
+  r.cyl = dynamic_cast<EmulatorCylinder*>(r.host->find("cyl"));
   return r;
 }
-double sig(const Rig& r, const char* ch, int e = 0) { return signal_value(*r.ex, "cyl", ch, e); }
+double sig(const CylRig& r, const char* ch, int e = 0) { return signal_value(*r.ex, "cyl", ch, e); }
 }  // namespace
 
 TEST(EmulatorCylinder, RestsAtTheCentreEquilibriumWithTheValveCentred) {
-  Rig r = rig("5");
+  CylRig r = rig("5");
   ASSERT_TRUE(r.ex);
   for (int i = 0; i < 2000; ++i) r.ex->scan();
   EXPECT_EQ(sig(r, "true_velocity"), 0.0);
@@ -52,7 +55,7 @@ TEST(EmulatorCylinder, RestsAtTheCentreEquilibriumWithTheValveCentred) {
 }
 
 TEST(EmulatorCylinder, ValveStepMovesTheSliderAndSensorsTrackTheTruth) {
-  Rig r = rig("7.5", {{"seed", "3"}});
+  CylRig r = rig("7.5", {{"seed", "3"}});
   ASSERT_TRUE(r.ex);
   const double ps = 701325.0, pa0 = 101325.0;
   double vmax = 0, pmin = 1e9, pmax = 0;
@@ -83,7 +86,7 @@ TEST(EmulatorCylinder, ValveStepMovesTheSliderAndSensorsTrackTheTruth) {
 }
 
 TEST(EmulatorCylinder, OppositeCommandsMoveOppositeWays) {
-  Rig up = rig("6.5"), down = rig("3.5");
+  CylRig up = rig("6.5"), down = rig("3.5");
   ASSERT_TRUE(up.ex && down.ex);
   for (int i = 0; i < 300; ++i) {
     up.ex->scan();
@@ -95,7 +98,7 @@ TEST(EmulatorCylinder, OppositeCommandsMoveOppositeWays) {
 
 TEST(EmulatorCylinder, OrigaWithTheCurrentValve) {
   // 200 mA: fully open in direction A (+x) per seed 002's zones; 46 kg + 1 kg moving mass.
-  Rig r = rig("0.2", {{"preset", "origa_p210_1200"}, {"valve", "current5"}}, 0.1, "0.55");
+  CylRig r = rig("0.2", {{"preset", "origa_p210_1200"}, {"valve", "current5"}}, 0.1, "0.55");
   ASSERT_TRUE(r.ex);
   r.ex->scan();
   EXPECT_DOUBLE_EQ(sig(r, "true_position"), 0.6);
@@ -113,7 +116,7 @@ TEST(EmulatorCylinder, OrigaWithTheCurrentValve) {
 }
 
 TEST(EmulatorCylinder, BitwiseRerunAfterReset) {
-  Rig r = rig("8", {{"seed", "11"}});
+  CylRig r = rig("8", {{"seed", "11"}});
   ASSERT_TRUE(r.ex);
   auto run = [&] {
     r.ex->reset();
@@ -129,7 +132,7 @@ TEST(EmulatorCylinder, BitwiseRerunAfterReset) {
   const auto a = run(), b = run();
   EXPECT_EQ(a, b);
   // A different seed changes the noise, not the physics.
-  Rig o = rig("8", {{"seed", "12"}});
+  CylRig o = rig("8", {{"seed", "12"}});
   for (int i = 0; i < 800; ++i) {
     r.ex->scan();
     o.ex->scan();
@@ -145,7 +148,7 @@ TEST(EmulatorCylinder, BitwiseRerunAfterReset) {
 }
 
 TEST(EmulatorCylinder, NonFiniteCommandDrivesTheClosedCentre) {
-  Rig r = rig("9", {}, 0.0);
+  CylRig r = rig("9", {}, 0.0);
   ASSERT_TRUE(r.ex);
   int s = -1;
   for (std::size_t i = 0; i < r.d->signals().size(); ++i)
@@ -163,7 +166,7 @@ TEST(EmulatorCylinder, NonFiniteCommandDrivesTheClosedCentre) {
 TEST(EmulatorCylinder, TemperatureChangesFrictionAndFlow) {
   // Warmer: less friction (assumed -0.5 %/K) and less mass flow (sqrt(T0/T)); the breakaway
   // force reported by `plcrt inspect` follows.
-  Rig cold = rig("5", {{"temperature", "10 degC"}}), hot = rig("5", {{"temperature", "40 degC"}});
+  CylRig cold = rig("5", {{"temperature", "10 degC"}}), hot = rig("5", {{"temperature", "40 degC"}});
   ASSERT_TRUE(cold.ex && hot.ex);
   std::string fc, fh;
   for (const auto& [k, v] : cold.cyl->derived()) if (k == "breakaway force fwd/bwd") fc = v;

@@ -27,7 +27,8 @@ TEST(Ni9263, QuantizedReadbackOneScanLater) {
   Diagnostics d;
   auto dia = b.compile(d);
   ASSERT_TRUE(dia) << d.str();
-  Executor ex(*dia);
+  plcrt::testing::Rig rig(*dia);
+    Executor& ex = rig.ex();
   ex.scan();
   EXPECT_EQ(signal_value(ex, "ao", "ao0_rb"), 0.0);  // safe value before the first write
   ex.scan();
@@ -43,6 +44,7 @@ TEST(Ni9263, QuantizedReadbackOneScanLater) {
 namespace {
 struct Policy {
   std::unique_ptr<Diagram> d;
+  std::unique_ptr<IoHost> host;
   std::unique_ptr<Executor> ex;
   int u = -1;
 };
@@ -54,7 +56,9 @@ Policy make(const std::string& policy) {
   Policy p;
   p.d = b.compile(diag);
   EXPECT_TRUE(p.d) << diag.str();
-  p.ex = std::make_unique<Executor>(*p.d);
+  p.host = std::make_unique<IoHost>();
+  EXPECT_TRUE(p.host->bring_up(*p.d, diag)) << diag.str();
+  p.ex = std::make_unique<Executor>(*p.d, *p.host);
   p.u = signal_index(*p.d, "u.y");
   if (p.u < 0) p.u = 0;
   return p;
@@ -111,7 +115,8 @@ TEST(Ni9215, SimultaneousQuantizedLoopback) {
   Diagnostics d;
   auto dia = b.compile(d);
   ASSERT_TRUE(dia) << d.str();
-  Executor ex(*dia);
+  plcrt::testing::Rig rig(*dia);
+    Executor& ex = rig.ex();
   ex.scan();
   ex.scan();
   EXPECT_DOUBLE_EQ(signal_value(ex, "ai", "ai0"), 3151 * 20.8 / 65536.0);
@@ -127,7 +132,8 @@ TEST(Ni9411, ThresholdsAndQuadratureCount) {
   Diagnostics d;
   auto dia = b.compile(d);
   ASSERT_TRUE(dia) << d.str();
-  Executor ex(*dia);
+  plcrt::testing::Rig rig(*dia);
+    Executor& ex = rig.ex();
   ex.scan();
   ex.scan();
   const double want[6] = {0, 0, 0, 1, 1, 1};  // 1.5 V undefined: previous level (0) held
@@ -161,7 +167,8 @@ TEST(IoRegistry, EveryModuleBuildsFromItsExampleAndRerunsBitwise) {
     b.module("m", name, t->example, ins);
     auto dia = b.compile(d);
     ASSERT_TRUE(dia) << name << ": " << d.str();
-    Executor ex(*dia);
+    plcrt::testing::Rig rig(*dia);
+    Executor& ex = rig.ex();
     auto run = [&] {
       ex.reset();
       for (int i = 0; i < 10000; ++i) EXPECT_EQ(ex.scan(), ScanResult::Ok) << name;

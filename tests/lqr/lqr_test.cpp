@@ -226,11 +226,8 @@ TEST(LqrGainBlock, SolvesAtBuildAppliesMinusKxAndTunes) {
   ASSERT_EQ(d[0].second.substr(0, 2), "[[");
   EXPECT_NEAR(std::stod(d[0].second.substr(2)), 1.0, 1e-12);  // K(0,0) = 1
   // Tune Q = 4 I: closed form of the double integrator K = [sqrt(q1/r), sqrt(q2/r + 2 sqrt(q1/r))] = [2, 2 sqrt2].
-  plcrt::ParamValue v;
-  v.kind = plcrt::ParamKind::Matrix;
-  v.mat = {2, 2, {4, 0, 0, 4}};
-  plcrt::Diagnostics diag;
-  ASSERT_TRUE(b.block().tune("q", v, diag)) << diag.str();
+  std::string why;
+  ASSERT_TRUE(b.tune("q", "[[4, 0], [0, 4]]", &why)) << why;
   b.set_input(0, {1.0, 0.0});
   b.step();
   EXPECT_NEAR(b.y(), -2.0, 1e-11);
@@ -238,9 +235,8 @@ TEST(LqrGainBlock, SolvesAtBuildAppliesMinusKxAndTunes) {
   b.step();
   EXPECT_NEAR(b.y(), -2.0 * std::sqrt(2.0), 1e-11);
   // Q = diag(0, 1) leaves the position (a double eigenvalue 0) undetectable: rejected, gain kept.
-  v.mat = {2, 2, {0, 0, 0, 1}};
-  EXPECT_FALSE(b.block().tune("q", v, diag));
-  EXPECT_NE(diag.str().find("not detectable"), std::string::npos) << diag.str();
+  EXPECT_FALSE(b.tune("q", "[[0, 0], [0, 1]]", &why));
+  EXPECT_NE(why.find("not detectable"), std::string::npos) << why;
   b.step();
   EXPECT_NEAR(b.y(), -2.0 * std::sqrt(2.0), 1e-11);
   // NaN on the input: fault, u = 0.

@@ -36,20 +36,16 @@ TEST(NnMlp, ForwardAndPorts) {
 TEST(NnMlp, TuneKeepsTheShape) {
   BlockHarness h("nn.mlp", {{"net", kTiny}});
   ASSERT_TRUE(h.ok());
-  Diagnostics d;
-  ParamValue v;
-  v.kind = ParamKind::Tree;
-  Node n;
-  ASSERT_TRUE(parse_flow("[[purelin, [[1, 0], [0, 1]], [0, 0]], [purelin, [[2, 3]], [1]]]", SourceMark{}, n));
-  v.tree = std::make_shared<const Node>(n);
-  ASSERT_TRUE(h.block().tune("net", v, d)) << d.str();
+  std::string why;
+  ASSERT_TRUE(h.tune("net", "[[purelin, [[1, 0], [0, 1]], [0, 0]], [purelin, [[2, 3]], [1]]]", &why)) << why;
   h.set_input(0, {1.0, 10.0});
   h.step();
   EXPECT_EQ(h.y(), 2.0 + 30.0 + 1.0);
-  ASSERT_TRUE(parse_flow("[[purelin, [[1, 0]], [0]]]", SourceMark{}, n));
-  v.tree = std::make_shared<const Node>(n);
-  EXPECT_FALSE(h.block().tune("net", v, d));
-  EXPECT_NE(d.str().find("only with the same layer sizes"), std::string::npos) << d.str();
+  // A network with two outputs changes the block's ports: refused, the old one kept.
+  EXPECT_FALSE(h.tune("net", "[[purelin, [[1, 0], [0, 1]], [0, 0]]]", &why));
+  EXPECT_NE(why.find("changes the block's ports or memory"), std::string::npos) << why;
+  h.step();
+  EXPECT_EQ(h.y(), 2.0 + 30.0 + 1.0);
 }
 
 TEST(NnMlp, BadNetworksAreReported) {
@@ -192,10 +188,7 @@ TEST(NnLinearPrecomp, DifferencesSourceClampAndTune) {
   h.set_input(1, 0.0);
   h.step();
   EXPECT_EQ(h.y(), 10.0);
-  Diagnostics d;
-  ParamValue v;
-  v.real = 20.0;
-  ASSERT_TRUE(h.block().tune("k1_f", v, d));
+  ASSERT_TRUE(h.tune("k1_f", "20"));
   h.set_input(0, 0.01);  // 20*0.01 + 6
   h.step();
   EXPECT_NEAR(h.y(), 6.2, 1e-12);

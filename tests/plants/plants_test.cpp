@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 
+#include "harness.hpp"
 #include "plcrt/io/plants/angle_manipulator.hpp"
 #include "plcrt/io/plants/ldr_mechanics.hpp"
 #include "plcrt/io/plants/muscle_platform.hpp"
@@ -261,19 +262,18 @@ TEST(PhLdr, ModuleLockstepDeterministicAndReset) {
   ASSERT_TRUE(m);
   std::vector<std::vector<double>> buf;
   for (const auto& ch : m->channels()) buf.emplace_back(static_cast<std::size_t>(ch.size), 0.0);
-  for (std::size_t i = 0; i < buf.size(); ++i) m->bind(static_cast<int>(i), buf[i]);
   const int cmd = m->channel_index("valve_cmd"), q = m->channel_index("q"), tq = m->channel_index("true_q");
   auto run = [&] {
     std::vector<double> trace;
     m->reset();
     for (int k = 0; k < 500; ++k) {
       ScanInfo si{k, k * 0.001, 0.001};
-      m->read(si);
+      plcrt::testing::io_read(*m, si, buf);
       for (int i = 0; i < 3; ++i) {
         const double err = 0.25 + 0.02 * std::sin(0.01 * k + i) - buf[static_cast<std::size_t>(q)][static_cast<std::size_t>(i)];
         buf[static_cast<std::size_t>(cmd)][static_cast<std::size_t>(i)] = 5.0 + 200.0 * err;
       }
-      m->write(si);
+      plcrt::testing::io_write(*m, si, buf);
       for (double v : buf[static_cast<std::size_t>(tq)]) trace.push_back(v);
       trace.push_back(buf[static_cast<std::size_t>(m->channel_index("temperature"))][0]);
     }
@@ -287,8 +287,8 @@ TEST(PhLdr, ModuleLockstepDeterministicAndReset) {
   EXPECT_NEAR(qv * 1e6, std::round(qv * 1e6), 1e-6);
   // non-finite command -> closed centre, health out of range, no NaN in the plant
   buf[static_cast<std::size_t>(cmd)][0] = std::nan("");
-  m->write({});
-  m->read({});
+  plcrt::testing::io_write(*m, {}, buf);
+  plcrt::testing::io_read(*m, {}, buf);
   const auto& health = buf[static_cast<std::size_t>(m->channel_index("health"))];
   EXPECT_EQ(health[0], static_cast<double>(Health::OutOfRange));
   EXPECT_EQ(health[static_cast<std::size_t>(1 + cmd)], static_cast<double>(Health::OutOfRange));
@@ -310,16 +310,15 @@ struct BoundLdr {
     if (!m) return;
     plant = dynamic_cast<PhLdrPlant*>(m.get());
     for (const auto& ch : m->channels()) buf.emplace_back(static_cast<std::size_t>(ch.size), 0.0);
-    for (std::size_t i = 0; i < buf.size(); ++i) m->bind(static_cast<int>(i), buf[i]);
     cmd = m->channel_index("valve_cmd");
     health = m->channel_index("health");
   }
   void scan(double u0, double u1, double u2) {
     const ScanInfo si{k, static_cast<double>(k) * 0.001, 0.001};
     ++k;
-    m->read(si);
+    plcrt::testing::io_read(*m, si, buf);
     set(u0, u1, u2);
-    m->write(si);
+    plcrt::testing::io_write(*m, si, buf);
   }
   void set(double u0, double u1, double u2) {  // in place: the bound span stays valid
     auto& c = buf[static_cast<std::size_t>(cmd)];
@@ -342,10 +341,10 @@ TEST(PhLdr, HealthChannelHasModuleThenEveryChannel) {
   for (const auto& ch : chans) n += ch.name == "health";
   EXPECT_EQ(n, 1);
   b.scan(5.0, 5.0, 5.0);
-  b.m->read({});
+  plcrt::testing::io_read(*b.m, {}, b.buf);
   for (double v : b.buf[static_cast<std::size_t>(b.health)]) EXPECT_EQ(v, 0.0);
   b.scan(11.0, 5.0, 5.0);  // beyond 0..10 V: clamped, out of range
-  b.m->read({});
+  plcrt::testing::io_read(*b.m, {}, b.buf);
   EXPECT_EQ(b.plant->commands()[0], 10.0);
   EXPECT_EQ(b.h(0), static_cast<double>(Health::OutOfRange));
   EXPECT_EQ(b.h(1 + b.cmd), static_cast<double>(Health::OutOfRange));
@@ -359,14 +358,14 @@ TEST(PhLdr, FaultPolicySafeDrivesClosedCentreOnNaN) {
   EXPECT_EQ(b.plant->commands(), Vec3(6.5, 4.0, 5.5));
   b.scan(std::nan(""), 4.0, std::numeric_limits<double>::infinity());
   EXPECT_EQ(b.plant->commands(), Vec3(5.0, 4.0, 5.0));  // safe value 5 V = closed centre
-  b.m->read({});
+  plcrt::testing::io_read(*b.m, {}, b.buf);
   EXPECT_EQ(b.h(0), static_cast<double>(Health::OutOfRange));
   EXPECT_EQ(b.h(1 + b.cmd), static_cast<double>(Health::OutOfRange));
   EXPECT_FALSE(b.m->fault_requested());
   EXPECT_TRUE(b.plant->state().allFinite());
   b.set(7.0, 4.0, 5.5);  // a good value again: taken, health clears
-  b.m->write({});
-  b.m->read({});
+  plcrt::testing::io_write(*b.m, {}, b.buf);
+  plcrt::testing::io_read(*b.m, {}, b.buf);
   EXPECT_EQ(b.plant->commands(), Vec3(7.0, 4.0, 5.5));
   EXPECT_EQ(b.h(0), 0.0);
 }
@@ -380,7 +379,7 @@ TEST(PhLdr, FaultPolicyHoldKeepsLastGoodValueOnNaN) {
   EXPECT_EQ(b.plant->commands(), Vec3(6.25, 3.5, 5.5));  // element 0 held, the others taken
   b.scan(std::nan(""), 3.5, 5.5);
   EXPECT_EQ(b.plant->commands()[0], 6.25);
-  b.m->read({});
+  plcrt::testing::io_read(*b.m, {}, b.buf);
   EXPECT_EQ(b.h(1 + b.cmd), static_cast<double>(Health::OutOfRange));
   EXPECT_FALSE(b.m->fault_requested());
   // Before any good value, hold drives the safe value.
@@ -414,7 +413,7 @@ TEST(PhLdr, NonFiniteStateMarksTheValvesLost) {
     b.scan(6.5, 4.0, 5.5);                        // read() finds the state lost, write() applies the policy
     EXPECT_TRUE(b.plant->state_lost()) << policy;
     EXPECT_EQ(b.plant->commands(), Vec3(5.0, 5.0, 5.0)) << policy;
-    b.m->read({});
+    plcrt::testing::io_read(*b.m, {}, b.buf);
     EXPECT_EQ(b.h(0), static_cast<double>(Health::Lost)) << policy;
     EXPECT_EQ(b.h(1 + b.cmd), static_cast<double>(Health::Lost)) << policy;
     EXPECT_EQ(b.m->fault_requested(), std::string(policy) == "fault") << policy;
@@ -422,7 +421,7 @@ TEST(PhLdr, NonFiniteStateMarksTheValvesLost) {
     EXPECT_FALSE(b.plant->state_lost());
     EXPECT_FALSE(b.m->fault_requested());
     b.scan(6.5, 4.0, 5.5);
-    b.m->read({});
+    plcrt::testing::io_read(*b.m, {}, b.buf);
     EXPECT_EQ(b.h(0), 0.0) << policy;
   }
 }
@@ -448,10 +447,9 @@ TEST(Plants, EveryExampleBuildsAndRunsFinite) {
     std::vector<std::vector<double>> buf;
     for (const auto& ch : m->channels())
       buf.emplace_back(static_cast<std::size_t>(ch.size), ch.dir == Direction::Output ? ch.safe_value : 0.0);
-    for (std::size_t i = 0; i < buf.size(); ++i) m->bind(static_cast<int>(i), buf[i]);
     for (int k = 0; k < 2000; ++k) {
-      m->read({k, k * 1e-3, 1e-3});
-      m->write({k, k * 1e-3, 1e-3});
+      plcrt::testing::io_read(*m, {k, k * 1e-3, 1e-3}, buf);
+      plcrt::testing::io_write(*m, {k, k * 1e-3, 1e-3}, buf);
     }
     EXPECT_FALSE(m->fault_requested()) << name;
     for (const auto& b : buf)

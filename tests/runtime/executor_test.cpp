@@ -8,7 +8,8 @@
 #include "plcrt/diagrams/yaml_reader.hpp"
 #include "plcrt/runtime/executor.hpp"
 #include "plcrt/runtime/probe.hpp"
-#include "plcrt/runtime/realtime.hpp"
+#include "plcrt/runtime/io_host.hpp"
+#include "plcrt/runtime/scan_loop.hpp"
 #include "plcrt/runtime/sim.hpp"
 
 using namespace plcrt;
@@ -40,16 +41,34 @@ class Recorder final : public IoModule {
     out_ = add_channel({"cmd", Direction::Output, 1, "V", "command", -1.0});
     in_ = add_channel({"meas", Direction::Input, 1, "m", "measurement", 0.0});
   }
-  void read(const ScanInfo& si) override {
+  IoStatus read(const ScanInfo& si) override {
     slot(in_)[0] = static_cast<double>(si.k);  // the diagram sees k during scan k
+    return IoStatus::Ok;
   }
-  void write(const ScanInfo&) override { written.push_back(slot(out_)[0]); }
-  void write_safe(const ScanInfo&) override { written.push_back(channels()[static_cast<std::size_t>(out_)].safe_value); }
+  IoStatus write(const ScanInfo&) override {
+    written.push_back(slot(out_)[0]);
+    return IoStatus::Ok;
+  }
+  IoStatus write_safe(const ScanInfo&) override {
+    written.push_back(channels()[static_cast<std::size_t>(out_)].safe_value);
+    return IoStatus::Ok;
+  }
   std::vector<double> written;
 
  private:
   int out_, in_;
 };
+
+const IoRegistry& recorder_io() {
+  static const IoRegistry r = [] {
+    IoRegistry x;
+    x.add({.name = "test.recorder", .summary = "records commands", .factory = [](const ParamSet&, const IoContext&, Diagnostics&) {
+             return std::unique_ptr<IoModule>(new Recorder());
+           }});
+    return x;
+  }();
+  return r;
+}
 
 }  // namespace
 
@@ -104,16 +123,15 @@ TEST(Executor, NonFiniteOutputFaultsAndDrivesSafeOutputs) {
 blocks:
   a: {type: math.constant, value: 1}
   g: {type: math.gain, k: 10, in: a.y}
-)");
+io:
+  rec: {type: test.recorder, in: {cmd: g.y}}
+)", &recorder_io());
   ASSERT_TRUE(d);
-  Executor ex(*d);
-  Recorder rec;
-  // Not part of the diagram: bind by hand, the command to g.y, the measurement to a local.
-  const auto& gy = d->signals()[static_cast<std::size_t>(sig(*d, "g.y"))];
-  rec.bind(0, ex.arena_mut().subspan(static_cast<std::size_t>(gy.offset), 1));
-  double meas = 0;
-  rec.bind(1, std::span<double>(&meas, 1));
-  ex.add_module(&rec);
+  IoHost host;
+  Diagnostics hd;
+  ASSERT_TRUE(host.bring_up(*d, hd)) << hd.str();
+  Executor ex(*d, host);
+  Recorder& rec = dynamic_cast<Recorder&>(*host.find("rec"));
   ex.scan();
   ex.force(sig(*d, "a.y"), 0, std::numeric_limits<double>::quiet_NaN());
   // The forced NaN passes through 'a' (forcing is applied after the block), then g computes
@@ -181,26 +199,29 @@ blocks:
   EXPECT_NEAR(p[4].value(), 0.25, 1e-12);
 }
 
-TEST(Realtime, RunsTheRequestedScansOnAbsoluteDeadlinesAndStopsOnRequest) {
+TEST(ScanLoop, MonotonicClockRunsTheRequestedScansAndStopsOnRequest) {
   auto d = compile_text(R"(
 blocks:
   a: {type: math.constant, value: 1}
 )");
   ASSERT_TRUE(d);
   Executor ex(*d);
-  RealtimeOptions o;
-  o.period = 0.001;
+  MonotonicClock clock;
+  LoopOptions o;
+  o.period_ns = 1000000;
   o.max_scans = 20;
   std::atomic<bool> stop{false};
-  RealtimeStats st = run_realtime(ex, o, stop);
-  EXPECT_EQ(st.scans, 20u);
-  EXPECT_EQ(ex.tick(), 20);
-  // Every scan is either on time or counted as an overrun with its skipped deadlines: the
-  // schedule never runs a backlog, so scans + skipped deadlines cover the elapsed periods.
-  EXPECT_LE(st.overruns, st.scans);
+  ScanStats st(d->blocks().size(), 0);
+  LoopResult r = run_scan_loop(ex, clock, o, &st, nullptr, stop);
+  EXPECT_EQ(r.scans, 20u);
+  EXPECT_EQ(st.scans(), 20u);
+  // Every deadline is either scanned or skipped: the tick counts both.
+  EXPECT_EQ(static_cast<std::uint64_t>(ex.tick()), 20u + st.skipped_deadlines());
+  EXPECT_EQ(st.latency_ns.count(), 20u);
   stop = true;
-  RealtimeStats none = run_realtime(ex, o, stop);
+  LoopResult none = run_scan_loop(ex, clock, o, &st, nullptr, stop);
   EXPECT_EQ(none.scans, 0u);
+  EXPECT_TRUE(none.stopped);
 }
 
 TEST(Probe, UnboundOrUnresolvedProbeReadsNothing) {

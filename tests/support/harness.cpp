@@ -1,5 +1,8 @@
 #include "harness.hpp"
 
+#include <algorithm>
+#include <stdexcept>
+
 #include "plcrt/blocks/standard.hpp"
 
 namespace plcrt::testing {
@@ -15,7 +18,7 @@ const Registry& standard_registry() {
 
 static std::unique_ptr<Block> build(const Registry& reg, const std::string& type,
                                     const std::vector<std::pair<std::string, std::string>>& params, double dt,
-                                    Diagnostics& diag) {
+                                    Diagnostics& diag, const BlockType** type_out = nullptr, ParamSet* params_out = nullptr) {
   const BlockType* bt = reg.find(type);
   if (!bt) {
     diag.error({}, "unknown block type '" + type + "'");
@@ -40,6 +43,8 @@ static std::unique_ptr<Block> build(const Registry& reg, const std::string& type
   BlockContext ctx{"b", bm, dt, dt};
   auto b = bt->factory(ps, ctx, diag);
   if (diag.has_errors()) return nullptr;
+  if (type_out) *type_out = bt;
+  if (params_out) *params_out = ps;
   return b;
 }
 
@@ -47,7 +52,7 @@ BlockHarness::BlockHarness(const std::string& type, const std::vector<std::pair<
                            double dt, const Registry& reg)
     : dt_(dt) {
   Diagnostics diag;
-  block_ = build(reg, type, params, dt, diag);
+  block_ = build(reg, type, params, dt, diag, &type_, &params_);
   errors_ = diag.str();
   if (!block_) return;
   for (const auto& p : block_->inputs()) ins_.emplace_back(static_cast<std::size_t>(p.size), 0.0);
@@ -56,6 +61,27 @@ BlockHarness::BlockHarness(const std::string& type, const std::vector<std::pair<
   xw_.assign(static_cast<std::size_t>(block_->state_words()), 0);
   work_.assign(static_cast<std::size_t>(block_->work_reals()), 0.0);
   reset();
+}
+
+bool BlockHarness::tune(const std::string& name, const std::string& value_text, std::string* reason) {
+  auto file = std::make_shared<const std::string>("<tune>");
+  SourceMark m{file, 1, 1};
+  Node n;
+  std::string why;
+  if (!parse_flow(value_text, m, n)) why = "malformed value text '" + value_text + "'";
+  std::unique_ptr<Block> nb;
+  ParamSet next;
+  if (why.empty()) {
+    BlockContext ctx{"b", SourceMark{file, 0, 0}, dt_, dt_};
+    nb = rebuild_block(*type_, params_, ctx, *block_, name, n, next, why);
+  }
+  if (!nb) {
+    if (reason) *reason = why;
+    return false;
+  }
+  block_ = std::move(nb);  // the state (xs_, xw_) stays: as the executor's swap
+  params_ = std::move(next);
+  return true;
 }
 
 void BlockHarness::reset() {
@@ -89,6 +115,30 @@ std::string build_errors(const std::string& type, const std::vector<std::pair<st
   Diagnostics diag;
   auto b = build(standard_registry(), type, params, dt, diag);
   return diag.str();
+}
+
+void io_read(IoModule& m, const ScanInfo& si, std::vector<std::vector<double>>& buf) {
+  m.read(si);
+  for (std::size_t c = 0; c < m.channels().size(); ++c) {
+    if (m.channels()[c].dir != Direction::Input) continue;
+    const auto img = m.image(static_cast<int>(c));
+    std::copy(img.begin(), img.end(), buf[c].begin());
+  }
+}
+
+void io_write(IoModule& m, const ScanInfo& si, std::vector<std::vector<double>>& buf) {
+  for (std::size_t c = 0; c < m.channels().size(); ++c) {
+    if (m.channels()[c].dir != Direction::Output) continue;
+    auto img = m.image(static_cast<int>(c));
+    std::copy(buf[c].begin(), buf[c].end(), img.begin());
+  }
+  m.write(si);
+}
+
+Rig::Rig(const Diagram& d) {
+  Diagnostics diag;
+  if (!host.bring_up(d, diag)) throw std::runtime_error("I/O modules did not start: " + diag.str());
+  executor = std::make_unique<Executor>(d, host);
 }
 
 }  // namespace plcrt::testing

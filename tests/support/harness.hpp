@@ -8,12 +8,30 @@
 #include <vector>
 
 #include "plcrt/runtime/block.hpp"
+#include "plcrt/runtime/executor.hpp"
+#include "plcrt/runtime/io_host.hpp"
 #include "plcrt/runtime/registry.hpp"
+#include "plcrt/runtime/tuning.hpp"
 
 namespace plcrt::testing {
 
 // The standard registry, built once per test process.
 const Registry& standard_registry();
+
+// A compiled diagram's modules brought up in an IoHost, and an executor over them: what `plcrt
+// sim` does before its first scan. Throws std::runtime_error when a module cannot start.
+// Drives a module by hand with one buffer per channel (what the executor's arena would hold):
+// io_read runs read() and copies the input channels' images out, io_write copies the output
+// channels in and runs write().
+void io_read(IoModule& m, const ScanInfo& si, std::vector<std::vector<double>>& buf);
+void io_write(IoModule& m, const ScanInfo& si, std::vector<std::vector<double>>& buf);
+
+struct Rig {
+  explicit Rig(const Diagram& d);
+  IoHost host;
+  std::unique_ptr<Executor> executor;
+  Executor& ex() { return *executor; }
+};
 
 class BlockHarness {
  public:
@@ -34,10 +52,16 @@ class BlockHarness {
   std::int64_t k() const { return k_; }
   double t() const { return static_cast<double>(k_) * dt_; }
   std::vector<double>& state() { return xs_; }
+  // A tunable change as the runtime makes it (rebuild_block: validation, rebuild through the
+  // factory, same layout), the state kept. False with the reason when refused; the block is
+  // then unchanged.
+  bool tune(const std::string& name, const std::string& value_text, std::string* reason = nullptr);
   void reset();
 
  private:
   double dt_;
+  const BlockType* type_ = nullptr;
+  ParamSet params_;
   std::unique_ptr<Block> block_;
   std::string errors_;
   std::vector<std::vector<double>> ins_, outs_;

@@ -23,7 +23,8 @@ struct Env {
 int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
 // Command families (one source file each).
-void add_core_commands(CLI::App& app, Env& env);    // check, blocks, schema, graph, inspect, sim, test, run
+void add_core_commands(CLI::App& app, Env& env);    // check, blocks, schema, graph, inspect, sim, test
+void add_run_command(CLI::App& app, Env& env);      // run (cmd_run.cpp)
 void add_fuzzy_commands(CLI::App& app, Env& env);   // fuzzy eval|bench|surface
 void add_nn_commands(CLI::App& app, Env& env);      // nn train
 void add_lqr_commands(CLI::App& app, Env& env);     // lqr

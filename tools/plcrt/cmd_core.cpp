@@ -1,6 +1,7 @@
-// The core commands: check, blocks, modules, schema, graph, inspect, sim, test, run.
+// The core commands: check, blocks, modules, schema, graph, inspect, sim, test (run: cmd_run.cpp).
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <charconv>
 #include <chrono>
@@ -14,10 +15,13 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "output.hpp"
 #include "plcrt/diagrams/testcase.hpp"
 #include "plcrt/runtime/executor.hpp"
 #include "plcrt/runtime/probe.hpp"
-#include "plcrt/runtime/realtime.hpp"
+#include "plcrt/runtime/clock.hpp"
+#include "plcrt/runtime/io_host.hpp"
+#include "plcrt/runtime/stats.hpp"
 #include "plcrt/runtime/sim.hpp"
 
 namespace plcrt::cli {
@@ -26,89 +30,14 @@ using ojson = nlohmann::ordered_json;
 
 namespace {
 
-// Shortest text that reads back to the same double: traces are bit-exact across reruns.
-std::string fmt(double v) {
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+std::string fmt(double v) { return fmt_num(v); }
 
 ojson json_number(double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
-
-// Creates the parent directory of an output file (out/run1/trace.csv) when it is missing.
-void make_parent(const std::string& path) {
-  std::error_code ec;
-  const fs::path parent = fs::path(path).parent_path();
-  if (!parent.empty()) fs::create_directories(parent, ec);
-}
-
-bool write_file(Env& env, const std::string& path, const std::string& text) {
-  // Write to a temporary file next to the target, then rename: a crash never leaves a
-  // half-written file where the user's file was.
-  make_parent(path);
-  fs::path tmp = fs::path(path).string() + ".tmp" + std::to_string(getpid());
-  {
-    std::ofstream o(tmp, std::ios::binary);
-    if (!o) {
-      env.err << "error: cannot write '" << path << "'\n";
-      env.exit_code = 2;
-      return false;
-    }
-    o << text;
-    if (!o.flush()) {
-      env.err << "error: writing '" << path << "' failed\n";
-      env.exit_code = 2;
-      return false;
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    env.err << "error: cannot write '" << path << "': " << ec.message() << "\n";
-    fs::remove(tmp, ec);
-    env.exit_code = 2;
-    return false;
-  }
-  return true;
-}
 
 std::string tools_dir() {
   if (const char* e = std::getenv("PLCRT_TOOLS_DIR")) return e;
   return std::string(PLCRT_SOURCE_DIR_FOR_DOCS) + "/tools";
 }
-
-// Selected trace columns: (header, arena offset).
-bool trace_columns(Env& env, const Diagram& d, const DiagramDoc& doc, const std::string& list, std::vector<std::pair<std::string, int>>& cols) {
-  cols.clear();
-  if (list.empty()) {
-    for (const auto& s : d.signals()) {
-      if (s.size == 1) cols.emplace_back(s.name, s.offset);
-      else for (int i = 0; i < s.size; ++i) cols.emplace_back(s.name + "[" + std::to_string(i) + "]", s.offset + i);
-    }
-    return true;
-  }
-  std::stringstream ss(list);
-  std::string item;
-  bool ok = true;
-  while (std::getline(ss, item, ',')) {
-    if (item.empty()) continue;
-    int sig, elem;
-    std::string err;
-    if (!d.resolve_signal(doc.resolve(item), sig, elem, err)) {
-      env.err << "--signals: " << err << "\n";
-      ok = false;
-      continue;
-    }
-    const auto& s = d.signals()[static_cast<std::size_t>(sig)];
-    if (elem >= 0) cols.emplace_back(s.name + "[" + std::to_string(elem) + "]", s.offset + elem);
-    else if (s.size == 1) cols.emplace_back(s.name, s.offset);
-    else for (int i = 0; i < s.size; ++i) cols.emplace_back(s.name + "[" + std::to_string(i) + "]", s.offset + i);
-  }
-  return ok;
-}
-
-std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop.store(true); }
 
 struct SimOpts {
   std::string file;
@@ -116,13 +45,54 @@ struct SimOpts {
   std::string trace, signals, metrics_json, plot;
   std::vector<std::string> sets;
   bool quiet = false;
+  bool profile = false;
 };
+
+// `sim --profile`: every block's and module's cost per scan, most expensive first.
+void print_profile(Env& env, const Diagram& d, const ScanStats& st) {
+  struct Row {
+    std::string name, type;
+    ScanStats::Cost c;
+  };
+  std::vector<Row> rows;
+  double total = 0;
+  for (std::size_t b = 0; b < d.blocks().size(); ++b) {
+    const auto& cb = d.blocks()[b];
+    if (cb.module >= 0) continue;
+    rows.push_back({cb.name, cb.type, st.block_cost(b)});
+  }
+  for (std::size_t m = 0; m < d.modules().size(); ++m)
+    rows.push_back({d.modules()[m].name, "I/O " + d.modules()[m].type, st.module_cost(m)});
+  // Cost per scan: a slow-task block runs on some scans only.
+  const double scans = static_cast<double>(std::max<std::uint64_t>(st.scans(), 1));
+  auto per_scan = [&](const Row& r) { return r.c.mean_ns * static_cast<double>(r.c.runs) / scans; };
+  for (const auto& r : rows) total += per_scan(r);
+  std::sort(rows.begin(), rows.end(), [&](const Row& a, const Row& b) { return per_scan(a) > per_scan(b); });
+  env.out << "  profile (" << st.scans() << " scans; wall-clock time on this machine, including the profiler's own clock reads):\n"
+          << "    ns/scan   share  mean ns   max ns  block\n";
+  char buf[256];
+  for (const auto& r : rows) {
+    std::snprintf(buf, sizeof buf, "    %7.0f  %5.1f%%  %7.0f  %7lld  %s (%s)\n", per_scan(r), total > 0 ? 100.0 * per_scan(r) / total : 0.0,
+                  r.c.mean_ns, static_cast<long long>(r.c.max_ns), r.name.c_str(), r.type.c_str());
+    env.out << buf;
+  }
+  std::snprintf(buf, sizeof buf, "    %7.0f  total per scan (median scan %lld ns)\n", total, static_cast<long long>(st.scan_ns.percentile(0.5)));
+  env.out << buf;
+}
 
 int do_sim(Env& env, const SimOpts& o) {
   DiagramDoc doc;
   auto d = load_and_compile(env, o.file, o.sets, doc);
   if (!d) return 2;
-  Executor ex(*d);
+  IoHost host;
+  {
+    Diagnostics hd;
+    if (!host.bring_up(*d, hd)) {
+      print_diagnostics(env, hd);
+      return env.exit_code = 2;
+    }
+  }
+  Executor ex(*d, host);
   double duration = o.duration > 0 ? o.duration : doc.duration.value_or(1.0);
   const auto n = scans_for(duration, d->base_period());
   std::vector<std::pair<std::string, int>> cols;
@@ -159,7 +129,18 @@ int do_sim(Env& env, const SimOpts& o) {
   std::int64_t next_progress = n / 50;
   auto t0 = std::chrono::steady_clock::now();
   std::string line;
+  MonotonicClock prof_clock;
+  ScanStats prof(d->blocks().size(), d->modules().size());
+  if (o.profile) ex.set_profile_clock(&prof_clock);
+  std::int64_t prof_last = prof_clock.now_ns();
   SimResult r = run_virtual(ex, n, {}, [&](double t) {
+    if (o.profile) {
+      prof.add_scan();
+      prof.add_profile(ex.block_ns(), ex.module_ns());
+      const std::int64_t now = prof_clock.now_ns();
+      prof.scan_ns.record(now - prof_last);
+      prof_last = now;
+    }
     for (auto& p : probes) p.sample(t, arena);
     if (want_trace) {
       line = fmt(t);
@@ -198,6 +179,7 @@ int do_sim(Env& env, const SimOpts& o) {
     env.out << "\n";
     for (auto& p : probes) env.out << "  " << p.spec().name << " = " << fmt(p.value()) << "\n";
   }
+  if (o.profile) print_profile(env, *d, prof);
   if (!o.plot.empty()) {
     std::string cmd = "/usr/bin/python3 '" + tools_dir() + "/plot_trace.py' '" + trace_path + "' -o '" + o.plot + "'";
     if (!doc.spec.name.empty()) cmd += " --title '" + doc.spec.name + "'";
@@ -410,7 +392,7 @@ void add_core_commands(CLI::App& app, Env& env) {
         for (const auto& [k, v] : cb.params.values()) params[k] = v.str();
         e["params"] = params;
         ojson derived = ojson::object();
-        auto dv = cb.module >= 0 ? d->modules()[static_cast<std::size_t>(cb.module)]->derived() : cb.block->derived();
+        auto dv = cb.module >= 0 ? d->modules()[static_cast<std::size_t>(cb.module)].derived : cb.block->derived();
         for (const auto& [k, v] : dv) derived[k] = v;
         e["derived"] = derived;
         ojson ins = ojson::object();
@@ -453,6 +435,7 @@ void add_core_commands(CLI::App& app, Env& env) {
     c->add_option("--metrics-json", o->metrics_json, "write the diagram's metrics as a JSON object name -> number");
     c->add_option("--plot", o->plot, "plot the traced signals to a PNG (matplotlib)");
     c->add_flag("-q,--quiet", o->quiet, "print nothing on success");
+    c->add_flag("--profile", o->profile, "print each block's and module's cost per scan, most expensive first");
     c->callback([&env, o] { do_sim(env, *o); });
   }
   // test
@@ -517,63 +500,7 @@ void add_core_commands(CLI::App& app, Env& env) {
       env.exit_code = bad_input ? 2 : failed > 0 ? 1 : 0;
     });
   }
-  // run
-  {
-    auto* c = app.add_subcommand("run", "Run a diagram on the real-time clock until SIGINT/SIGTERM (or --duration)");
-    auto file = std::make_shared<std::string>();
-    auto duration = std::make_shared<double>(-1);
-    auto prio = std::make_shared<int>(0);
-    auto lock = std::make_shared<bool>(false);
-    auto policy = std::make_shared<std::string>("log");
-    auto sets = std::make_shared<std::vector<std::string>>();
-    c->add_option("file", *file, "diagram file")->required();
-    c->add_option("--duration", *duration, "stop after this long [s] (default: until a signal)");
-    c->add_option("--priority", *prio, "SCHED_FIFO priority (needs CAP_SYS_NICE); 0 = normal scheduling");
-    c->add_flag("--lock-memory", *lock, "mlockall the process");
-    c->add_option("--overrun", *policy, "overrun policy: log, skip, fault")->check(CLI::IsMember({"log", "skip", "fault"}));
-    c->add_option("--set", *sets, "override a parameter: block.param=value (repeatable)");
-    c->callback([&env, file, duration, prio, lock, policy, sets] {
-      DiagramDoc doc;
-      auto d = load_and_compile(env, *file, *sets, doc);
-      if (!d) return;
-      Executor ex(*d);
-      Diagnostics diag;
-      for (auto* m : ex.modules()) {
-        if (!m->configure(diag) || !m->activate(diag)) {
-          print_diagnostics(env, diag);
-          env.exit_code = 2;
-          return;
-        }
-      }
-      RealtimeOptions ro;
-      ro.period = d->base_period();
-      ro.priority = *prio;
-      ro.lock_memory = *lock;
-      ro.policy = *policy == "skip" ? OverrunPolicy::Skip : *policy == "fault" ? OverrunPolicy::Fault : OverrunPolicy::Log;
-      if (*duration > 0) ro.max_scans = scans_for(*duration, d->base_period());
-      g_stop.store(false);
-      auto old_int = std::signal(SIGINT, on_signal);
-      auto old_term = std::signal(SIGTERM, on_signal);
-      RealtimeStats st = run_realtime(ex, ro, g_stop);
-      std::signal(SIGINT, old_int);
-      std::signal(SIGTERM, old_term);
-      for (auto* m : ex.modules()) m->deactivate();
-      if (!st.setup_warnings.empty()) env.err << "warning: " << st.setup_warnings << "\n";
-      auto us = [](double s) { return fmt(std::round(s * 1e7) / 10); };  // microseconds, 0.1 us
-      env.out << *file << ": stopped after " << st.scans << " scans; overruns " << st.overruns << " (skipped deadlines "
-              << st.skipped_deadlines << ", longest run " << st.max_consecutive_overruns << "); worst lateness "
-              << us(st.worst_lateness) << " us; scan time mean " << us(st.mean_scan_time) << " us, worst "
-              << us(st.worst_scan_time) << " us\n";
-      if (ex.fault().active) {
-        env.err << *file << ": " << ex.fault_message() << "\n";
-        env.exit_code = 1;
-      }
-      if (st.overrun_fault) {
-        env.err << *file << ": stopped: " << ro.fault_after << " overruns in a row (policy fault)\n";
-        env.exit_code = 1;
-      }
-    });
-  }
+
 }
 
 }  // namespace plcrt::cli

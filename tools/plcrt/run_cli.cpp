@@ -15,6 +15,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   app.require_subcommand(1);
   app.set_version_flag("--version", "plcrt 0.1.0");
   add_core_commands(app, env);
+  add_run_command(app, env);
   add_fuzzy_commands(app, env);
   add_nn_commands(app, env);
   add_lqr_commands(app, env);

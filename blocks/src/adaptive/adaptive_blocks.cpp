@@ -198,11 +198,6 @@ class StribeckComp final : public Block {
     y[0][0] = gain_ * friction::stribeck_force(m_, u[0][0]);
     return BlockStatus::Ok;
   }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name == "gain") gain_ = v.real;
-    else return Block::tune(name, v, d);
-    return true;
-  }
 
  private:
   friction::Stribeck m_;

@@ -13,4 +13,5 @@ void register_signal_routing(Registry& r);    // signal_routing.cpp (also logic.
 void register_signal_sources(Registry& r);    // signal_sources.cpp
 void register_lookup_rate(Registry& r);       // lookup_rate.cpp (lookup.*, rate.*)
 void register_plant_core(Registry& r);        // plant_core.cpp
+void register_debug_load(Registry& r);        // debug_load.cpp
 }  // namespace plcrt::basic

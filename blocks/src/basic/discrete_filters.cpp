@@ -73,23 +73,6 @@ class Integrator final : public Block {
     // from the next scan on the increments use that scan's u as the previous sample.
     x.w[0] = 0;
   }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name == "gain") {
-      k_ = v.real;
-      return true;
-    }
-    if ((name == "lower" || name == "upper") && limited_) {
-      const double a = name == "lower" ? v.real : lo_, b = name == "upper" ? v.real : hi_;
-      if (!(a < b)) {
-        d.error(v.mark, "'lower' must stay below 'upper'; rejected " + name + " = " + v.str());
-        return false;
-      }
-      lo_ = a;
-      hi_ = b;
-      return true;
-    }
-    return Block::tune(name, v, d);
-  }
 
  private:
   bool reset_edge(In u, std::span<const double> x) const {
@@ -138,18 +121,6 @@ class Filter1 final : public Block {
     if (!all_finite(u)) return;
     for (int e = 0; e < width_; ++e) x.x[us(e)] = a_ * x.x[us(e)] + (1.0 - a_) * k_ * u[0][us(e)];
   }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name == "tau") {
-      tau_ = v.real;
-      a_ = std::exp(-dt_ / tau_);  // not on the scan path
-      return true;
-    }
-    if (name == "gain") {
-      k_ = v.real;
-      return true;
-    }
-    return Block::tune(name, v, d);
-  }
   std::vector<std::pair<std::string, std::string>> derived() const override { return {{"a", std::to_string(a_)}}; }
 
  private:
@@ -188,14 +159,6 @@ class Derivative final : public Block {
       x.x[us(width_ + e)] = u[0][us(e)];
     }
     x.w[0] = 0;
-  }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name == "tau") {
-      tau_ = v.real;
-      a_ = tau_ > 0 ? std::exp(-dt_ / tau_) : 0.0;  // not on the scan path
-      return true;
-    }
-    return Block::tune(name, v, d);
   }
   std::vector<std::pair<std::string, std::string>> derived() const override { return {{"a", std::to_string(a_)}}; }
 

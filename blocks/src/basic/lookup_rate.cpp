@@ -53,15 +53,6 @@ class Table1d final : public Block {
     for (int e = 0; e < width_; ++e) y[0][us(e)] = math::interp1(bp_, v_, u[0][us(e)], in_, ex_);
     return BlockStatus::Ok;
   }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name != "values") return Block::tune(name, v, d);
-    if (v.vec.size() != v_.size()) {
-      d.error(v.mark, "'values' can change while running only with the same length (" + std::to_string(v_.size()) + ")");
-      return false;
-    }
-    v_ = v.vec;
-    return true;
-  }
 
  private:
   int width_;
@@ -89,16 +80,6 @@ class Table2d final : public Block {
     if (!all_finite(u)) return BlockStatus::NonFiniteInput;
     y[0][0] = math::interp2(rb_, cb_, t_.data, u[0][0], u[1][0], ex_);
     return BlockStatus::Ok;
-  }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name != "table") return Block::tune(name, v, d);
-    if (v.mat.rows != t_.rows || v.mat.cols != t_.cols) {
-      d.error(v.mark, "'table' can change while running only with the same shape (" + std::to_string(t_.rows) + "x" +
-                          std::to_string(t_.cols) + ")");
-      return false;
-    }
-    t_ = v.mat;
-    return true;
   }
 
  private:

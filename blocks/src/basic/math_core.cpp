@@ -15,11 +15,6 @@ class Constant final : public Block {
     for (std::size_t i = 0; i < value_.size(); ++i) y[0][i] = value_[i];
     return BlockStatus::Ok;
   }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name != "value" || v.vec.size() != value_.size()) return Block::tune(name, v, d);
-    value_ = v.vec;
-    return true;
-  }
 
  private:
   std::vector<double> value_;
@@ -66,15 +61,6 @@ class Gain final : public Block {
         break;
     }
     return BlockStatus::Ok;
-  }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name != "k" || v.mat.rows != k_.rows || v.mat.cols != k_.cols) {
-      d.error(v.mark, "gain 'k' can change while running only with the same shape (" + std::to_string(k_.rows) + "x" +
-                          std::to_string(k_.cols) + ")");
-      return false;
-    }
-    k_ = v.mat;
-    return true;
   }
 
  private:

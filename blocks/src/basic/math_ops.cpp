@@ -62,18 +62,6 @@ bool check_order(const ParamSet& p, const char* lo, const char* hi, const BlockC
   return false;
 }
 
-bool tune_pair(const std::string& name, const ParamValue& v, const char* lo, const char* hi, double& lo_v, double& hi_v,
-               Diagnostics& d) {
-  const double a = name == lo ? v.real : lo_v, b = name == hi ? v.real : hi_v;
-  if (!(a <= b)) {
-    d.error(v.mark, std::string("'") + lo + "' must stay at most '" + hi + "'; rejected " + name + " = " + v.str());
-    return false;
-  }
-  lo_v = a;
-  hi_v = b;
-  return true;
-}
-
 // y = min(max(u, lower), upper).
 class Saturation final : public Block {
  public:
@@ -87,10 +75,6 @@ class Saturation final : public Block {
     if (!all_finite(u)) return BlockStatus::NonFiniteInput;
     for (int e = 0; e < width_; ++e) y[0][us(e)] = std::min(std::max(u[0][us(e)], lo_), hi_);
     return BlockStatus::Ok;
-  }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name != "lower" && name != "upper") return Block::tune(name, v, d);
-    return tune_pair(name, v, "lower", "upper", lo_, hi_, d);
   }
 
  private:
@@ -114,10 +98,6 @@ class DeadBand final : public Block {
       y[0][us(e)] = v > hi_ ? v - hi_ : (v < lo_ ? v - lo_ : 0.0);
     }
     return BlockStatus::Ok;
-  }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name != "start" && name != "end") return Block::tune(name, v, d);
-    return tune_pair(name, v, "start", "end", lo_, hi_, d);
   }
 
  private:
@@ -144,12 +124,6 @@ class RateLimiter final : public Block {
   void update(const ScanInfo&, In u, State x) const override {
     if (!all_finite(u)) return;
     for (int e = 0; e < width_; ++e) x.x[us(e)] = limit(u[0][us(e)], x.x[us(e)]);
-  }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name == "rising") rise_ = v.real;
-    else if (name == "falling") fall_ = v.real;
-    else return Block::tune(name, v, d);
-    return true;
   }
 
  private:

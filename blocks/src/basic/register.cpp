@@ -12,6 +12,7 @@ void register_basic_blocks(Registry& r) {
   basic::register_signal_sources(r);
   basic::register_lookup_rate(r);
   basic::register_plant_core(r);
+  basic::register_debug_load(r);
 }
 
 }  // namespace plcrt

@@ -122,11 +122,6 @@ class Switch final : public Block {
     for (int e = 0; e < width_; ++e) y[0][us(e)] = src[us(e)];
     return BlockStatus::Ok;
   }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name != "threshold") return Block::tune(name, v, d);
-    thr_ = v.real;
-    return true;
-  }
 
  private:
   int width_;

@@ -45,12 +45,6 @@ class Sine final : public Block {
     y[0][0] = a_ * std::sin(kTwoPi * frac(f_ * si.t) + ph_) + bias_;
     return BlockStatus::Ok;
   }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name == "amplitude") a_ = v.real;
-    else if (name == "bias") bias_ = v.real;
-    else return Block::tune(name, v, d);
-    return true;
-  }
 
  private:
   double a_, f_, ph_, bias_;
@@ -139,12 +133,6 @@ class Noise final : public Block {
     bool has = x.w[4] != 0;
     for (int e = 0; e < width_; ++e) x.x[static_cast<size_t>(e)] = math::normal_polar(g, spare, has);
     save(x, g, spare, has);
-  }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name == "mean") mean_ = v.real;
-    else if (name == "stddev") sd_ = v.real;
-    else return Block::tune(name, v, d);
-    return true;
   }
 
  private:

@@ -71,16 +71,6 @@ class Pid final : public Block {
     pidm::pid_update(cfg_, gains(u), s, input(u)).store(x.x.data());
   }
 
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    // The gains are bumpless to change: the integrator absorbs the step (pid.hpp).
-    if (name == "kp") gains_.kp = v.real;
-    else if (name == "ki") gains_.ki = v.real;
-    else if (name == "kd") gains_.kd = v.real;
-    else if (name == "tt" && v.real > 0.0) cfg_.tt_s = v.real;
-    else return Block::tune(name, v, d);
-    return true;
-  }
-
  private:
   double safe_value() const { return std::clamp(0.0, cfg_.u_min, cfg_.u_max); }
   pidm::PidGains gains(In u) const {

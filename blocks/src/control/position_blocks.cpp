@@ -75,16 +75,6 @@ class ThreePhase final : public Block {
     const double e = u[0][0] - u[1][0];
     if (std::isfinite(e)) x.x[0] = e;
   }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name == "K1") k1_ = v.real;
-    else if (name == "K2") k2_ = v.real;
-    else if (name == "K3") k3_ = v.real;
-    else if (name == "K_br") kbr_ = v.real;
-    else if (name == "DZl") dzl_ = v.real;
-    else if (name == "DZr") dzr_ = v.real;
-    else return Block::tune(name, v, d);
-    return true;
-  }
 
  private:
   double k1_, k2_, k3_, kbr_, e1_, e2_, dzl_, dzr_, vth_, etol_, umin_, umax_;
@@ -135,13 +125,6 @@ class TwoPhase final : public Block {
       if (!((v >= umax_ && di > 0.0) || (v <= umin_ && di < 0.0))) x.x[kI] += di;
     }
     x.x[kE] = e;
-  }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name == "K1") k1_ = v.real;
-    else if (name == "Kp2") kp2_ = v.real;
-    else if (name == "Ki2") ki2_ = v.real;
-    else return Block::tune(name, v, d);
-    return true;
   }
 
  private:

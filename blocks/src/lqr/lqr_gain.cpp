@@ -75,26 +75,6 @@ class LqrGain final : public Block {
     return BlockStatus::Ok;
   }
 
-  // Q, R and N may change while running: the Riccati equation is solved again here (off the scan
-  // thread); a rejected weight leaves the block unchanged.
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name != "q" && name != "r" && name != "n") return Block::tune(name, v, d);
-    math::LqrProblem prob = problem_;
-    Eigen::MatrixXd m = to_eigen(v.mat);
-    if (name == "q") prob.Q = m;
-    if (name == "r") prob.R = m;
-    if (name == "n") prob.N = v.mat.data.empty() ? Eigen::MatrixXd() : m;
-    const auto saved = marks_;
-    marks_[name] = v.mark;
-    if (!solve(prob, d)) {
-      marks_ = saved;
-      return false;
-    }
-    marks_ = saved;
-    problem_ = prob;
-    return true;
-  }
-
   std::vector<std::pair<std::string, std::string>> derived() const override {
     char buf[40];
     std::vector<std::pair<std::string, std::string>> out;

@@ -51,20 +51,6 @@ class StateFeedback final : public Block {
     return BlockStatus::Ok;
   }
 
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    Matrix* target = name == "k" ? &k_ : name == "nbar" ? &nbar_ : nullptr;
-    if (target == nullptr) return Block::tune(name, v, d);
-    if (v.mat.rows != target->rows || v.mat.cols != target->cols) {
-      d.error(v.mark, "'" + name + "' can change while running only with the same shape (" +
-                          std::to_string(target->rows) + "x" + std::to_string(target->cols) + "); found " +
-                          std::to_string(v.mat.rows) + "x" + std::to_string(v.mat.cols));
-      return false;
-    }
-    // Same size: copy element by element into the storage the scan reads (no reallocation).
-    std::copy(v.mat.data.begin(), v.mat.data.end(), target->data.begin());
-    return true;
-  }
-
  private:
   enum class Mode { None, State, Nbar };
   Matrix k_, nbar_;

@@ -17,29 +17,6 @@ bool load_net(const ParamSet& p, const BlockContext& c, Diagnostics& d, nn::Mlp&
   return nn::read_mlp(p.tree("net"), net, d, blk::where(c) + " 'net'");
 }
 
-// A tuned network must keep the shape (ports and scratch sizes were fixed at compile time).
-bool same_shape(const nn::Mlp& a, const nn::Mlp& b) {
-  if (a.layers.size() != b.layers.size()) return false;
-  for (std::size_t i = 0; i < a.layers.size(); ++i)
-    if (a.layers[i].W.rows() != b.layers[i].W.rows() || a.layers[i].W.cols() != b.layers[i].W.cols()) return false;
-  return true;
-}
-
-bool tune_net(nn::Mlp& net, const ParamValue& v, Diagnostics& d) {
-  if (!v.tree) {
-    d.error(v.mark, "parameter 'net' expects a network tree");
-    return false;
-  }
-  nn::Mlp fresh;
-  if (!nn::read_mlp(*v.tree, fresh, d, "parameter 'net'")) return false;
-  if (!same_shape(fresh, net)) {
-    d.error(v.mark, "parameter 'net' can change while running only with the same layer sizes");
-    return false;
-  }
-  net = std::move(fresh);
-  return true;
-}
-
 // dTarget and d2Target from the reference position (seed 000 eq (27) and eq (30)):
 //   dTarget(t)  = rho(t) - rho(t - Ts)                      [m per scan, a difference, not a rate]
 //   d2Target(t) = (dTarget(t) - dTarget(t - Ts)) / Ts       [m/s]
@@ -87,10 +64,6 @@ class MlpBlock final : public Block {
     if (!all_finite(u)) return BlockStatus::NonFiniteInput;
     net_.forward(u[0], y[0], work);
     return BlockStatus::Ok;
-  }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name != "net") return Block::tune(name, v, d);
-    return tune_net(net_, v, d);
   }
   std::vector<std::pair<std::string, std::string>> derived() const override {
     std::string sizes = std::to_string(net_.inputs());
@@ -147,10 +120,6 @@ class Nnpc final : public Block {
   void update(const ScanInfo&, In u, State x) const override {
     if (source_ != Source::Target || !all_finite(u)) return;
     Differences::store(u[1][0], x, ts_);
-  }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name != "net") return Block::tune(name, v, d);
-    return tune_net(net_, v, d);
   }
 
  private:
@@ -209,10 +178,6 @@ class LinearPrecomp final : public Block {
     if (dd.d1 > 0.0) x.w[1] = 1;
     if (dd.d1 < 0.0) x.w[1] = 2;
     if (source_ == Source::Target) Differences::store(u[0][0], x, ts_);
-  }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (!set(name, v.real)) return Block::tune(name, v, d);
-    return true;
   }
 
  private:

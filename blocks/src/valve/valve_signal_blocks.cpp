@@ -29,12 +29,6 @@ class DeadzoneComp final : public Block {
     y[1][0] = dz;
     return BlockStatus::Ok;
   }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name == "DZl" && v.real <= 0.0) dzl_ = v.real;
-    else if (name == "DZr" && v.real >= 0.0) dzr_ = v.real;
-    else return Block::tune(name, v, d);
-    return true;
-  }
 
  private:
   double dzl_, dzr_, vth_, tol_;
@@ -86,11 +80,6 @@ class Dither final : public Block {
     const auto k = static_cast<std::int64_t>(std::llround(si.t / h_));
     y[0][0] = u[0][0] + valvem::dither(k, h_, a_, f_, phi_);
     return BlockStatus::Ok;
-  }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name == "amplitude") a_ = v.real;
-    else return Block::tune(name, v, d);
-    return true;
   }
 
  private:
@@ -175,13 +164,6 @@ class DirectionOffset final : public Block {
     else off = x > 0.0 ? pos_ : x < 0.0 ? neg_ : 0.0;
     y[0][0] = bias_ + x + off;
     return BlockStatus::Ok;
-  }
-  bool tune(const std::string& name, const ParamValue& v, Diagnostics& d) override {
-    if (name == "offset_pos") pos_ = v.real;
-    else if (name == "offset_neg") neg_ = v.real;
-    else if (name == "bias") bias_ = v.real;
-    else return Block::tune(name, v, d);
-    return true;
   }
 
  private:

@@ -14,7 +14,9 @@
 //   safe drives the safe value, fault drives the safe value and asks the executor to fault the
 //   diagram (fault_requested(), latched until reset()). A non-finite value never reaches the
 //   device model: apply() only sees the sanitised command image cmd().
-// - write_safe() (diagram faulted) drives every output's safe value.
+// - write_safe() (diagram faulted) drives every output's safe value; so does write() once the
+//   watchdog or a crash handler called emergency_safe() (latched until reset()).
+// - read()/write() return Ok, Degraded (some channel not Ok) or Failed (some channel Lost).
 // Derived classes implement sample() (fill the input channels at the start of a scan) and
 // apply() (act on the command image at the end of a scan); both run on the scan path.
 #include <cstdio>
@@ -35,9 +37,9 @@ class ModuleBase : public IoModule {
   // A `safe_<channel>` parameter with the channel's unit and default.
   static ParamSpec safe_param(const std::string& channel, const std::string& unit, const std::string& def);
 
-  void read(const ScanInfo& si) final;
-  void write(const ScanInfo& si) final;
-  void write_safe(const ScanInfo& si) final;
+  IoStatus read(const ScanInfo& si) final;
+  IoStatus write(const ScanInfo& si) final;
+  IoStatus write_safe(const ScanInfo& si) final;
   bool fault_requested() const final { return fault_; }
   const char* fault_reason() const final { return reason_; }
   void reset() final;
@@ -62,7 +64,7 @@ class ModuleBase : public IoModule {
   double cmd(int ch, int e = 0) const { return cmd_[static_cast<std::size_t>(off_[static_cast<std::size_t>(ch)] + e)]; }
   double safe_value(int ch, int e = 0) const { return safe_[static_cast<std::size_t>(off_[static_cast<std::size_t>(ch)] + e)]; }
   // Input channel ch's arena slot (write in sample()).
-  std::span<double> in(int ch) const { return slot(ch); }
+  std::span<double> in(int ch) { return slot(ch); }
   // Health of a channel for this scan (inputs: set in sample(); outputs: set in apply(), merged
   // with the non-finite check). Cleared to the device fault state at every read()/write().
   void set_health(int ch, Health h);

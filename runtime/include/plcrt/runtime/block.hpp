@@ -3,7 +3,10 @@
 // depends on directly (feedthrough, default: all), and how much discrete state it keeps. The
 // state lives in the executor's arenas, apart from the block, so a diagram can be rebuilt and its
 // state carried over. Per scan: y_k = g(x_k, u_k, p) in output(), x_{k+1} = f(x_k, u_k, p) in
-// update(); both const. Neither may allocate, lock, throw, log or read a clock.
+// update(); both const. Neither may allocate, lock, throw, log or read a clock. A block is
+// immutable once built: a tunable parameter changes by building a new instance from the changed
+// parameters off the scan thread and swapping it in at a scan boundary (tuning.hpp), so the
+// factory is the one place that validates parameters and derives values from them.
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -25,9 +28,12 @@ struct PortSpec {
 
 // What a block knows of the scan it runs in. Time comes from here, never from a clock.
 struct ScanInfo {
-  std::int64_t k = 0;   // base tick number since start
+  std::int64_t k = 0;   // base tick number since start (deadlines passed over included)
   double t = 0.0;       // k * base period [s]
-  double dt = 0.0;      // period of the block's task [s]
+  double dt = 0.0;      // time since the block's task last ran [s]: its period, or a multiple
+                        // of it after deadlines were skipped
+  std::int64_t t_ns = 0;  // the scan's start time from the clock [ns] (virtual clock: k * period);
+                          // for I/O drivers that judge staleness, never for control laws
 };
 
 // Status values on the hot path, never exceptions. Anything but Ok latches a diagram fault.
@@ -80,9 +86,6 @@ class Block {
   // x_{k+1} = f(x_k, u_k); called after every block of the scan has produced its outputs.
   virtual void update(const ScanInfo& si, In u, State x) const;
 
-  // Changes a tunable parameter between scans (not on the scan path). Returns false with a
-  // diagnostic when the value is rejected; the block is then unchanged.
-  virtual bool tune(const std::string& name, const ParamValue& v, Diagnostics& diag);
   // What the block derived at compile time (a Riccati gain, a compiled rule count), for
   // `plcrt inspect`: key -> value in diagram syntax.
   virtual std::vector<std::pair<std::string, std::string>> derived() const { return {}; }

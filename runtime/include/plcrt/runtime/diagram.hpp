@@ -1,6 +1,9 @@
 #pragma once
 // A compiled diagram: blocks built, ports resolved, sizes checked, loops rejected, a fixed
-// execution order, one signal arena. Immutable after compilation except for tunables.
+// execution order, one signal arena layout. Immutable after compilation: shared as const by the
+// executors that run it; a tunable change builds a new block off the scan thread and the
+// executor swaps it in (tuning.hpp), the diagram itself never changes. It owns no device: its
+// I/O modules are declarations that an IoHost instantiates (io_host.hpp).
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -28,6 +31,7 @@ struct SignalInfo {
 struct CompiledBlock {
   std::string name;
   std::string type;
+  const BlockType* type_info = nullptr;  // the registry entry (factory, parameter specs); null for module port blocks
   SourceMark mark;
   std::unique_ptr<Block> block;
   ParamSet params;
@@ -41,6 +45,21 @@ struct CompiledBlock {
   int module = -1;         // >= 0: this is the port block of modules()[module]
 };
 
+// An I/O module as the diagram declares it: what an IoHost needs to instantiate it, and the
+// channels the compiler wired (learned from an instance built at compile time, which opened
+// no device and was then dropped).
+struct ModuleDecl {
+  std::string name;
+  std::string type;
+  const IoModuleType* type_info = nullptr;
+  SourceMark mark;
+  ParamSet params;
+  IoContext context;
+  std::vector<ChannelSpec> channels;
+  std::vector<std::pair<std::string, std::string>> derived;  // for `plcrt inspect`
+  int port_block = -1;  // index into Diagram::blocks()
+};
+
 struct TaskInfo {
   std::string name;
   double period = 0;
@@ -52,7 +71,6 @@ class Diagram {
   const std::string& name() const { return name_; }
   double base_period() const { return base_period_; }
   const std::vector<CompiledBlock>& blocks() const { return blocks_; }
-  std::vector<CompiledBlock>& blocks() { return blocks_; }
   const std::vector<TaskInfo>& tasks() const { return tasks_; }
   const std::vector<SignalInfo>& signals() const { return signals_; }
   // Execution order: indices into blocks().
@@ -61,8 +79,9 @@ class Diagram {
   int state_reals() const { return state_reals_; }
   int state_words() const { return state_words_; }
   int work_reals() const { return work_reals_; }
-  // I/O modules, owned by the diagram; each has a port block (CompiledBlock::module).
-  const std::vector<std::unique_ptr<IoModule>>& modules() const { return modules_; }
+  // I/O module declarations; each has a port block (CompiledBlock::module).
+  const std::vector<ModuleDecl>& modules() const { return modules_; }
+  int find_module(const std::string& name) const;  // -1 when absent
 
   int find_block(const std::string& name) const;  // -1 when absent
   // "block.port", "block" (single output) or "block.port[i]": signal index and element (-1 =
@@ -71,14 +90,15 @@ class Diagram {
 
  private:
   friend class Compiler;
+  friend struct CompilePhases;
   std::string name_;
   double base_period_ = 0.001;
   std::vector<CompiledBlock> blocks_;
   std::vector<TaskInfo> tasks_;
   std::vector<SignalInfo> signals_;
   std::vector<int> order_;
-  std::unordered_map<std::string, int> by_name_;
-  std::vector<std::unique_ptr<IoModule>> modules_;
+  std::unordered_map<std::string, int> by_name_, by_module_;
+  std::vector<ModuleDecl> modules_;
   int arena_size_ = 0, state_reals_ = 0, state_words_ = 0, work_reals_ = 0;
 };
 

@@ -1,11 +1,15 @@
 #pragma once
 // The deterministic scan-cycle executor. One scan (base tick k):
-//   I/O modules read -> blocks of the tasks due at k, in the fixed order, produce outputs
-//   (forced values applied) -> every due block updates its state -> I/O modules write.
+//   tunable swaps applied -> I/O modules read, input images copied into the arena -> blocks of
+//   the tasks due at k, in the fixed order, produce outputs (forced values applied) -> every due
+//   block updates its state -> output images filled from the arena -> I/O modules write.
 // A block status other than Ok, or a non-finite output, latches a fault: remaining blocks are
 // not run, state is not updated, every module writes its safe values until clear_fault().
-// Nothing here allocates after construction; the scan reads no clock (time is k * period).
+// Nothing here allocates after construction; the scan reads no clock (time is k * period, or
+// the start time the scan loop passes in). The executor runs a const Diagram and owns what
+// changes while it runs: signal and state arenas, forcing, the active block of each slot.
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -14,6 +18,9 @@
 #include "plcrt/runtime/io_module.hpp"
 
 namespace plcrt {
+
+class IoHost;
+class Clock;
 
 enum class ScanResult : std::uint8_t { Ok = 0, Faulted, Halted };
 
@@ -25,18 +32,38 @@ struct Fault {
   std::int64_t tick = 0;
 };
 
+// A block rebuilt with changed tunable parameters, waiting to be swapped in (tuning.hpp).
+struct TunedBlock {
+  int block = -1;
+  std::unique_ptr<const Block> instance;
+  ParamSet params;
+};
+
 class Executor {
  public:
-  explicit Executor(Diagram& d);
+  // Runs `d` against the modules `host` holds for it (host.attach(d) first).
+  Executor(const Diagram& d, IoHost& host);
+  // Runs `d` against these modules, one per d.modules() entry, in order (not owned).
+  Executor(const Diagram& d, std::vector<IoModule*> modules);
+  // A diagram without I/O modules (throws std::invalid_argument if it declares any).
+  explicit Executor(const Diagram& d);
+  ~Executor();
+  Executor(const Executor&) = delete;
+  Executor& operator=(const Executor&) = delete;
 
-  Diagram& diagram() { return d_; }
   const Diagram& diagram() const { return d_; }
 
   // Sets every block's initial state, zeroes the signals, k = 0, clears faults and forces.
   void reset();
+  // One scan at tick k (t_ns = k * period), then k + 1.
   ScanResult scan();
+  // One scan whose start the clock read as t_ns.
+  ScanResult scan(std::int64_t t_ns);
+  // Deadlines passed over (an overrun): k advances by `ticks` without a scan, so the next scan's
+  // time is the true time and each task's dt covers the time it did not run.
+  void skip(std::int64_t ticks);
 
-  std::int64_t tick() const { return k_; }             // ticks done so far
+  std::int64_t tick() const { return k_; }             // the next scan's tick
   double time() const { return static_cast<double>(k_) * d_.base_period(); }
   std::span<const double> arena() const { return arena_; }
   std::span<double> arena_mut() { return arena_; }
@@ -49,14 +76,16 @@ class Executor {
   void force(int signal, int element, double value);
   void unforce(int signal, int element);
   void unforce_all();
+  bool forced(int signal, int element) const;
 
   const Fault& fault() const { return fault_; }
   std::string fault_message() const;
   void clear_fault();
 
-  // I/O modules, called at the scan boundaries in the order added. Not owned.
-  void add_module(IoModule* m) { modules_.push_back(m); }
   const std::vector<IoModule*>& modules() const { return modules_; }
+  // What each module's last read() and write() returned.
+  IoStatus module_read_status(int m) const { return read_status_[static_cast<std::size_t>(m)]; }
+  IoStatus module_write_status(int m) const { return write_status_[static_cast<std::size_t>(m)]; }
 
   // Retained state (for carry-over and restart): the state arenas as they are now.
   std::span<const double> state_reals() const { return xs_; }
@@ -64,16 +93,39 @@ class Executor {
   std::span<double> state_reals_mut() { return xs_; }
   std::span<std::uint64_t> state_words_mut() { return xw_; }
 
+  // Tunable changes (tuning.hpp builds them). post() hands a rebuilt block to the scan thread
+  // (lock-free, single producer); the next scan swaps it in at its start. The block it replaced
+  // comes back through take_retired() (single consumer), to be freed off the scan thread.
+  // Returns false when the mailbox is full (the caller keeps ownership and may retry).
+  bool post(std::unique_ptr<TunedBlock>& tb);
+  std::unique_ptr<TunedBlock> take_retired();
+  const Block& active_block(int b) const { return *active_[static_cast<std::size_t>(b)]; }
+  std::uint64_t swaps_applied() const;
+
+  // Profiling: with a clock set, each scan records every block's and module's execution time
+  // (block_ns, module_ns; one clock read per block boundary). Off by default: the scan then
+  // reads no clock at all.
+  void set_profile_clock(Clock* c) { profile_clock_ = c; }
+  std::span<const std::int64_t> block_ns() const { return block_ns_; }     // per block, last scan (0 = not run)
+  std::span<const std::int64_t> module_ns() const { return module_ns_; }   // per module, read + write, last scan
+
   std::uint64_t scans() const { return scans_; }
   std::uint64_t faults_raised() const { return faults_raised_; }
 
  private:
+  void build();
   void raise(int block, BlockStatus s);
-  Diagram& d_;
+  void apply_swaps();
+  ScanResult run_scan(std::int64_t t_ns);
+  std::int64_t period_ns() const;
+
+  const Diagram& d_;
   std::vector<double> arena_;
   std::vector<double> xs_;
   std::vector<std::uint64_t> xw_;
-  std::vector<double> work_;
+  // Scratch per task (blocks of one task run one at a time; tasks may later run on their own
+  // threads, so they do not share it).
+  std::vector<std::vector<double>> work_;
   // Per block, precomputed spans (no allocation per scan).
   std::vector<std::span<const double>> in_spans_;
   std::vector<std::span<double>> out_spans_;
@@ -82,10 +134,28 @@ class Executor {
     int out_offset, out_size;  // contiguous arena range of its outputs
   };
   std::vector<Slot> slots_;
+  std::vector<const Block*> active_;                 // per block: the instance that runs
+  std::vector<std::unique_ptr<TunedBlock>> tuned_;   // per block: the swapped-in one, if any
   std::vector<unsigned char> forced_;
   std::vector<double> force_value_;
   std::vector<int> forced_count_;  // per block
+  // Module channels <-> arena, copied at the scan boundaries.
+  struct ChannelCopy {
+    IoModule* m;
+    int channel;
+    int offset, size;  // arena range
+  };
+  std::vector<ChannelCopy> in_copies_, out_copies_;
   std::vector<IoModule*> modules_;
+  std::vector<IoStatus> read_status_, write_status_;
+  // Task scheduling: a task runs on its own ticks; dt covers what it missed (run_scan).
+  std::vector<std::int64_t> last_run_;
+  std::vector<unsigned char> due_;
+  std::vector<double> task_dt_;
+  Clock* profile_clock_ = nullptr;
+  std::vector<std::int64_t> block_ns_, module_ns_;
+  struct Mailboxes;
+  std::unique_ptr<Mailboxes> mb_;
   Fault fault_;
   std::int64_t k_ = 0;
   std::uint64_t scans_ = 0, faults_raised_ = 0;

@@ -7,11 +7,21 @@
 // port block with no direct feedthrough, so the arena holds the channel values like any other
 // signal, and a loop through the machine is never an algebraic loop.
 //
-// The executor calls read() for every module at the start of a scan (inputs latched into the
-// arena before any block runs) and write() at its end (outputs taken from the arena after every
-// block ran); write_safe() instead of write() while the diagram is faulted, which must drive
-// every output to its declared safe value. A module must never pass a non-finite value to a
-// device: write() falls back to the safe value and reports the channel's health.
+// Ownership: a compiled diagram only declares its modules (ModuleDecl: type, parameters,
+// channels). The IoHost owns the module instances, drives their lifecycle and keeps them alive
+// across diagram swaps. Each module owns its process image, one slot per channel: the executor
+// copies input channels image -> arena after read() and output channels arena -> image before
+// write(), at the scan boundaries. A module whose device is served by a driver thread
+// double-buffers behind that image; the scan thread only ever sees the image.
+//
+// The executor calls read() for every module at the start of a scan (inputs latched before any
+// block runs) and write() at its end; write_safe() instead of write() while the diagram is
+// faulted, which must drive every output to its declared safe value. A module must never pass
+// a non-finite value to a device: write() falls back to the safe value and reports the
+// channel's health. Constructing a module never opens a device (configure() does), so `check`,
+// `graph` and `inspect` can build modules to learn their channels without touching hardware.
+#include <atomic>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
@@ -27,6 +37,18 @@ namespace plcrt {
 
 enum class Health : unsigned char { Ok = 0, Stale, OutOfRange, OpenWire, Lost };
 const char* health_name(Health h);
+
+// What read()/write() report on the scan path (never an exception): Degraded = the exchange
+// happened but some channel is not Ok (its health says which); Failed = the device did not
+// answer this scan (values are the last good ones, channels Stale or Lost).
+enum class IoStatus : unsigned char { Ok = 0, Degraded, Failed };
+const char* io_status_name(IoStatus s);
+
+// The host-driven lifecycle (as ros2_control's hardware components):
+//   Unconfigured --configure--> Inactive --activate--> Active --deactivate--> Inactive
+//   any --error--> Error;  Inactive|Error --cleanup--> Finalized
+enum class ModuleState : unsigned char { Unconfigured = 0, Inactive, Active, Error, Finalized };
+const char* module_state_name(ModuleState s);
 
 enum class Direction : unsigned char { Input, Output };  // Input: machine -> diagram; Output: diagram -> machine
 
@@ -54,14 +76,24 @@ class IoModule {
   const std::vector<ChannelSpec>& channels() const { return channels_; }
   int channel_index(const std::string& n) const;
 
-  // Lifecycle, off the scan path; report problems into diag and return false.
+  // Lifecycle, off the scan path, driven by the IoHost; report problems into diag and return
+  // false. configure: open the device and check it; activate: start the cyclic exchange;
+  // deactivate: stop it (the host has written the safe values just before); cleanup: close.
   virtual bool configure(Diagnostics& diag) { (void)diag; return true; }
   virtual bool activate(Diagnostics& diag) { (void)diag; return true; }
   virtual void deactivate() {}
+  virtual void cleanup() {}
   // Scan path: no allocation, no exceptions, no clock reads (time comes in `si`).
-  virtual void read(const ScanInfo& si) = 0;
-  virtual void write(const ScanInfo& si) = 0;
-  virtual void write_safe(const ScanInfo& si) = 0;
+  virtual IoStatus read(const ScanInfo& si) = 0;
+  virtual IoStatus write(const ScanInfo& si) = 0;
+  virtual IoStatus write_safe(const ScanInfo& si) = 0;
+  // Called from the watchdog thread or a crash handler while the scan thread may be stuck in
+  // the middle of a scan: drive the outputs to their safe values by a path that does not race
+  // with the scan (async-signal-safe: no allocation, no lock). The default latches a flag that
+  // makes every later write() a write_safe(); a module with a device of its own (a CANopen
+  // node) also sends the safe values over its own handle.
+  virtual void emergency_safe() noexcept { emergency_.store(true, std::memory_order_relaxed); }
+  bool emergency() const { return emergency_.load(std::memory_order_relaxed); }
   // A module may ask for the diagram to fault (a lost device with policy "fault").
   virtual bool fault_requested() const { return false; }
   virtual const char* fault_reason() const { return ""; }
@@ -70,23 +102,36 @@ class IoModule {
   // Resets the module's own state to its initial condition (the executor's reset()).
   virtual void reset() {}
 
-  // Where each channel lives in the signal arena; set by the executor before the first scan.
-  void bind(int channel, std::span<double> slot) { slots_.at(static_cast<std::size_t>(channel)) = slot; }
+  // The process image: one slot of channels()[c].size values per channel. The executor fills
+  // the output channels' slots before write() and takes the input channels' slots after read().
+  std::span<double> image(int channel) {
+    const auto c = static_cast<std::size_t>(channel);
+    return {image_.data() + image_off_[c], static_cast<std::size_t>(channels_[c].size)};
+  }
+  std::span<const double> image(int channel) const {
+    const auto c = static_cast<std::size_t>(channel);
+    return {image_.data() + image_off_[c], static_cast<std::size_t>(channels_[c].size)};
+  }
 
  protected:
   explicit IoModule(std::string name) : name_(std::move(name)) {}
   int add_channel(ChannelSpec c) {
+    image_off_.push_back(image_.size());
+    image_.resize(image_.size() + static_cast<std::size_t>(c.size > 0 ? c.size : 0), 0.0);
     channels_.push_back(std::move(c));
-    slots_.emplace_back();
     return static_cast<int>(channels_.size()) - 1;
   }
   // In channels: write here in read(). Out channels: read here in write().
-  std::span<double> slot(int channel) const { return slots_[static_cast<std::size_t>(channel)]; }
+  std::span<double> slot(int channel) { return image(channel); }
+  std::span<const double> slot(int channel) const { return image(channel); }
+  void clear_emergency() { emergency_.store(false, std::memory_order_relaxed); }
 
  private:
   std::string name_;
   std::vector<ChannelSpec> channels_;
-  std::vector<std::span<double>> slots_;
+  std::vector<double> image_;
+  std::vector<std::size_t> image_off_;
+  std::atomic<bool> emergency_{false};
 };
 
 struct IoContext {

@@ -1,0 +1,49 @@
+#pragma once
+// A station file (`*.station.yaml`) is what `plcrt run` runs on a machine: which diagram, how
+// its I/O is bound on this machine (a module of the diagram replaced by another type, e.g. the
+// in-process emulator by a CANopen node, without touching the blocks), parameter overrides,
+// the real-time settings, and where statistics and traces go. Strict like the diagram format:
+// unknown keys, wrong kinds and unknown modules are errors at file:line:col.
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "plcrt/runtime/diagnostics.hpp"
+#include "plcrt/runtime/node.hpp"
+#include "plcrt/runtime/spec.hpp"
+
+namespace plcrt {
+
+struct StationSpec {
+  std::string path;
+  std::string name;                // `station:`; default: the file name without .station.yaml
+  std::string diagram;             // path of the diagram, resolved against the station's folder
+  SourceMark diagram_mark;
+  std::vector<std::pair<std::string, Node>> sets;  // `set:` block.param -> value
+  struct ModuleBinding {
+    std::string module;            // the diagram's module name
+    SourceMark mark;
+    Node spec;                     // `type:` and parameters
+  };
+  std::vector<ModuleBinding> io;
+  struct Realtime {
+    std::optional<int> priority, cpu, fault_after, watchdog_periods;
+    std::optional<bool> lock_memory, require_rt;
+    std::optional<std::string> overrun;
+  } realtime;
+  std::optional<std::string> stats_file;  // resolved against the station's folder
+  std::optional<double> stats_every;      // [s]
+  std::optional<std::string> trace_file;
+  std::vector<std::string> trace_signals;
+  int trace_decimate = 1;
+};
+
+// True when `path` names a station file (ends in .station.yaml).
+bool is_station_file(const std::string& path);
+bool load_station(const std::string& path, StationSpec& out, Diagnostics& diag);
+// Rebinds the diagram's modules as the station says (type and parameters; the wiring stays the
+// diagram's). Every binding must name a module of the diagram.
+bool apply_station_io(const StationSpec& st, DiagramSpec& spec, Diagnostics& diag);
+
+}  // namespace plcrt

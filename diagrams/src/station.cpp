@@ -1,0 +1,216 @@
+#include "plcrt/diagrams/station.hpp"
+
+#include <filesystem>
+
+#include "plcrt/diagrams/loader.hpp"
+#include "plcrt/diagrams/yaml_reader.hpp"
+
+namespace plcrt {
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::vector<std::string>& station_keys() {
+  static const std::vector<std::string> k{"station", "doc", "diagram", "set", "io", "realtime", "stats", "trace"};
+  return k;
+}
+const std::vector<std::string>& realtime_keys() {
+  static const std::vector<std::string> k{"priority", "cpu", "lock_memory", "overrun", "fault_after", "watchdog_periods",
+                                          "require_rt"};
+  return k;
+}
+
+bool read_int(const Node& n, long long lo, long long hi, const std::string& what, int& out, Diagnostics& diag) {
+  long long v = 0;
+  if (!n.is_scalar() || !n.as_int(v)) {
+    diag.error(n.mark(), what + ": expected an integer, found " + (n.is_scalar() ? "'" + n.text() + "'" : std::string("a ") + n.kind_name()));
+    return false;
+  }
+  if (v < lo || v > hi) {
+    diag.error(n.mark(), what + ": " + std::to_string(v) + " is outside " + std::to_string(lo) + ".." + std::to_string(hi));
+    return false;
+  }
+  out = static_cast<int>(v);
+  return true;
+}
+
+bool read_bool(const Node& n, const std::string& what, bool& out, Diagnostics& diag) {
+  if (!n.is_scalar() || !n.as_bool(out)) {
+    diag.error(n.mark(), what + ": expected true or false");
+    return false;
+  }
+  return true;
+}
+
+bool read_text(const Node& n, const std::string& what, std::string& out, Diagnostics& diag) {
+  if (!n.is_scalar() || n.text().empty()) {
+    diag.error(n.mark(), what + ": expected a text, found " + (n.is_scalar() ? "nothing" : std::string("a ") + n.kind_name()));
+    return false;
+  }
+  out = n.text();
+  return true;
+}
+
+std::string resolve(const std::string& base, const std::string& p) {
+  if (p.empty() || fs::path(p).is_absolute()) return p;
+  return (fs::path(base) / p).lexically_normal().string();
+}
+
+}  // namespace
+
+bool is_station_file(const std::string& path) {
+  const std::string suffix = ".station.yaml";
+  return path.size() > suffix.size() && path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+bool load_station(const std::string& path, StationSpec& out, Diagnostics& diag) {
+  const std::size_t before = diag.error_count();
+  Node root;
+  if (!read_yaml_file(path, root, diag)) return false;
+  out = StationSpec();
+  out.path = path;
+  if (!root.is_map()) {
+    diag.error(root.mark(), "a station file is a mapping with 'diagram:' and optional 'io:', 'set:', 'realtime:', 'stats:', "
+                            "'trace:'; found a " + std::string(root.kind_name()));
+    return false;
+  }
+  check_keys(root, station_keys(), "the station file", diag);
+  const std::string base = fs::path(path).parent_path().string();
+  std::string fname = fs::path(path).filename().string();
+  out.name = fname.substr(0, fname.size() - std::string(".station.yaml").size());
+  if (const Node* n = root.find("station")) read_text(*n, "'station'", out.name, diag);
+  if (const Node* n = root.find("diagram")) {
+    std::string d;
+    if (read_text(*n, "'diagram'", d, diag)) out.diagram = resolve(base, d);
+    out.diagram_mark = n->mark();
+  } else {
+    diag.error(root.mark(), "the station file names no diagram; add 'diagram: path/to/diagram.yaml' (relative to the station file)");
+  }
+  if (const Node* n = root.find("set")) {
+    if (!n->is_map()) {
+      diag.error(n->mark(), "'set': expected a mapping of block.param: value");
+    } else {
+      for (const auto& e : n->entries()) {
+        if (e.key.find('.') == std::string::npos) {
+          diag.error(e.key_mark, "'set': '" + e.key + "' is not block.param (like pid.kp)");
+          continue;
+        }
+        out.sets.emplace_back(e.key, e.value);
+      }
+    }
+  }
+  if (const Node* n = root.find("io")) {
+    if (!n->is_map()) {
+      diag.error(n->mark(), "'io': expected a mapping of module name: {type: ..., parameters}");
+    } else {
+      for (const auto& e : n->entries()) {
+        if (!e.value.is_map() || !e.value.find("type")) {
+          diag.error(e.value.mark(), "'io." + e.key + "': expected a mapping with 'type:' and the module's parameters");
+          continue;
+        }
+        if (e.value.find("in")) {
+          diag.error(e.value.find_entry("in")->key_mark,
+                     "'io." + e.key + "': the wiring ('in:') belongs to the diagram; a station rebinds a module's type and parameters only");
+          continue;
+        }
+        out.io.push_back({e.key, e.key_mark, e.value});
+      }
+    }
+  }
+  if (const Node* n = root.find("realtime")) {
+    if (!n->is_map()) {
+      diag.error(n->mark(), "'realtime': expected a mapping");
+    } else {
+      check_keys(*n, realtime_keys(), "'realtime'", diag);
+      int v = 0;
+      bool b = false;
+      std::string t;
+      if (const Node* x = n->find("priority"); x && read_int(*x, 0, 99, "'realtime.priority'", v, diag)) out.realtime.priority = v;
+      if (const Node* x = n->find("cpu"); x && read_int(*x, 0, 4095, "'realtime.cpu'", v, diag)) out.realtime.cpu = v;
+      if (const Node* x = n->find("fault_after"); x && read_int(*x, 1, 1000000, "'realtime.fault_after'", v, diag))
+        out.realtime.fault_after = v;
+      if (const Node* x = n->find("watchdog_periods"); x && read_int(*x, 0, 1000000, "'realtime.watchdog_periods'", v, diag))
+        out.realtime.watchdog_periods = v;
+      if (const Node* x = n->find("lock_memory"); x && read_bool(*x, "'realtime.lock_memory'", b, diag)) out.realtime.lock_memory = b;
+      if (const Node* x = n->find("require_rt"); x && read_bool(*x, "'realtime.require_rt'", b, diag)) out.realtime.require_rt = b;
+      if (const Node* x = n->find("overrun"); x && read_text(*x, "'realtime.overrun'", t, diag)) {
+        if (t != "log" && t != "skip" && t != "fault")
+          diag.error(x->mark(), "'realtime.overrun': '" + t + "' is not a policy; expected 'log', 'skip' or 'fault'");
+        else
+          out.realtime.overrun = t;
+      }
+    }
+  }
+  if (const Node* n = root.find("stats")) {
+    if (!n->is_map()) {
+      diag.error(n->mark(), "'stats': expected a mapping with 'file:' and optional 'every:'");
+    } else {
+      check_keys(*n, {"file", "every"}, "'stats'", diag);
+      std::string f;
+      if (const Node* x = n->find("file"); x && read_text(*x, "'stats.file'", f, diag)) out.stats_file = resolve(base, f);
+      double every = 0;
+      if (const Node* x = n->find("every"); x && read_quantity(*x, "s", every, diag, "'stats.every'")) {
+        if (!(every > 0) || every > 86400 * 365.0)
+          diag.error(x->mark(), "'stats.every': expected a positive duration up to a year");
+        else
+          out.stats_every = every;
+      }
+    }
+  }
+  if (const Node* n = root.find("trace")) {
+    if (!n->is_map()) {
+      diag.error(n->mark(), "'trace': expected a mapping with 'file:', optional 'signals:' and 'decimate:'");
+    } else {
+      check_keys(*n, {"file", "signals", "decimate"}, "'trace'", diag);
+      std::string f;
+      if (const Node* x = n->find("file"); x && read_text(*x, "'trace.file'", f, diag)) out.trace_file = resolve(base, f);
+      if (const Node* x = n->find("signals")) {
+        if (!x->is_list()) diag.error(x->mark(), "'trace.signals': expected a list of signal names");
+        else
+          for (const auto& it : x->items()) {
+            std::string s;
+            if (read_text(it, "'trace.signals'", s, diag)) out.trace_signals.push_back(s);
+          }
+      }
+      int dec = 1;
+      if (const Node* x = n->find("decimate"); x && read_int(*x, 1, 1000000, "'trace.decimate'", dec, diag)) out.trace_decimate = dec;
+    }
+  }
+  return diag.error_count() == before;
+}
+
+bool apply_station_io(const StationSpec& st, DiagramSpec& spec, Diagnostics& diag) {
+  const std::size_t before = diag.error_count();
+  for (const auto& b : st.io) {
+    ModuleSpec* m = nullptr;
+    std::vector<std::string> names;
+    for (auto& ms : spec.modules) {
+      names.push_back(ms.name);
+      if (ms.name == b.module) m = &ms;
+    }
+    if (!m) {
+      const std::string sug = closest_match(b.module, names);
+      diag.error(b.mark, "the station rebinds module '" + b.module + "', which the diagram does not declare" +
+                             (sug.empty() ? "" : "; did you mean '" + sug + "'?") +
+                             (names.empty() ? std::string(" (the diagram has no I/O modules)") : " (modules: " + quoted_list(names, " and ") + ")"));
+      continue;
+    }
+    const Node* type = b.spec.find("type");
+    if (!type->is_scalar()) {
+      diag.error(type->mark(), "'io." + b.module + ".type': expected a module type name");
+      continue;
+    }
+    m->type = type->text();
+    m->type_mark = type->mark();
+    m->mark = b.mark;
+    m->params.clear();
+    for (const auto& e : b.spec.entries()) {
+      if (e.key == "type") continue;
+      m->params.push_back({e.key, e.key_mark, e.value});
+    }
+    m->base_dir = fs::path(st.path).parent_path().string();
+  }
+  return diag.error_count() == before;
+}
+
+}  // namespace plcrt

@@ -1,0 +1,39 @@
+#pragma once
+// The compiler's phases, in the order Compiler::compile runs them. Each phase reads and extends
+// one CompileState and reports into its diagnostics; exposed so that a test can drive one phase
+// alone (a task table, a wiring error) without the rest.
+//   tasks -> blocks -> modules -> wiring -> ground_truth -> order -> layout
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "plcrt/runtime/diagram.hpp"
+
+namespace plcrt {
+
+struct CompileState {
+  const DiagramSpec& spec;
+  const Registry& reg;
+  const IoRegistry* io;
+  Diagnostics& diag;
+  std::unique_ptr<Diagram> d;
+  std::size_t errors_before = 0;
+  std::unordered_map<std::string, int> task_index;  // task name -> index into tasks()
+  std::unordered_map<std::string, int> index;       // block or module name -> index (-1: failed to build)
+  std::vector<const BlockSpec*> built_from;         // per compiled block: its spec
+  int order_in_file = 0;
+};
+
+struct CompilePhases {
+  // Each returns false when the diagram cannot go on to the next phase (its errors reported).
+  static bool tasks(CompileState& st);
+  static bool blocks(CompileState& st);
+  static bool modules(CompileState& st);
+  static bool wiring(CompileState& st);
+  static bool ground_truth(CompileState& st);
+  static bool order(CompileState& st);
+  static bool layout(CompileState& st);
+};
+
+}  // namespace plcrt

@@ -1,0 +1,314 @@
+// `plcrt run` as a process, the way systemd or an integrator starts it: durations, signals, the
+// overrun policies, the watchdog, station files, statistics and the trace. Each test starts the
+// executable itself and bounds its own waiting; none asserts on a timing.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path tmpdir() {
+  static const fs::path p = [] {
+    fs::path x = fs::temp_directory_path() / ("plcrt_service_" + std::to_string(::getpid()));
+    fs::create_directories(x);
+    return x;
+  }();
+  return p;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path write(const std::string& name, const std::string& text) {
+  const fs::path p = tmpdir() / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+struct Proc {
+  pid_t pid = -1;
+  fs::path out, err;
+  int code = -1;      // exit code, or 128 + signal
+  std::string stdout_text, stderr_text;
+
+  // Waits at most `limit`; kills it (and fails the test) past that.
+  void wait(std::chrono::seconds limit = std::chrono::seconds(60)) {
+    const auto t0 = std::chrono::steady_clock::now();
+    int status = 0;
+    while (true) {
+      const pid_t r = waitpid(pid, &status, WNOHANG);
+      if (r == pid) break;
+      if (std::chrono::steady_clock::now() - t0 > limit) {
+        kill(pid, SIGKILL);
+        waitpid(pid, &status, 0);
+        ADD_FAILURE() << "plcrt run did not end within " << limit.count() << " s";
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    stdout_text = slurp(out);
+    stderr_text = slurp(err);
+  }
+  // Waits until stderr or stdout contains `what` (at most `limit`).
+  bool wait_for_output(const std::string& what, std::chrono::seconds limit = std::chrono::seconds(30)) const {
+    const auto t0 = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - t0 < limit) {
+      if (slurp(err).find(what) != std::string::npos || slurp(out).find(what) != std::string::npos) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+  }
+};
+
+Proc start(const std::vector<std::string>& args) {
+  static int n = 0;
+  Proc p;
+  ++n;
+  p.out = tmpdir() / ("out" + std::to_string(n) + ".txt");
+  p.err = tmpdir() / ("err" + std::to_string(n) + ".txt");
+  p.pid = fork();
+  if (p.pid == 0) {
+    std::vector<char*> argv;
+    std::string exe = PLCRT_EXE;
+    argv.push_back(exe.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    FILE* o = std::freopen(p.out.c_str(), "w", stdout);
+    FILE* e = std::freopen(p.err.c_str(), "w", stderr);
+    (void)o;
+    (void)e;
+    execv(exe.c_str(), argv.data());
+    _exit(127);
+  }
+  return p;
+}
+
+Proc run(const std::vector<std::string>& args, std::chrono::seconds limit = std::chrono::seconds(60)) {
+  Proc p = start(args);
+  p.wait(limit);
+  return p;
+}
+
+const char* kSmall = R"(
+period: 1 ms
+blocks:
+  r: {type: signal.ramp, slope: 1}
+  g: {type: math.gain, k: 2, in: r.y}
+)";
+
+}  // namespace
+
+TEST(Run, RunsForTheWallTimeItIsGivenAndWritesStatistics) {
+  const auto d = write("small.yaml", kSmall);
+  const auto stats = tmpdir() / "small.stats.json";
+  Proc p = run({"run", d.string(), "--duration", "300 ms", "--stats-json", stats.string()});
+  ASSERT_EQ(p.code, 0) << p.stderr_text << p.stdout_text;
+  EXPECT_NE(p.stdout_text.find("(the duration ran out)"), std::string::npos) << p.stdout_text;
+  EXPECT_NE(p.stdout_text.find("wake-up latency [us]"), std::string::npos);
+  const auto j = nlohmann::json::parse(slurp(stats));
+  // Every deadline of the 300 ms is either scanned or skipped (an overrun in the last period
+  // may skip deadlines past the end, hence >=).
+  EXPECT_GE(j["scans"].get<std::uint64_t>() + j["skipped_deadlines"].get<std::uint64_t>(), 300u) << j.dump();
+  EXPECT_LE(j["scans"].get<std::uint64_t>(), 300u);
+  for (const char* k : {"scans", "overruns", "skipped_deadlines", "latency_ns", "scan_ns", "blocks", "faults"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  for (const char* k : {"min", "p50", "p99", "p999", "max", "mean"}) {
+    EXPECT_TRUE(j["latency_ns"].contains(k)) << k;
+    EXPECT_TRUE(j["scan_ns"].contains(k)) << k;
+  }
+  EXPECT_LE(j["latency_ns"]["p50"].get<std::int64_t>(), j["latency_ns"]["p99"].get<std::int64_t>());
+  EXPECT_LE(j["latency_ns"]["p99"].get<std::int64_t>(), j["latency_ns"]["max"].get<std::int64_t>());
+  ASSERT_EQ(j["blocks"].size(), 2u);
+  EXPECT_EQ(j["blocks"][0]["name"], "r");
+  EXPECT_EQ(j["blocks"][0]["type"], "signal.ramp");
+  EXPECT_TRUE(j["blocks"][0].contains("mean_ns"));
+  EXPECT_TRUE(j["blocks"][0].contains("max_ns"));
+  EXPECT_TRUE(j["faults"].empty());
+  EXPECT_TRUE(j["final"].get<bool>());
+}
+
+TEST(Run, DurationsThatCannotBeMeantAreRefused) {
+  const auto d = write("small.yaml", kSmall);
+  for (const char* bad : {"0", "-1", "0 s", "nan", "inf", "2 parsecs", "1e300"}) {
+    Proc p = run({"run", d.string(), "--duration", bad});
+    EXPECT_EQ(p.code, 2) << bad << ": " << p.stderr_text;
+    EXPECT_NE(p.stderr_text.find("--duration"), std::string::npos) << bad << ": " << p.stderr_text;
+  }
+  Proc p = run({"run", d.string(), "--duration", "0.05"});  // a bare number is seconds
+  EXPECT_EQ(p.code, 0) << p.stderr_text;
+  Proc q = run({"run", d.string(), "--priority", "200"});
+  EXPECT_EQ(q.code, 2);
+  EXPECT_NE(q.stderr_text.find("--priority"), std::string::npos) << q.stderr_text;
+}
+
+TEST(Run, SigtermStopsCleanlyWithASummary) {
+  const auto d = write("small.yaml", kSmall);
+  const auto stats = tmpdir() / "term.stats.json";
+  Proc p = start({"run", d.string(), "--stats-json", stats.string()});
+  ASSERT_TRUE(p.wait_for_output("running"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  kill(p.pid, SIGUSR1);  // a statistics line, not a death
+  ASSERT_TRUE(p.wait_for_output("statistics:"));
+  kill(p.pid, SIGHUP);
+  ASSERT_TRUE(p.wait_for_output("SIGHUP"));
+  kill(p.pid, SIGUSR2);
+  ASSERT_TRUE(p.wait_for_output("ignored"));
+  kill(p.pid, SIGTERM);
+  p.wait();
+  EXPECT_EQ(p.code, 0) << p.stderr_text;
+  EXPECT_NE(p.stdout_text.find("(SIGTERM"), std::string::npos) << p.stdout_text;
+  const auto j = nlohmann::json::parse(slurp(stats));
+  EXPECT_GT(j["scans"].get<std::uint64_t>(), 100u);
+  Proc q = start({"run", d.string()});
+  ASSERT_TRUE(q.wait_for_output("running"));
+  kill(q.pid, SIGINT);
+  q.wait();
+  EXPECT_EQ(q.code, 0) << q.stderr_text;
+  EXPECT_NE(q.stdout_text.find("(SIGINT"), std::string::npos) << q.stdout_text;
+}
+
+TEST(Run, OverrunFaultPolicyStopsWithSafeOutputsExitOneAndNamesTheBlock) {
+  // About 3 ms of work in a 1 ms period from t = 50 ms on: every scan then overruns.
+  const auto d = write("heavy.yaml", R"(
+period: 1 ms
+blocks:
+  r: {type: signal.ramp, slope: 1}
+  heavy: {type: debug.load, work: 3000000, from: 50 ms, in: r.y}
+)");
+  const auto stats = tmpdir() / "heavy.stats.json";
+  Proc p = run({"run", d.string(), "--duration", "20 s", "--overrun", "fault", "--fault-after", "3", "--stats-json", stats.string()});
+  EXPECT_EQ(p.code, 1) << p.stderr_text;
+  EXPECT_NE(p.stderr_text.find("3 overruns in a row (policy fault)"), std::string::npos) << p.stderr_text;
+  EXPECT_NE(p.stderr_text.find("block 'heavy' ran longest"), std::string::npos) << p.stderr_text;
+  const auto j = nlohmann::json::parse(slurp(stats));
+  EXPECT_GE(j["overruns"].get<std::uint64_t>(), 3u);
+  ASSERT_FALSE(j["faults"].empty());
+  EXPECT_EQ(j["faults"].back()["source"], "overrun");
+  ASSERT_FALSE(j["recent_overruns"].empty());
+  EXPECT_EQ(j["recent_overruns"].back()["longest_block"], "heavy");
+  for (const auto& b : j["blocks"])
+    if (b["name"] == "heavy") {
+      EXPECT_GE(b["longest_in_overrun"].get<int>(), 3);
+    }
+}
+
+TEST(Run, LogPolicyRunsThroughOverrunsAndReportsThem) {
+  const auto d = write("heavy_log.yaml", R"(
+period: 1 ms
+blocks:
+  r: {type: signal.ramp, slope: 1}
+  heavy: {type: debug.load, work: 2000000, from: 50 ms, until: 150 ms, in: r.y}
+)");
+  Proc p = run({"run", d.string(), "--duration", "400 ms"});
+  EXPECT_EQ(p.code, 0) << p.stderr_text;
+  EXPECT_NE(p.stderr_text.find("overrun"), std::string::npos) << p.stderr_text;
+  EXPECT_NE(p.stderr_text.find("'heavy' ran longest"), std::string::npos) << p.stderr_text;
+}
+
+TEST(Run, WatchdogDrivesSafeOutputsWhenAScanHangs) {
+  // From t = 100 ms one scan takes many seconds; the watchdog allows 50 periods (50 ms).
+  const auto d = write("hang.yaml", R"(
+period: 1 ms
+blocks:
+  r: {type: signal.ramp, slope: 1}
+  hang: {type: debug.load, work: 100000000000, from: 100 ms, in: r.y}
+)");
+  const auto stats = tmpdir() / "hang.stats.json";
+  Proc p = run({"run", d.string(), "--watchdog", "50", "--stats-json", stats.string()}, std::chrono::seconds(30));
+  EXPECT_EQ(p.code, 1) << p.stderr_text;
+  EXPECT_NE(p.stderr_text.find("watchdog: no scan completed"), std::string::npos) << p.stderr_text;
+  EXPECT_NE(p.stderr_text.find("every output module was driven to its safe values"), std::string::npos) << p.stderr_text;
+  const auto j = nlohmann::json::parse(slurp(stats));
+  ASSERT_FALSE(j["faults"].empty());
+  EXPECT_EQ(j["faults"].back()["source"], "watchdog");
+}
+
+TEST(Run, ABlockFaultLatchesSafeOutputsAndExitsOne) {
+  const auto d = write("fault.yaml", R"(
+period: 1 ms
+blocks:
+  r: {type: signal.ramp, slope: 1}
+  bad: {type: math.gain, k: 1e308, in: r.y}
+  worse: {type: math.gain, k: 1e308, in: bad.y}
+)");
+  Proc p = run({"run", d.string(), "--duration", "200 ms"});
+  EXPECT_EQ(p.code, 1) << p.stderr_text;
+  EXPECT_NE(p.stderr_text.find("block 'worse' (math.gain) faulted"), std::string::npos) << p.stderr_text;
+  EXPECT_NE(p.stdout_text.find("fault:"), std::string::npos) << p.stdout_text;
+}
+
+TEST(Run, AStationFileBindsTheDiagramAndItsSettings) {
+  write("station_diagram.yaml", R"(
+period: 1 ms
+blocks:
+  cmd: {type: math.constant, value: 5}
+  g: {type: math.gain, k: 1, in: cyl.position}
+io:
+  cyl: {type: emulator.cylinder, in: {valve_cmd: cmd.y}}
+)");
+  const auto trace = tmpdir() / "station.csv";
+  const auto st = write("lab.station.yaml", R"(
+station: lab
+diagram: station_diagram.yaml
+set: {g.k: 3}
+io:
+  cyl: {type: emulator.cylinder, valve: current5}
+realtime: {overrun: log, watchdog_periods: 500}
+trace: {file: station.csv, signals: [g.y, cmd.y], decimate: 10}
+)");
+  Proc p = run({"run", st.string(), "--duration", "300 ms"});
+  ASSERT_EQ(p.code, 0) << p.stderr_text;
+  const std::string csv = slurp(trace);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,g.y,cmd.y");
+  const auto rows = std::count(csv.begin(), csv.end(), '\n') - 1;
+  EXPECT_GE(rows, 20);  // about 300 scans, every 10th
+  EXPECT_LE(rows, 31);
+  // The station's override of the gain is in force: cmd is 5, g.y = 3 * position.
+  EXPECT_NE(csv.find(",5\n"), std::string::npos);
+  // Errors in a station file: located, listed, nothing started.
+  const auto bad = write("bad.station.yaml", R"(
+diagram: station_diagram.yaml
+realtime: {priority: 300, overun: log}
+io:
+  cyll: {type: emulator.cylinder}
+)");
+  Proc b = run({"run", bad.string(), "--duration", "100 ms"});
+  EXPECT_EQ(b.code, 2);
+  EXPECT_NE(b.stderr_text.find("bad.station.yaml:3:27: error: unknown key 'overun'"), std::string::npos) << b.stderr_text;
+  EXPECT_NE(b.stderr_text.find("'realtime.priority': 300 is outside 0..99"), std::string::npos) << b.stderr_text;
+  Proc c = run({"run", write("bad2.station.yaml", "diagram: station_diagram.yaml\nio:\n  cyll: {type: emulator.cylinder}\n").string(),
+                "--duration", "100 ms"});
+  EXPECT_EQ(c.code, 2);
+  EXPECT_NE(c.stderr_text.find("module 'cyll', which the diagram does not declare; did you mean 'cyl'?"), std::string::npos)
+      << c.stderr_text;
+}
+
+TEST(Run, RequireRtRefusesToStartWhenSchedFifoIsRefused) {
+  const auto d = write("small.yaml", kSmall);
+  Proc p = run({"run", d.string(), "--duration", "100 ms", "--priority", "10", "--require-rt"});
+  if (p.stderr_text.find("SCHED_FIFO priority 10 was refused") != std::string::npos) {
+    EXPECT_EQ(p.code, 2) << p.stderr_text;
+    EXPECT_NE(p.stderr_text.find("--require-rt: refusing to start"), std::string::npos);
+  } else {
+    EXPECT_EQ(p.code, 0) << p.stderr_text;  // this machine grants SCHED_FIFO
+  }
+  // Without --require-rt a refusal is a whole-sentence warning and the run goes on.
+  Proc q = run({"run", d.string(), "--duration", "100 ms", "--priority", "10"});
+  EXPECT_EQ(q.code, 0) << q.stderr_text;
+}

@@ -1,0 +1,87 @@
+#include "output.hpp"
+
+#include <unistd.h>
+
+#include <charconv>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace plcrt::cli {
+namespace fs = std::filesystem;
+
+std::string fmt_num(double v) {
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+void make_parent(const std::string& path) {
+  std::error_code ec;
+  const fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty()) fs::create_directories(parent, ec);
+}
+
+bool write_file(Env& env, const std::string& path, const std::string& text) {
+  // Write to a temporary file next to the target, then rename: a crash never leaves a
+  // half-written file where the user's file was.
+  make_parent(path);
+  fs::path tmp = fs::path(path).string() + ".tmp" + std::to_string(getpid());
+  {
+    std::ofstream o(tmp, std::ios::binary);
+    if (!o) {
+      env.err << "error: cannot write '" << path << "'\n";
+      env.exit_code = 2;
+      return false;
+    }
+    o << text;
+    if (!o.flush()) {
+      env.err << "error: writing '" << path << "' failed\n";
+      env.exit_code = 2;
+      return false;
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    env.err << "error: cannot write '" << path << "': " << ec.message() << "\n";
+    fs::remove(tmp, ec);
+    env.exit_code = 2;
+    return false;
+  }
+  return true;
+}
+
+
+// Selected trace columns: (header, arena offset).
+bool trace_columns(Env& env, const Diagram& d, const DiagramDoc& doc, const std::string& list, std::vector<std::pair<std::string, int>>& cols) {
+  cols.clear();
+  if (list.empty()) {
+    for (const auto& s : d.signals()) {
+      if (s.size == 1) cols.emplace_back(s.name, s.offset);
+      else for (int i = 0; i < s.size; ++i) cols.emplace_back(s.name + "[" + std::to_string(i) + "]", s.offset + i);
+    }
+    return true;
+  }
+  std::stringstream ss(list);
+  std::string item;
+  bool ok = true;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    int sig, elem;
+    std::string err;
+    if (!d.resolve_signal(doc.resolve(item), sig, elem, err)) {
+      env.err << "--signals: " << err << "\n";
+      ok = false;
+      continue;
+    }
+    const auto& s = d.signals()[static_cast<std::size_t>(sig)];
+    if (elem >= 0) cols.emplace_back(s.name + "[" + std::to_string(elem) + "]", s.offset + elem);
+    else if (s.size == 1) cols.emplace_back(s.name, s.offset);
+    else for (int i = 0; i < s.size; ++i) cols.emplace_back(s.name + "[" + std::to_string(i) + "]", s.offset + i);
+  }
+  return ok;
+}
+
+
+}  // namespace plcrt::cli
