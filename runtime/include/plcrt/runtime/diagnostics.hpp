@@ -53,8 +53,17 @@ class Diagnostics {
   std::size_t dropped_ = 0;
 };
 
+// Names longer than this get no "did you mean" suggestion; quoted names longer than
+// kMaxEchoedName are shortened in every diagnostic ("abc... (1048576 bytes)").
+inline constexpr std::size_t kMaxSuggestedName = 256;
+inline constexpr std::size_t kMaxEchoedName = 200;
+
 // Closest candidate by edit distance, for "did you mean" suggestions; empty when nothing is close.
+// Bounded work: a banded distance (at most 3 edits), no suggestion for names longer than
+// kMaxSuggestedName, and a process-wide budget of comparisons after which suggestions stop.
 std::string closest_match(const std::string& word, const std::vector<std::string>& candidates);
+// `text` cut to about `max` bytes (on a UTF-8 boundary) with its length appended when longer.
+std::string clip_text(const std::string& text, std::size_t max);
 // "'a', 'b' or 'c'"
 std::string quoted_list(const std::vector<std::string>& items, const char* last_sep = " or ");
 
