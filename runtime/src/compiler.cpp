@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <queue>
 #include <stdexcept>
 #include <unordered_map>
@@ -120,7 +121,14 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
   for (const auto& t : spec.tasks) {
     double ratio = t.period / spec.base_period;
     double r = std::round(ratio);
-    if (!(t.period > 0) || r < 1 || std::abs(ratio - r) > 1e-9 * std::max(1.0, ratio)) {
+    // The divisor is an int: a multiple past INT_MAX would wrap to a negative divisor.
+    if (!(t.period > 0) || !std::isfinite(ratio) || r > static_cast<double>(std::numeric_limits<int>::max())) {
+      diag.error(t.mark, "task '" + t.name + "': period " + std::to_string(t.period) + " s is " + std::to_string(r) +
+                             " base periods; at most " + std::to_string(std::numeric_limits<int>::max()) +
+                             " are accepted (and it must be positive)");
+      continue;
+    }
+    if (r < 1 || std::abs(ratio - r) > 1e-9 * std::max(1.0, ratio)) {
       diag.error(t.mark, "task '" + t.name + "': period " + std::to_string(t.period) +
                              " s is not a positive integer multiple of the base period " + std::to_string(spec.base_period) + " s");
       continue;

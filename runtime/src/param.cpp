@@ -175,9 +175,17 @@ bool convert_param(const ParamSpec& spec, const Node& n, ParamValue& out, Diagno
       break;
     case ParamKind::Int:
       if (!n.as_int(out.integer)) {
-        diag.error(n.mark(), "parameter '" + spec.name + "': expected an integer, found " +
-                                 (n.is_scalar() ? "'" + n.text() + "'" : std::string("a ") + n.kind_name()));
-      } else if (!spec.max && std::llabs(out.integer) > 10'000'000) {
+        // A string of digits too long for an integer is a size beyond the limit, not a type error.
+        const std::string& t = n.is_scalar() ? n.text() : std::string();
+        const bool digits = !t.empty() && t.find_first_not_of("0123456789", t[0] == '-' || t[0] == '+' ? 1 : 0) == std::string::npos &&
+                            t.size() > (t[0] == '-' || t[0] == '+' ? 1u : 0u);
+        if (digits)
+          diag.error(n.mark(), "parameter '" + spec.name + "': " + t + " is too large; expected at most " +
+                                   (spec.max ? std::to_string(static_cast<long long>(*spec.max)) : std::string("10000000")));
+        else
+          diag.error(n.mark(), "parameter '" + spec.name + "': expected an integer, found " +
+                                   (n.is_scalar() ? "'" + n.text() + "'" : std::string("a ") + n.kind_name()));
+      } else if (!spec.max && (out.integer > 10'000'000 || out.integer < -10'000'000)) {
         // Integers size memory (widths, counts, resolutions): an absurd one is an error here,
         // not an allocation failure later.
         diag.error(n.mark(), "parameter '" + spec.name + "': " + n.text() + " is too large; expected at most 10000000");

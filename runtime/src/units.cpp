@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <numbers>
@@ -215,7 +216,46 @@ bool parse_quantity(const std::string& text, const std::string& target, double& 
   }
   si = num * u->scale + u->offset;
   if (tgt->offset != 0 || tgt->scale != 1) si = (si - tgt->offset) / tgt->scale;
+  if (!std::isfinite(si)) {
+    error = "'" + text + "' is beyond the range of numbers (it converts to infinity in " + target + ")";
+    return false;
+  }
   return true;
+}
+
+bool whole_scans(double seconds, double period, std::int64_t max_scans, std::int64_t& out, std::string& error) {
+  // Every double -> integer conversion of a time goes through here: a cast of a double outside
+  // the target's range is undefined behaviour (C++20 [conv.fpint]) and in practice wraps to a
+  // negative count, so the range is checked on the double first.
+  if (!std::isfinite(seconds) || !std::isfinite(period) || !(period > 0)) {
+    error = "is not a finite time (" + std::to_string(seconds) + " s at a period of " + std::to_string(period) + " s)";
+    return false;
+  }
+  if (seconds < 0) {
+    error = "is negative (" + format_seconds(seconds) + ")";
+    return false;
+  }
+  const double n = std::round(seconds / period);
+  if (!(n <= static_cast<double>(max_scans))) {
+    error = "is " + format_seconds(seconds) + ", " + format_count(seconds / period) + " scans of " +
+            format_seconds(period) + "; at most " + format_count(static_cast<double>(max_scans)) + " scans are accepted";
+    return false;
+  }
+  out = static_cast<std::int64_t>(n);
+  return true;
+}
+
+std::string format_seconds(double s) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.6g s", s);
+  return buf;
+}
+
+std::string format_count(double n) {
+  char buf[48];
+  if (std::abs(n) < 1e15) std::snprintf(buf, sizeof buf, "%.0f", n);
+  else std::snprintf(buf, sizeof buf, "%.3g", n);
+  return buf;
 }
 
 std::string unit_examples(const std::string& target) {

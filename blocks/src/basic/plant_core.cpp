@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "basic.hpp"
+#include "plcrt/runtime/units.hpp"
 
 namespace plcrt::basic {
 namespace {
@@ -15,8 +16,13 @@ class Fopdt final : public Block {
       : k_(p.real("gain")), tau_(p.real("tau")), y0_(p.real("initial")) {
     const double dt = c.period;
     a_ = std::exp(-dt / tau_);
-    delay_ = static_cast<int>(std::lround(p.real("delay") / dt));
-    if (std::abs(delay_ * dt - p.real("delay")) > 1e-9 + 1e-6 * p.real("delay"))
+    std::int64_t scans = 0;
+    std::string err;
+    // The ring buffer is state: at most 2^26 scans (512 MiB), far beyond any real dead time.
+    if (!whole_scans(p.real("delay"), dt, std::int64_t{1} << 26, scans, err))
+      d.error(p.mark("delay"), blk::where(c) + ": dead time " + err);
+    delay_ = static_cast<int>(scans);
+    if (err.empty() && std::abs(delay_ * dt - p.real("delay")) > 1e-9 + 1e-6 * p.real("delay"))
       d.warning(p.mark("delay"), blk::where(c) + ": dead time " + std::to_string(p.real("delay")) +
                                      " s is not a multiple of the period; rounded to " + std::to_string(delay_) + " scans");
     add_input("u", 1);

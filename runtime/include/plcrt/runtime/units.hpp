@@ -5,6 +5,7 @@
 // dimension is checked. Temperatures are kelvin in SI; "degC" is an affine unit that converts
 // (only when alone, not inside a compound like "degC/s").
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -32,6 +33,18 @@ std::optional<UnitValue> parse_unit(const std::string& unit, std::string* error 
 // On failure returns false and writes a message (what was found, what was expected).
 bool parse_quantity(const std::string& text, const std::string& target, double& si_out,
                     std::string& error);
+
+// A time as a whole number of scans, round(seconds / period), for dead times, task divisors
+// and run lengths. False with `error` completing a sentence that starts with the thing's name
+// ("is 1e+300 s, 1e+303 scans of 0.001 s; at most ... are accepted") when the time is not finite,
+// negative, or more than max_scans scans; never an integer overflow.
+bool whole_scans(double seconds, double period, std::int64_t max_scans, std::int64_t& out, std::string& error);
+// The longest run `sim` and `test` accept: 10^10 scans (116 days at 1 ms, hours of CPU).
+inline constexpr std::int64_t kMaxRunScans = 10'000'000'000;
+// The shortest base period accepted [s]: no scan cycle runs faster than 1 ns.
+inline constexpr double kMinPeriod = 1e-9;
+std::string format_seconds(double s);  // "0.001 s"
+std::string format_count(double n);    // "1000", "1e+303"
 
 // Human list of units accepted for a target, e.g. for "s": "s, ms, us, ns, min, h".
 std::string unit_examples(const std::string& target);
