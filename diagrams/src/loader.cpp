@@ -44,6 +44,18 @@ void check_keys(const Node& map, const std::vector<std::string>& allowed, const 
   }
 }
 
+void check_window(const Node& map, double from, double to, const std::string& what, Diagnostics& diag) {
+  if (from < 0) {
+    const Node* f = map.find("from");
+    diag.error(f ? f->mark() : map.mark(), what + ": 'from' is negative (" + format_seconds(from) + "); a run starts at t = 0");
+  }
+  if (map.find("to") && !(from <= to)) {
+    const Node* t = map.find("to");
+    diag.error(t->mark(), what + ": the window is reversed: 'to' " + format_seconds(to) + " is before 'from' " +
+                              format_seconds(from) + "; expected from <= to");
+  }
+}
+
 namespace {
 
 bool is_identifier(const std::string& s) {
@@ -107,6 +119,9 @@ class Loader {
       double p;
       if (read_quantity(*n, "s", p, diag_, "'period'")) {
         if (!(p > 0)) diag_.error(n->mark(), "'period' must be positive, found " + n->text());
+        else if (p < kMinPeriod)
+          diag_.error(n->mark(), "'period' " + n->text() + " is shorter than " + format_seconds(kMinPeriod) +
+                                     "; no scan cycle can run that fast (expected e.g. '1 ms')");
         else out_.spec.base_period = p;
       }
       out_.spec.period_mark = n->mark();
@@ -116,7 +131,11 @@ class Loader {
     if (const Node* n = root.find("duration")) {
       double d;
       if (read_quantity(*n, "s", d, diag_, "'duration'")) {
+        std::int64_t scans = 0;
+        std::string err;
         if (!(d > 0)) diag_.error(n->mark(), "'duration' must be positive, found " + n->text());
+        else if (!whole_scans(d, out_.spec.base_period, kMaxRunScans, scans, err))
+          diag_.error(n->mark(), "'duration' " + err);
         else out_.duration = d;
       }
     }
@@ -329,6 +348,7 @@ class Loader {
 
   void instantiate(const std::string& full, const SourceMark& key_mark, const Node& node, const SubsystemDef& def,
                    const Scope& outer, const std::string& task) {
+    instances_[full] = &def;
     if (outer.depth >= 16) {
       diag_.error(key_mark, "subsystems nested deeper than 16 levels (does '" + def.name + "' contain itself?)");
       return;
@@ -490,7 +510,9 @@ class Loader {
       if (const Node* s = e.value.find("minus")) m.minus = s->text();
       if (const Node* s = e.value.find("from")) read_quantity(*s, "s", m.from, diag_, "metric '" + e.key + "' 'from'");
       if (const Node* s = e.value.find("to")) read_quantity(*s, "s", m.to, diag_, "metric '" + e.key + "' 'to'");
-      if (const Node* s = e.value.find("at")) read_quantity(*s, "s", m.at, diag_, "metric '" + e.key + "' 'at'");
+      if (const Node* s = e.value.find("at"); s && read_quantity(*s, "s", m.at, diag_, "metric '" + e.key + "' 'at'") && m.at < 0)
+        diag_.error(s->mark(), "metric '" + e.key + "': 'at' is negative (" + format_seconds(m.at) + "); a run starts at t = 0");
+      check_window(e.value, m.from, m.to, "metric '" + e.key + "'", diag_);
       if (const Node* s = e.value.find("target")) {
         if (!s->as_double(m.target)) diag_.error(s->mark(), "metric '" + e.key + "': 'target' must be a number (SI)");
       }
@@ -512,7 +534,26 @@ class Loader {
   bool resolve_one(PortRef& r) {
     for (int guard = 0; guard < 32; ++guard) {
       auto it = aliases_.find(r.port.empty() ? r.block : r.block + "." + r.port);
-      if (it == aliases_.end()) return true;
+      if (it == aliases_.end()) {
+        // A reference to an instance that is not one of its outputs: say so, rather than let the
+        // compiler call the instance an unknown block.
+        auto inst = instances_.find(r.block);
+        if (inst == instances_.end()) return true;
+        std::vector<std::string> outs;
+        if (const Node* o = inst->second->node->find("outputs"); o && o->is_map())
+          for (const auto& e : o->entries()) outs.push_back(e.key);
+        if (r.port.empty()) {
+          diag_.error(r.mark, "'" + r.block + "' is an instance of subsystem '" + inst->second->name + "' with " +
+                                  std::to_string(outs.size()) + " outputs; name one (" +
+                                  (outs.empty() ? std::string("it has none") : quoted_list(outs)) + ")");
+        } else {
+          std::string sug = closest_match(r.port, outs);
+          diag_.error(r.mark, "instance '" + r.block + "' of subsystem '" + inst->second->name + "' has no output '" +
+                                  r.port + "'" + (sug.empty() ? "" : "; did you mean '" + sug + "'?") + " (outputs: " +
+                                  (outs.empty() ? std::string("none") : quoted_list(outs, " and ")) + ")");
+        }
+        return false;
+      }
       SourceMark m = r.mark;
       r = it->second;
       r.mark = m;
@@ -531,6 +572,14 @@ class Loader {
   void resolve_aliases() {
     for (auto& b : out_.spec.blocks) for (auto& i : b.inputs) resolve_one(i.source);
     for (auto& b : out_.spec.modules) for (auto& i : b.inputs) resolve_one(i.source);
+    // Every output must lead to a signal even when nothing reads it: a pass-through subsystem
+    // wired to itself ({outputs: {y: $u}} with in: p.y) is a circle, not an empty diagram.
+    std::set<std::string> checked;  // "x" and "x.y" of a single-output instance share a target
+    for (const auto& [name, target] : aliases_) {
+      if (!checked.insert(target.str() + "@" + target.mark.str()).second) continue;
+      PortRef r = target;
+      resolve_one(r);
+    }
   }
 
   const Registry& reg_;
@@ -539,6 +588,7 @@ class Loader {
   std::string base_dir_;
   std::map<std::string, SubsystemDef> subsystems_;
   std::map<std::string, PortRef> aliases_;
+  std::map<std::string, const SubsystemDef*> instances_;  // instance name -> definition
   std::set<std::string> names_;
 };
 

@@ -10,6 +10,7 @@
 #include "plcrt/runtime/executor.hpp"
 #include "plcrt/runtime/probe.hpp"
 #include "plcrt/runtime/sim.hpp"
+#include "plcrt/runtime/units.hpp"
 
 namespace plcrt {
 namespace fs = std::filesystem;
@@ -34,9 +35,32 @@ bool number(const Node* n, double& out, Diagnostics& diag, const std::string& wh
   return true;
 }
 
+// A time in a test file: a run starts at t = 0, so a negative time cannot be meant.
 bool time_of(const Node* n, double& out, Diagnostics& diag, const std::string& what) {
   if (!n) return false;
-  return read_quantity(*n, "s", out, diag, what);
+  if (!read_quantity(*n, "s", out, diag, what)) return false;
+  if (out < 0) {
+    diag.error(n->mark(), what + ": " + n->text() + " is negative; a run starts at t = 0");
+    return false;
+  }
+  return true;
+}
+
+// A tolerance, band or error bound: a non-negative number.
+bool non_negative(const Node* n, double& out, Diagnostics& diag, const std::string& what) {
+  if (!number(n, out, diag, what)) return false;
+  if (out < 0) {
+    diag.error(n->mark(), what + " is negative (" + n->text() + "); expected a number >= 0");
+    return false;
+  }
+  return true;
+}
+
+// min <= max of a band assertion.
+void check_band(const Node& a, const AssertionSpec& as, Diagnostics& diag, const std::string& what) {
+  if (as.min && as.max && !(*as.min <= *as.max))
+    diag.error(a.find("max")->mark(), what + ": 'min' " + num(*as.min) + " is above 'max' " + num(*as.max) +
+                                          "; no value can pass (expected min <= max)");
 }
 
 }  // namespace
@@ -76,6 +100,10 @@ bool load_test_file(const std::string& path, TestFileSpec& out, Diagnostics& dia
     if (p.is_relative()) p = fs::path(path).parent_path() / p;
     out.diagram = p.lexically_normal().string();
     out.diagram_mark = d->mark();
+    std::error_code ec;
+    const auto st = fs::status(out.diagram, ec);
+    if (ec || !fs::exists(st)) diag.error(d->mark(), "the diagram '" + out.diagram + "' does not exist (the path is relative to this file)");
+    else if (!fs::is_regular_file(st)) diag.error(d->mark(), "the diagram '" + out.diagram + "' is not a file");
   }
   const Node* cases = root.find("cases");
   if (!cases || !cases->is_list() || cases->items().empty()) {
@@ -101,7 +129,10 @@ bool load_test_file(const std::string& path, TestFileSpec& out, Diagnostics& dia
     }
     if (const Node* n = c.find("duration")) {
       double v;
-      if (time_of(n, v, diag, "'duration'")) tc.duration = v;
+      if (time_of(n, v, diag, "'duration'")) {
+        if (!(v > 0)) diag.error(n->mark(), "'duration' must be positive, found " + n->text());
+        else tc.duration = v;
+      }
     }
     if (const Node* st = c.find("stimuli")) {
       if (!st->is_map()) diag.error(st->mark(), "'stimuli' must be a mapping signal -> {steps: [[t, v], ...]} or {linear: ...} or a number");
@@ -166,7 +197,7 @@ bool load_test_file(const std::string& path, TestFileSpec& out, Diagnostics& dia
           time_of(a.find("at"), as.t, diag, "'at'");
           if (!sig("signal")) diag.error(a.mark(), "an 'at' assertion needs 'signal'");
           if (!number(a.find("value"), as.value, diag, "'value'") && !a.find("value")) diag.error(a.mark(), "an 'at' assertion needs 'value'");
-          if (a.find("tol")) number(a.find("tol"), as.tol, diag, "'tol'");
+          if (a.find("tol")) non_negative(a.find("tol"), as.tol, diag, "'tol'");
         } else if (a.find("always")) {
           as.kind = AssertionSpec::Kind::Always;
           check_keys(a, {"always", "min", "max", "from", "to"}, "an 'always' assertion", diag);
@@ -176,6 +207,8 @@ bool load_test_file(const std::string& path, TestFileSpec& out, Diagnostics& dia
           if (!as.min && !as.max) diag.error(a.mark(), "an 'always' assertion needs 'min' and/or 'max'");
           if (a.find("from")) time_of(a.find("from"), as.from, diag, "'from'");
           if (a.find("to")) time_of(a.find("to"), as.to, diag, "'to'");
+          check_band(a, as, diag, "an 'always' assertion");
+          check_window(a, as.from, as.to, "an 'always' assertion", diag);
         } else if (a.find("eventually")) {
           as.kind = AssertionSpec::Kind::Eventually;
           check_keys(a, {"eventually", "min", "max", "by"}, "an 'eventually' assertion", diag);
@@ -183,13 +216,14 @@ bool load_test_file(const std::string& path, TestFileSpec& out, Diagnostics& dia
           opt("min", as.min);
           opt("max", as.max);
           if (!as.min && !as.max) diag.error(a.mark(), "an 'eventually' assertion needs 'min' and/or 'max'");
+          check_band(a, as, diag, "an 'eventually' assertion");
           if (a.find("by")) time_of(a.find("by"), as.by, diag, "'by'");
         } else if (a.find("settles")) {
           as.kind = AssertionSpec::Kind::Settles;
           check_keys(a, {"settles", "target", "band", "by"}, "a 'settles' assertion", diag);
           sig("settles");
           if (a.find("target")) number(a.find("target"), as.target, diag, "'target'");
-          if (!number(a.find("band"), as.band, diag, "'band'") && !a.find("band")) diag.error(a.mark(), "a 'settles' assertion needs 'band'");
+          if (!non_negative(a.find("band"), as.band, diag, "'band'") && !a.find("band")) diag.error(a.mark(), "a 'settles' assertion needs 'band'");
           if (!time_of(a.find("by"), as.by, diag, "'by'") && !a.find("by")) diag.error(a.mark(), "a 'settles' assertion needs 'by'");
         } else if (a.find("max_error")) {
           as.kind = AssertionSpec::Kind::MaxError;
@@ -197,7 +231,7 @@ bool load_test_file(const std::string& path, TestFileSpec& out, Diagnostics& dia
           sig("max_error");
           if (const Node* r = a.find("reference"); r && r->is_scalar()) as.reference = r->text();
           else diag.error(a.mark(), "a 'max_error' assertion needs 'reference' (a signal)");
-          if (!number(a.find("max"), as.max_error, diag, "'max'") && !a.find("max")) diag.error(a.mark(), "a 'max_error' assertion needs 'max'");
+          if (!non_negative(a.find("max"), as.max_error, diag, "'max'") && !a.find("max")) diag.error(a.mark(), "a 'max_error' assertion needs 'max'");
           if (a.find("from")) time_of(a.find("from"), as.from, diag, "'from'");
         } else if (a.find("metric")) {
           as.kind = AssertionSpec::Kind::Metric;
@@ -206,6 +240,7 @@ bool load_test_file(const std::string& path, TestFileSpec& out, Diagnostics& dia
           opt("min", as.min);
           opt("max", as.max);
           if (!as.min && !as.max) diag.error(a.mark(), "a 'metric' assertion needs 'min' and/or 'max'");
+          check_band(a, as, diag, "a 'metric' assertion");
         } else {
           diag.error(a.mark(), "unknown assertion; expected one of 'at', 'always', 'eventually', 'settles', 'max_error', 'metric'");
           continue;
@@ -308,7 +343,13 @@ bool run_test_case(const TestFileSpec& file, const TestCaseSpec& tc, const Regis
   if (diag.error_count() != before) return false;
 
   const double duration = tc.duration ? *tc.duration : doc.duration.value_or(1.0);
-  const auto n = scans_for(duration, d->base_period());
+  std::int64_t n = 1;
+  std::string err;
+  if (!whole_scans(duration, d->base_period(), kMaxRunScans, n, err)) {
+    diag.error(tc.mark, "test case '" + tc.name + "': the duration " + err);
+    return false;
+  }
+  if (n < 1 || tc.dry_run) n = 1;
   auto t0 = std::chrono::steady_clock::now();
   auto arena = ex.arena();
   SimResult sr = run_virtual(ex, n, stim, [&](double t) {

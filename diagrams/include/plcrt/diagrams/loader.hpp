@@ -52,6 +52,9 @@ std::unique_ptr<Diagram> build_diagram(const DiagramDoc& doc, const Registry& re
 // Reports every key of `map` that is not in `allowed`, with a suggestion and the choices.
 void check_keys(const Node& map, const std::vector<std::string>& allowed, const std::string& where, Diagnostics& diag);
 
+// Reports a time window of `map` ('from', 'to') that starts before t = 0 or ends before it starts.
+void check_window(const Node& map, double from, double to, const std::string& what, Diagnostics& diag);
+
 // Reads a duration or other quantity node against an SI unit; reports into diag.
 bool read_quantity(const Node& n, const std::string& unit, double& out, Diagnostics& diag, const std::string& what);
 

@@ -40,6 +40,8 @@ struct TestCaseSpec {
   SourceMark mark;
   std::vector<std::pair<std::string, Node>> overrides;
   std::optional<double> duration;
+  // `plcrt check`: everything is bound and the duration checked, then a single scan runs.
+  bool dry_run = false;
   std::vector<StimulusSpec> stimuli;
   std::vector<AssertionSpec> asserts;
 };
