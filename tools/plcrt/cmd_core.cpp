@@ -42,35 +42,7 @@ void make_parent(const std::string& path) {
   if (!parent.empty()) fs::create_directories(parent, ec);
 }
 
-bool write_file(Env& env, const std::string& path, const std::string& text) {
-  // Write to a temporary file next to the target, then rename: a crash never leaves a
-  // half-written file where the user's file was.
-  make_parent(path);
-  fs::path tmp = fs::path(path).string() + ".tmp" + std::to_string(getpid());
-  {
-    std::ofstream o(tmp, std::ios::binary);
-    if (!o) {
-      env.err << "error: cannot write '" << path << "'\n";
-      env.exit_code = 2;
-      return false;
-    }
-    o << text;
-    if (!o.flush()) {
-      env.err << "error: writing '" << path << "' failed\n";
-      env.exit_code = 2;
-      return false;
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    env.err << "error: cannot write '" << path << "': " << ec.message() << "\n";
-    fs::remove(tmp, ec);
-    env.exit_code = 2;
-    return false;
-  }
-  return true;
-}
+bool write_file(Env& env, const std::string& path, const std::string& text) { return write_output(env, path, text); }
 
 std::string tools_dir() {
   if (const char* e = std::getenv("PLCRT_TOOLS_DIR")) return e;
@@ -112,7 +84,7 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 
 struct SimOpts {
   std::string file;
-  double duration = -1;
+  std::string duration;  // empty: the diagram's duration, else 1 s
   std::string trace, signals, metrics_json, plot;
   std::vector<std::string> sets;
   bool quiet = false;
@@ -123,8 +95,16 @@ int do_sim(Env& env, const SimOpts& o) {
   auto d = load_and_compile(env, o.file, o.sets, doc);
   if (!d) return 2;
   Executor ex(*d);
-  double duration = o.duration > 0 ? o.duration : doc.duration.value_or(1.0);
-  const auto n = scans_for(duration, d->base_period());
+  std::int64_t n = 0;
+  std::string err;
+  if (!o.duration.empty()) {
+    if (!parse_run_length("--duration", o.duration, d->base_period(), n, err)) {
+      env.err << "error: " << err << "\n";
+      return env.exit_code = 2;
+    }
+  } else {
+    n = scans_for(doc.duration.value_or(1.0), d->base_period());  // checked by the loader
+  }
   std::vector<std::pair<std::string, int>> cols;
   const bool want_trace = !o.trace.empty() || !o.plot.empty();
   if (want_trace && !trace_columns(env, *d, doc, o.signals, cols)) return env.exit_code = 2;
@@ -136,18 +116,18 @@ int do_sim(Env& env, const SimOpts& o) {
     return env.exit_code = 2;
   }
   std::string trace_path = o.trace;
-  // --plot without --trace: the trace is a temporary file next to the plot, removed afterwards.
+  // --plot without --trace: the trace is a temporary file next to the plot, removed afterwards
+  // (also when a signal ends the run).
   const bool temp_trace = trace_path.empty() && !o.plot.empty();
   if (temp_trace) trace_path = o.plot + ".trace" + std::to_string(getpid()) + ".csv";
-  std::ofstream trace;
-  std::string trace_tmp;
+  std::unique_ptr<TempFileGuard> temp_guard;
+  if (temp_trace) temp_guard = std::make_unique<TempFileGuard>(trace_path);
+  OutputFile trace_file;
+  std::ostream& trace = trace_file.stream();
   if (want_trace) {
-    make_parent(trace_path);
     if (!o.plot.empty()) make_parent(o.plot);
-    trace_tmp = trace_path + ".tmp" + std::to_string(getpid());
-    trace.open(trace_tmp, std::ios::binary);
-    if (!trace) {
-      env.err << "error: cannot write trace '" << trace_path << "'\n";
+    if (!trace_file.open(trace_path, err)) {
+      env.err << "error: trace: " << err << "\n";
       return env.exit_code = 2;
     }
     trace << "t";
@@ -179,14 +159,9 @@ int do_sim(Env& env, const SimOpts& o) {
   });
   if (progress) env.err << "\r" << std::string(60, ' ') << "\r";
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (want_trace) {
-    trace.close();
-    std::error_code ec;
-    fs::rename(trace_tmp, trace_path, ec);
-    if (ec) {
-      env.err << "error: cannot write trace '" << trace_path << "': " << ec.message() << "\n";
-      return env.exit_code = 2;
-    }
+  if (want_trace && !trace_file.commit(err)) {
+    env.err << "error: trace: " << err << "\n";
+    return env.exit_code = 2;
   }
   ojson mj = ojson::object();
   for (auto& p : probes) mj[p.spec().name] = json_number(p.value());
@@ -207,10 +182,7 @@ int do_sim(Env& env, const SimOpts& o) {
               << trace_path << "\n";
       return env.exit_code = 2;
     }
-    if (temp_trace) {
-      std::error_code ec;
-      fs::remove(trace_path, ec);
-    }
+    temp_guard.reset();  // removes the temporary trace
     if (!o.quiet) env.out << "  plot " << o.plot << "\n";
   }
   if (r.faulted) {
@@ -254,7 +226,7 @@ void add_core_commands(CLI::App& app, Env& env) {
           bool ok = load_test_file(f, tf, diag);
           if (ok) {
             for (auto tc : tf.cases) {
-              tc.duration = 0.0;
+              tc.dry_run = true;
               CaseResult r;
               ok = run_test_case(tf, tc, env.registry, &standard_io(), r, diag) && ok;
             }
@@ -271,6 +243,17 @@ void add_core_commands(CLI::App& app, Env& env) {
         env.exit_code = 0;
         auto d = load_and_compile(env, f, {}, doc);
         if (!d) { worst = 2; continue; }
+        // The metrics are bound as `sim` binds them, so what `sim` refuses `check` refuses.
+        {
+          Diagnostics md;
+          for (const auto& m : doc.metrics) MetricProbe().bind(*d, m, md);
+          if (md.has_errors()) {
+            print_diagnostics(env, md);
+            env.err << f << ": " << md.error_count() << " error" << (md.error_count() == 1 ? "" : "s") << "\n";
+            worst = 2;
+            continue;
+          }
+        }
         env.out << f << ": ok (" << d->blocks().size() - d->modules().size() << " blocks, " << d->modules().size()
                 << " I/O modules, " << d->signals().size() << " signals, period " << fmt(d->base_period()) << " s)\n";
       }
@@ -353,12 +336,11 @@ void add_core_commands(CLI::App& app, Env& env) {
         env.exit_code = 2;
         return;
       }
-      std::string tmp = *out + ".dot.tmp";
+      std::string tmp = *out + ".dot.tmp" + std::to_string(getpid());
+      TempFileGuard guard(tmp);  // removed on every exit path, a signal included
       if (!write_file(env, tmp, dot)) return;
       std::string cmd = "dot -T" + ext.substr(1) + " '" + tmp + "' -o '" + *out + "'";
       int rc = std::system(cmd.c_str());
-      std::error_code ec;
-      fs::remove(tmp, ec);
       if (rc != 0) {
         env.err << "error: Graphviz failed to render " << *out << "\n";
         env.exit_code = 2;
@@ -446,7 +428,7 @@ void add_core_commands(CLI::App& app, Env& env) {
     auto* c = app.add_subcommand("sim", "Run a diagram on the virtual clock (as fast as possible, bit-identical reruns)");
     auto o = std::make_shared<SimOpts>();
     c->add_option("file", o->file, "diagram file")->required();
-    c->add_option("--duration", o->duration, "simulated time [s] (default: the diagram's duration, else 1 s)");
+    c->add_option("--duration", o->duration, "simulated time, e.g. 2 or '500 ms' (default: the diagram's duration, else 1 s)");
     c->add_option("--trace", o->trace, "write a CSV trace: t,<block>.<port>... one row per base scan");
     c->add_option("--signals", o->signals, "comma-separated signals for the trace (default: all)");
     c->add_option("--set", o->sets, "override a parameter: block.param=value (repeatable)");
@@ -510,11 +492,13 @@ void add_core_commands(CLI::App& app, Env& env) {
         xml << " <testsuite name=\"" << xml_escape(f) << "\" tests=\"" << fp + ff << "\" failures=\"" << ff << "\">\n"
             << cases.str() << " </testsuite>\n";
       }
+      bool junit_ok = true;
       if (!junit->empty())
-        write_file(env, *junit, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites tests=\"" + std::to_string(passed + failed) +
+        junit_ok = write_file(env, *junit, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites tests=\"" + std::to_string(passed + failed) +
                                     "\" failures=\"" + std::to_string(failed) + "\">\n" + xml.str() + "</testsuites>\n");
       env.out << passed << " passed, " << failed << " failed\n";
-      env.exit_code = bad_input ? 2 : failed > 0 ? 1 : 0;
+      // A report that could not be written is a failure a CI must see, not a warning.
+      env.exit_code = bad_input || !junit_ok ? 2 : failed > 0 ? 1 : 0;
     });
   }
   // run

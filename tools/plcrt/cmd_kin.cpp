@@ -11,8 +11,10 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "common.hpp"
 #include "plcrt/blocks/math/delta_kinematics.hpp"
 #include "plcrt/blocks/math/trajectory.hpp"  // splitmix64
+#include "plcrt/diagrams/yaml_reader.hpp"
 
 namespace plcrt::cli {
 namespace {
@@ -27,65 +29,26 @@ struct KinArgs {
   unsigned long long seed = 1;
 };
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return {};
-  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
-}
-
-// Points as CSV, three numbers per row; a first row that is not numeric is taken as a header.
-// Blank lines and '#' comments are skipped.
+// Points as CSV, three numbers per row, through the one CSV reader (plcrt/diagrams/yaml_reader.hpp):
+// a directory, a binary file, a non-finite cell and an empty file are errors with file:line:col.
 bool read_points(const std::string& path, std::vector<Vec3>& pts, std::vector<int>& lines, std::string& err) {
-  std::ifstream in(path);
-  if (!in) {
-    err = path + ": error: cannot read the file (" + std::string(std::strerror(errno)) + "); expected CSV with three numbers per row";
-    return false;
-  }
-  std::string line;
-  int lineno = 0;
-  bool first = true;
-  while (std::getline(in, line)) {
-    ++lineno;
-    const std::string t = trim(line);
-    if (t.empty() || t[0] == '#') continue;
-    std::vector<double> row;
-    std::size_t pos = 0;
-    bool numeric = true;
-    std::string bad;
-    std::size_t bad_col = 1;
-    while (true) {
-      const std::size_t comma = line.find(',', pos);
-      const std::string v = trim(line.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos));
-      char* end = nullptr;
-      const double d = std::strtod(v.c_str(), &end);
-      if (v.empty() || end != v.c_str() + v.size() || !std::isfinite(d)) {
-        if (numeric) {
-          bad = v;
-          bad_col = pos + 1;
-        }
-        numeric = false;
+  Diagnostics diag;
+  CsvTable t;
+  if (read_csv_table(path, t, diag)) {
+    for (std::size_t i = 0; i < t.rows.size(); ++i) {
+      if (t.rows[i].size() != 3) {
+        diag.error(SourceMark{std::make_shared<const std::string>(path), t.lines[i], 1},
+                   "row has " + std::to_string(t.rows[i].size()) + " values; expected 3");
+        break;
       }
-      row.push_back(d);
-      if (comma == std::string::npos) break;
-      pos = comma + 1;
+      pts.push_back({t.rows[i][0], t.rows[i][1], t.rows[i][2]});
+      lines.push_back(t.lines[i]);
     }
-    if (!numeric && first) {  // a header such as "x,y,z"
-      first = false;
-      continue;
-    }
-    first = false;
-    if (!numeric) {
-      err = fmt::format("{}:{}:{}: error: expected a finite number, found '{}'", path, lineno, bad_col, bad);
-      return false;
-    }
-    if (row.size() != 3) {
-      err = fmt::format("{}:{}:1: error: row has {} values; expected 3", path, lineno, row.size());
-      return false;
-    }
-    pts.push_back({row[0], row[1], row[2]});
-    lines.push_back(lineno);
   }
-  return true;
+  if (!diag.has_errors()) return true;
+  err = diag.str();
+  if (!err.empty() && err.back() == '\n') err.pop_back();
+  return false;
 }
 
 bool geometry(const KinArgs& a, math::DeltaGeometry& g, Env& env) {
@@ -95,10 +58,11 @@ bool geometry(const KinArgs& a, math::DeltaGeometry& g, Env& env) {
     env.err << "error: " << m << "\n";
     ok = false;
   };
-  if (!(g.r > 0)) bad(fmt::format("--r {} is not a length; expected a positive number of metres", g.r));
-  if (!(g.l > 0)) bad(fmt::format("--l {} is not a length; expected a positive number of metres", g.l));
-  if (!(g.q_min >= 0)) bad(fmt::format("--qmin {}; expected a number of metres >= 0", g.q_min));
-  if (!(g.q_max > g.q_min)) bad(fmt::format("--qmax {} is not above --qmin {}; expected qmin < qmax", g.q_max, g.q_min));
+  if (!(g.r > 0) || !std::isfinite(g.r)) bad(fmt::format("--r {} is not a length; expected a positive number of metres", g.r));
+  if (!(g.l > 0) || !std::isfinite(g.l)) bad(fmt::format("--l {} is not a length; expected a positive number of metres", g.l));
+  if (!(g.q_min >= 0) || !std::isfinite(g.q_min)) bad(fmt::format("--qmin {}; expected a finite number of metres >= 0", g.q_min));
+  if (!std::isfinite(g.q_max)) bad(fmt::format("--qmax {}; expected a finite number of metres", g.q_max));
+  else if (!(g.q_max > g.q_min)) bad(fmt::format("--qmax {} is not above --qmin {}; expected qmin < qmax", g.q_max, g.q_min));
   return ok;
 }
 
@@ -130,6 +94,14 @@ void run_op(Op op, const KinArgs& a, Env& env) {
                              a.values.size(), op == Op::Fk ? "Q1 Q2 Q3" : "X Y Z");
       env.exit_code = 2;
       return;
+    }
+    for (double v : a.values) {
+      if (!std::isfinite(v)) {
+        env.err << fmt::format("error: coordinate {} is not a finite number; expected three finite numbers ({})\n", v,
+                               op == Op::Fk ? "Q1 Q2 Q3 in metres" : "X Y Z in metres");
+        env.exit_code = 2;
+        return;
+      }
     }
     pts.push_back({a.values[0], a.values[1], a.values[2]});
   }
@@ -196,17 +168,20 @@ void run_workspace(const KinArgs& a, Env& env) {
     env.exit_code = 2;
     return;
   }
-  if (a.samples < 1) {
-    env.err << fmt::format("error: --samples {}; expected at least 1\n", a.samples);
+  constexpr long long kMaxSamples = 100'000'000;  // about a minute of CPU and 7 GB of CSV
+  if (a.samples < 1 || a.samples > kMaxSamples) {
+    env.err << fmt::format("error: --samples {}; expected 1 to {}\n", a.samples, kMaxSamples);
     env.exit_code = 2;
     return;
   }
-  std::ofstream o(a.output);
-  if (!o) {
-    env.err << a.output << ": error: cannot write the file (" << std::strerror(errno) << ")\n";
+  OutputFile file;
+  std::string ferr;
+  if (!file.open(a.output, ferr)) {
+    env.err << "error: " << ferr << "\n";
     env.exit_code = 2;
     return;
   }
+  std::ostream& o = file.stream();
   const double w = std::max(g.q_max - g.r, g.l + g.r - g.q_min);
   std::uint64_t st = a.seed;
   auto uni = [&] { return static_cast<double>(math::splitmix64(st) >> 11) * 0x1.0p-53; };
@@ -224,6 +199,11 @@ void run_workspace(const KinArgs& a, Env& env) {
     min_ik = std::min(min_ik, m.ik);
     min_fk = std::min(min_fk, m.fk);
     o << fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", p[0], p[1], p[2], q[0], q[1], q[2]);
+  }
+  if (!file.commit(ferr)) {
+    env.err << "error: " << ferr << "\n";
+    env.exit_code = 2;
+    return;
   }
   const double box = 4 * w * w * g.l;
   const double frac = static_cast<double>(accepted) / static_cast<double>(a.samples);

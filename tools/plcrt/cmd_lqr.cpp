@@ -2,6 +2,7 @@
 // plcrt/blocks/math/riccati.hpp (SLICOT SB02OD) — the same code the lqr.gain block runs.
 #include <cerrno>
 #include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -13,65 +14,37 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "plcrt/diagrams/yaml_reader.hpp"
 #include "plcrt/blocks/math/riccati.hpp"
 
 namespace plcrt::cli {
 namespace {
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return {};
-  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
-}
 
-// One matrix row per line, values separated by commas; blank lines and lines starting with '#'
-// are skipped. Every error names file:line:col, what was found and what was expected.
+// One matrix row per line, values separated by commas, through the one CSV reader
+// (plcrt/diagrams/yaml_reader.hpp): blank and '#' lines skipped, finite numbers only, a directory
+// or binary file refused, every error at file:line:col. A matrix has no header line.
 bool read_csv_matrix(const std::string& path, Eigen::MatrixXd& out, std::string& err) {
-  std::ifstream in(path);
-  if (!in) {
-    err = path + ": error: cannot read the file (" + std::string(std::strerror(errno)) + "); expected a CSV matrix";
+  Diagnostics diag;
+  CsvTable t;
+  auto file = std::make_shared<const std::string>(path);
+  if (read_csv_table(path, t, diag)) {
+    if (!t.header.empty())
+      diag.error(SourceMark{file, t.header_line, 1}, "expected a matrix row of finite numbers, found '" + t.header.front() + "'");
+    for (std::size_t r = 1; r < t.rows.size() && !diag.has_errors(); ++r)
+      if (t.rows[r].size() != t.rows[0].size())
+        diag.error(SourceMark{file, t.lines[r], 1}, fmt::format("row has {} values; expected {} like the first row (line {})",
+                                                               t.rows[r].size(), t.rows[0].size(), t.lines[0]));
+  }
+  if (diag.has_errors()) {
+    err = diag.str();
+    if (!err.empty() && err.back() == '\n') err.pop_back();
     return false;
   }
-  std::vector<std::vector<double>> rows;
-  std::string line;
-  int lineno = 0, first_line = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    const std::string t = trim(line);
-    if (t.empty() || t[0] == '#') continue;
-    std::vector<double> row;
-    std::size_t pos = 0;
-    while (true) {
-      const std::size_t comma = line.find(',', pos);
-      const std::string cell = line.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-      const std::string v = trim(cell);
-      const std::size_t col = pos + (cell.find_first_not_of(" \t") == std::string::npos ? 0 : cell.find_first_not_of(" \t")) + 1;
-      char* end = nullptr;
-      const double d = std::strtod(v.c_str(), &end);
-      if (v.empty() || end != v.c_str() + v.size() || !std::isfinite(d)) {
-        err = fmt::format("{}:{}:{}: error: expected a finite number, found '{}'", path, lineno, col, v);
-        return false;
-      }
-      row.push_back(d);
-      if (comma == std::string::npos) break;
-      pos = comma + 1;
-    }
-    if (!rows.empty() && row.size() != rows[0].size()) {
-      err = fmt::format("{}:{}:1: error: row has {} values; expected {} like the first row (line {})", path, lineno,
-                        row.size(), rows[0].size(), first_line);
-      return false;
-    }
-    if (rows.empty()) first_line = lineno;
-    rows.push_back(std::move(row));
-  }
-  if (rows.empty()) {
-    err = path + ":1:1: error: no matrix rows found; expected one matrix row per line, values separated by commas";
-    return false;
-  }
-  out.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(rows[0].size()));
-  for (std::size_t r = 0; r < rows.size(); ++r)
-    for (std::size_t c = 0; c < rows[r].size(); ++c)
-      out(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = rows[r][c];
+  out.resize(static_cast<Eigen::Index>(t.rows.size()), static_cast<Eigen::Index>(t.rows[0].size()));
+  for (std::size_t r = 0; r < t.rows.size(); ++r)
+    for (std::size_t c = 0; c < t.rows[r].size(); ++c)
+      out(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = t.rows[r][c];
   return true;
 }
 
@@ -97,6 +70,7 @@ void print_matrix(std::ostream& o, const std::string& name, const Eigen::MatrixX
 struct LqrArgs {
   std::string a, b, q, r, n;
   double dt = 0;
+  bool dt_given = false;
   bool json = false;
 };
 
@@ -115,8 +89,9 @@ void run_lqr(const LqrArgs& args, Env& env) {
     env.err << err << "\n";
     ok = false;
   }
-  if (args.dt < 0 || !std::isfinite(args.dt)) {
-    env.err << fmt::format("error: --dt {} is not a sample time; expected a positive number of seconds\n", args.dt);
+  if (args.dt_given && !(args.dt > 0 && std::isfinite(args.dt))) {
+    env.err << fmt::format("error: --dt {} is not a sample time; expected a positive number of seconds (omit --dt "
+                           "for the continuous problem)\n", args.dt);
     ok = false;
   }
   if (!ok) {
@@ -135,9 +110,29 @@ void run_lqr(const LqrArgs& args, Env& env) {
   auto shape = math::check_lqr_shape(p);
   math::RiccatiDomain dom = math::RiccatiDomain::Continuous;
   Eigen::MatrixXd Ac = p.A, Bc = p.B;
-  if (shape.empty() && args.dt > 0) {
+  if (shape.empty() && args.dt_given) {
     dom = math::RiccatiDomain::Discrete;
+    // exp(A dt) keeps a mode with eigenvalue l only while |Re l| dt stays inside the range of
+    // doubles (e^-745 underflows, e^709 overflows). A sample time past that for every mode (a
+    // stable A with --dt 1e300) leaves A_d = 0 and the DARE "solves" it with K = 0; a fast mode
+    // that decays within one sample is legitimate, so only the slowest mode is judged.
+    Eigen::EigenSolver<Eigen::MatrixXd> es(Ac, false);
+    double slowest = std::numeric_limits<double>::infinity(), fastest_growth = 0;
+    for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
+      const double re = es.eigenvalues()(i).real();
+      slowest = std::min(slowest, std::abs(re));
+      fastest_growth = std::max(fastest_growth, re);
+    }
     math::discretize_zoh(Ac, Bc, args.dt, p.A, p.B);
+    if (!(slowest * args.dt <= 700) || !(fastest_growth * args.dt <= 700) || !p.A.allFinite() || !p.B.allFinite()) {
+      env.err << fmt::format("{}: error: --dt {} s: exp(A dt) leaves the range of doubles (the slowest mode of A has "
+                             "|Re l| = {:.3g} 1/s, the fastest growth {:.3g} 1/s; |Re l| dt must stay below 700), so "
+                             "the sampled model has lost the dynamics; expected a sample time below {:.3g} s\n",
+                             args.a, args.dt, slowest, fastest_growth,
+                             700 / std::max(slowest, fastest_growth));
+      env.exit_code = 2;
+      return;
+    }
   }
   math::RiccatiSolution sol;
   std::vector<math::RiccatiIssue> issues = shape;
@@ -153,7 +148,7 @@ void run_lqr(const LqrArgs& args, Env& env) {
   if (args.json) {
     nlohmann::json j;
     j["domain"] = dom == math::RiccatiDomain::Continuous ? "continuous" : "discrete";
-    j["dt"] = args.dt > 0 ? nlohmann::json(args.dt) : nlohmann::json(nullptr);
+    j["dt"] = args.dt_given ? nlohmann::json(args.dt) : nlohmann::json(nullptr);
     j["K"] = rows_json(sol.K);
     j["P"] = rows_json(sol.P);
     nlohmann::json ev = nlohmann::json::array();
@@ -161,14 +156,14 @@ void run_lqr(const LqrArgs& args, Env& env) {
       ev.push_back(nlohmann::json::array({sol.closed_loop(i).real(), sol.closed_loop(i).imag()}));
     j["eigenvalues"] = ev;
     j["residual"] = sol.residual;
-    if (args.dt > 0) {
+    if (args.dt_given) {
       j["A_d"] = rows_json(p.A);
       j["B_d"] = rows_json(p.B);
     }
     env.out << j.dump(2) << "\n";
     return;
   }
-  if (args.dt > 0) {
+  if (args.dt_given) {
     env.out << fmt::format("discrete: A, B discretised by zero-order hold over dt = {:.17g} s; DARE\n", args.dt);
     print_matrix(env.out, "A_d", p.A);
     print_matrix(env.out, "B_d", p.B);
@@ -202,7 +197,8 @@ void add_lqr_commands(CLI::App& app, Env& env) {
   c->add_option("--Q", args->q, "state weight Q (n x n, symmetric PSD), CSV")->required();
   c->add_option("--R", args->r, "input weight R (m x m, symmetric PD), CSV")->required();
   c->add_option("--N", args->n, "cross weight N (n x m), CSV");
-  c->add_option("--dt", args->dt, "sample time [s]: discretise A, B by zero-order hold and solve the DARE");
+  c->add_option("--dt", args->dt, "sample time [s]: discretise A, B by zero-order hold and solve the DARE")
+      ->each([args](const std::string&) { args->dt_given = true; });
   c->add_flag("--json", args->json, "print JSON");
   c->callback([args, &env] { run_lqr(*args, env); });
 }

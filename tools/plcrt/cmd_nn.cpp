@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "common.hpp"
 #include "plcrt/blocks/math/lm_train.hpp"
 #include "plcrt/diagrams/yaml_reader.hpp"
 
@@ -37,77 +38,35 @@ std::string trim(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
-// Samples CSV: one sample per line, `n_in` input columns then `n_out` target columns, separated by
-// commas; blank lines and lines starting with '#' are skipped; the first data line may be a header
-// (any field not a number). Every malformed line is reported with file:line:col.
+// Samples CSV: one sample per line, `n_in` input columns then `n_out` target columns, through the
+// one CSV reader (plcrt/diagrams/yaml_reader.hpp: header, comments, finite numbers, file:line:col).
 bool read_samples(const std::string& path, int n_in, int n_out, Eigen::MatrixXd& X, Eigen::MatrixXd& T,
                   Diagnostics& diag) {
-  std::string text;
-  if (!read_text_file(path, text, diag)) return false;
+  CsvTable t;
+  if (!read_csv_table(path, t, diag)) return false;
   auto file = std::make_shared<const std::string>(path);
   const int cols = n_in + n_out;
-  std::vector<std::vector<double>> rows;
-  std::istringstream in(text);
-  std::string line;
-  int ln = 0;
-  bool first = true;
-  while (std::getline(in, line)) {
-    ++ln;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::string t = trim(line);
-    if (t.empty() || t[0] == '#') continue;
-    std::vector<std::string> fields;
-    std::vector<int> starts;
-    std::size_t pos = 0;
-    while (true) {
-      const std::size_t c = line.find(',', pos);
-      starts.push_back(static_cast<int>(pos) + 1);
-      fields.push_back(trim(line.substr(pos, c == std::string::npos ? std::string::npos : c - pos)));
-      if (c == std::string::npos) break;
-      pos = c + 1;
-    }
-    std::vector<double> vals(fields.size());
-    int bad = -1;
-    for (std::size_t i = 0; i < fields.size(); ++i) {
-      if (!parse_number(fields[i], vals[i])) {
-        bad = static_cast<int>(i);
-        break;
-      }
-    }
-    if (bad >= 0 && first) {  // a header line
-      first = false;
-      if (static_cast<int>(fields.size()) != cols)
-        diag.error(SourceMark{file, ln, 1}, "header has " + std::to_string(fields.size()) + " columns; expected " +
-                                                std::to_string(cols) + " (" + std::to_string(n_in) + " inputs then " +
-                                                std::to_string(n_out) + " targets, from --layers)");
-      continue;
-    }
-    first = false;
-    if (bad >= 0) {
-      diag.error(SourceMark{file, ln, starts[static_cast<std::size_t>(bad)]},
-                 "column " + std::to_string(bad + 1) + ": found '" + fields[static_cast<std::size_t>(bad)] +
-                     "'; expected a finite number");
-      continue;
-    }
-    if (static_cast<int>(fields.size()) != cols) {
-      diag.error(SourceMark{file, ln, 1}, "found " + std::to_string(fields.size()) + " columns; expected " +
-                                              std::to_string(cols) + " (" + std::to_string(n_in) + " inputs then " +
-                                              std::to_string(n_out) + " targets, from --layers)");
-      continue;
-    }
-    rows.push_back(std::move(vals));
-  }
+  auto expected = [&] {
+    return "expected " + std::to_string(cols) + " (" + std::to_string(n_in) + " inputs then " + std::to_string(n_out) +
+           " targets, from --layers)";
+  };
+  if (!t.header.empty() && static_cast<int>(t.header.size()) != cols)
+    diag.error(SourceMark{file, t.header_line, 1},
+               "header has " + std::to_string(t.header.size()) + " columns; " + expected());
+  for (std::size_t r = 0; r < t.rows.size(); ++r)
+    if (static_cast<int>(t.rows[r].size()) != cols)
+      diag.error(SourceMark{file, t.lines[r], 1}, "found " + std::to_string(t.rows[r].size()) + " columns; " + expected());
   if (diag.has_errors()) return false;
-  if (rows.size() < 2) {
-    diag.error(SourceMark{file, ln, 0}, "found " + std::to_string(rows.size()) +
-                                            " samples; expected at least 2 (one line per sample)");
+  if (t.rows.size() < 2) {
+    diag.error(SourceMark{file, t.lines.back(), 0}, "found " + std::to_string(t.rows.size()) +
+                                                        " samples; expected at least 2 (one line per sample)");
     return false;
   }
-  const auto N = static_cast<Eigen::Index>(rows.size());
+  const auto N = static_cast<Eigen::Index>(t.rows.size());
   X.resize(n_in, N);
   T.resize(n_out, N);
   for (Eigen::Index s = 0; s < N; ++s) {
-    const auto& r = rows[static_cast<std::size_t>(s)];
+    const auto& r = t.rows[static_cast<std::size_t>(s)];
     for (int i = 0; i < n_in; ++i) X(i, s) = r[static_cast<std::size_t>(i)];
     for (int o = 0; o < n_out; ++o) T(o, s) = r[static_cast<std::size_t>(n_in + o)];
   }
@@ -151,6 +110,10 @@ int run_train(const TrainArgs& a, Env& env) {
   }
   opt.split = a.split;
   opt.seed = a.seed;
+  if (a.epochs < 0 || a.epochs > 1'000'000) {
+    env.err << "plcrt nn train: --epochs " << a.epochs << "; expected 0 to 1000000\n";
+    return 2;
+  }
   opt.max_epochs = a.epochs;
   opt.patience = a.patience;
   opt.goal = a.goal;
@@ -178,17 +141,15 @@ int run_train(const TrainArgs& a, Env& env) {
           std::to_string(r.best_epoch) + " (" + r.stop_reason + ")",
       "RMSE train " + fmt(r.train_rmse) + " (" + std::to_string(r.train_index.size()) + " samples), test " +
           fmt(r.test_rmse) + " (" + std::to_string(r.test_index.size()) + " samples)"};
-  {
-    std::ofstream f(a.out, std::ios::binary);
-    f << nn::mlp_to_yaml(r.net, header);
-    f.close();
-    if (!f) {
-      env.err << "plcrt nn train: could not write '" << a.out << "'\n";
+  if (!write_output(env, a.out, nn::mlp_to_yaml(r.net, header))) return 2;
+  if (!a.predictions.empty()) {
+    OutputFile out;
+    std::string ferr;
+    if (!out.open(a.predictions, ferr)) {
+      env.err << "plcrt nn train: " << ferr << "\n";
       return 2;
     }
-  }
-  if (!a.predictions.empty()) {
-    std::ofstream f(a.predictions, std::ios::binary);
+    std::ostream& f = out.stream();
     f << "sample,set";
     for (int o = 0; o < r.net.outputs(); ++o) f << ",y" << o + 1;
     f << "\n";
@@ -204,9 +165,8 @@ int run_train(const TrainArgs& a, Env& env) {
       }
       f << "\n";
     }
-    f.close();
-    if (!f) {
-      env.err << "plcrt nn train: could not write '" << a.predictions << "'\n";
+    if (!out.commit(ferr)) {
+      env.err << "plcrt nn train: " << ferr << "\n";
       return 2;
     }
   }

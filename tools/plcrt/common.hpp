@@ -1,6 +1,8 @@
 #pragma once
 // Shared pieces of the core commands: loading a diagram with overrides, reporting diagnostics,
 // and the generators (block reference, JSON Schema, Graphviz) that tests call directly.
+#include <cstdint>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,6 +20,54 @@ const IoRegistry& standard_io();
 std::unique_ptr<Diagram> load_and_compile(Env& env, const std::string& path, const std::vector<std::string>& sets,
                                           DiagramDoc& doc);
 void print_diagnostics(Env& env, const Diagnostics& diag);
+
+// An output file of a command. A regular file (or a new one) is written to a temporary file
+// beside it and renamed over it by commit(), so an interrupted write never leaves half a file
+// where the user's file was; a symbolic link is followed and its target replaced, the link kept.
+// Anything else that exists (a character or block device such as /dev/null or a terminal, a
+// FIFO) is written through in place: renaming over it would replace the device with a regular
+// file. The temporary is removed on every exit path: commit, destruction without commit (an
+// error, an exception), and SIGINT, SIGTERM, SIGHUP or SIGQUIT while it exists.
+class OutputFile {
+ public:
+  OutputFile() = default;
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+  ~OutputFile();
+  // Opens `path` for writing; false with a message in `error` ("cannot write 'x': ...").
+  bool open(const std::string& path, std::string& error);
+  std::ostream& stream() { return out_; }
+  // Flushes, closes and (for a regular file) renames into place; false with a message.
+  bool commit(std::string& error);
+  const std::string& path() const { return path_; }
+  const std::string& temp_path() const { return tmp_; }  // empty when written through
+
+ private:
+  std::string path_, target_, tmp_;
+  std::ofstream out_;
+  int slot_ = -1;
+};
+
+// Removes `path` if the process is killed by SIGINT/SIGTERM/SIGHUP/SIGQUIT before release.
+class TempFileGuard {
+ public:
+  explicit TempFileGuard(const std::string& path);
+  TempFileGuard(const TempFileGuard&) = delete;
+  TempFileGuard& operator=(const TempFileGuard&) = delete;
+  ~TempFileGuard();  // removes the file
+
+ private:
+  std::string path_;
+  int slot_ = -1;
+};
+
+// Writes a whole output file through OutputFile; prints the error and sets exit code 2.
+bool write_output(Env& env, const std::string& path, const std::string& text);
+
+// A run length given on the command line ("2", "2 s", "500 ms") as a number of scans of
+// `period`: finite, at least one scan, at most kMaxRunScans. `flag` names the option in messages.
+bool parse_run_length(const std::string& flag, const std::string& text, double period, std::int64_t& scans,
+                      std::string& error);
 
 // Block reference from the registry: one type, or all; Markdown or plain text.
 std::string block_reference(const Registry& reg, const std::string& type, bool markdown);

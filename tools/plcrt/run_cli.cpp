@@ -1,6 +1,7 @@
 #include <unistd.h>
 
 #include <iostream>
+#include <new>
 
 #include "cli.hpp"
 #include "plcrt/blocks/standard.hpp"
@@ -26,6 +27,10 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     // --help and --version exit 0; usage errors exit 2.
     int code = app.exit(e, out, err);
     return code == 0 ? 0 : 2;
+  } catch (const std::bad_alloc&) {
+    // Sizes are bounded where they are read; this is the last line, in the user's words.
+    err << "error: out of memory: the input needs more memory than this machine has\n";
+    return 2;
   } catch (const std::exception& e) {
     // Nothing should get here (errors are diagnostics), but a crash is never the answer.
     err << "error: internal: " << e.what() << "\n";

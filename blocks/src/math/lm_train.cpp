@@ -164,6 +164,13 @@ double mse(const Eigen::VectorXd& e) { return e.size() ? e.squaredNorm() / stati
 
 }  // namespace
 
+namespace {
+// 4000 weights: J'J is 128 MB and one epoch's Cholesky 2e10 flops, minutes at most.
+constexpr long long kMaxLmParameters = 4000;
+// 5e7 Jacobian entries: 400 MB.
+constexpr long long kMaxLmJacobian = 50'000'000;
+}  // namespace
+
 bool train_lm(const Eigen::MatrixXd& X, const Eigen::MatrixXd& T, const TrainOptions& opt, TrainResult& out,
               std::string& error) {
   out = TrainResult();
@@ -187,6 +194,27 @@ bool train_lm(const Eigen::MatrixXd& X, const Eigen::MatrixXd& T, const TrainOpt
   if (X.cols() != T.cols()) {
     error = "inputs and targets have different sample counts";
     return false;
+  }
+  {
+    // Levenberg-Marquardt holds the Jacobian (outputs * samples) x P and J'J, P x P, where P is
+    // the number of weights and biases (Hagan & Menhaj 1994): both are bounded before anything
+    // is allocated, so a large net is refused with its sizes, not ended by std::bad_alloc.
+    double P = 0;
+    for (std::size_t l = 1; l < opt.sizes.size(); ++l)
+      P += static_cast<double>(opt.sizes[l]) * (static_cast<double>(opt.sizes[l - 1]) + 1.0);
+    const double rows = static_cast<double>(T.rows()) * static_cast<double>(X.cols());
+    if (P > static_cast<double>(kMaxLmParameters)) {
+      error = "the layers have " + std::to_string(static_cast<long long>(P)) + " weights and biases; Levenberg-Marquardt "
+              "solves a P x P system each epoch and accepts at most " + std::to_string(kMaxLmParameters) +
+              " (use fewer or smaller hidden layers)";
+      return false;
+    }
+    if (rows * P > static_cast<double>(kMaxLmJacobian)) {
+      error = "the Jacobian would hold " + std::to_string(static_cast<long long>(rows)) + " x " +
+              std::to_string(static_cast<long long>(P)) + " entries; at most " + std::to_string(kMaxLmJacobian) +
+              " are accepted (use fewer samples or a smaller net)";
+      return false;
+    }
   }
   if (!(opt.split > 0.0 && opt.split <= 1.0)) {
     error = "split must be in (0, 1], the fraction of samples used for training";

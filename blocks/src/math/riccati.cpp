@@ -50,8 +50,10 @@ bool rank_deficient(const Eigen::MatrixXcd& M, int n) {
   return s(n - 1) <= 1e-9 * smax;
 }
 
+// Symmetric to rounding relative to the matrix's own size: a weight in small SI units (R = 1e-14)
+// is judged on its own scale, not against 1.
 bool symmetric(const Eigen::MatrixXd& m) {
-  const double scale = std::max(1.0, m.cwiseAbs().maxCoeff());
+  const double scale = m.size() ? m.cwiseAbs().maxCoeff() : 0.0;
   return (m - m.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale;
 }
 
@@ -86,11 +88,20 @@ std::vector<RiccatiIssue> check_lqr_shape(const LqrProblem& p) {
   } else if (!symmetric(p.R)) {
     out.push_back({"R", "R is not symmetric; expected a symmetric positive definite matrix"});
   } else {
+    // Definiteness is the sign of the smallest eigenvalue; its size only matters relative to the
+    // largest (the units of R are the user's: 1e-14 in SI is as good as 1). Conditioning: K
+    // solves with R (plus B'PB), and a condition number past 1/(1e4 eps) ~ 4.5e11 leaves fewer
+    // than 4 correct digits in the gain, so R is refused as numerically singular then.
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(p.R);
-    const double lo = es.eigenvalues().minCoeff();
-    if (!(lo > 1e-14 * std::max(1.0, es.eigenvalues().maxCoeff())))
+    const double lo = es.eigenvalues().minCoeff(), hi = es.eigenvalues().maxCoeff();
+    const double max_cond = 1.0 / (1e4 * std::numeric_limits<double>::epsilon());
+    if (!(lo > 0))
       out.push_back({"R", "R is not positive definite (smallest eigenvalue " + num(lo) +
                               "); expected a symmetric positive definite matrix"});
+    else if (!(hi / lo <= max_cond))
+      out.push_back({"R", "R is numerically singular: its eigenvalues span " + num(lo) + " to " + num(hi) +
+                              " (condition number " + num(hi / lo) + ", relative to its largest eigenvalue; at most " +
+                              num(max_cond) + " is accepted); expected a well-conditioned positive definite matrix"});
     else
       r_ok = true;
   }
@@ -102,7 +113,9 @@ std::vector<RiccatiIssue> check_lqr_shape(const LqrProblem& p) {
     if (has_n(p)) Qbar -= p.N * p.R.llt().solve(p.N.transpose());
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (Qbar + Qbar.transpose()));
     const double lo = es.eigenvalues().minCoeff();
-    const double scale = std::max(1.0, p.Q.cwiseAbs().maxCoeff());
+    // Relative to the cost's own scale, as for R.
+    double scale = p.Q.cwiseAbs().maxCoeff();
+    if (has_n(p)) scale = std::max(scale, (p.Q - Qbar).cwiseAbs().maxCoeff());
     if (lo < -1e-10 * scale)
       out.push_back({has_n(p) ? "N" : "Q", std::string(has_n(p) ? "Q - N R^-1 N'" : "Q") +
                                                " is not positive semidefinite (smallest eigenvalue " + num(lo) +
