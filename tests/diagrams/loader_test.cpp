@@ -98,7 +98,7 @@ TEST(Loader, HostileFiles) {
   bomb += "blocks: {}\n";
   std::string bp = t.write("bomb.yaml", bomb);
   e = load_errors(bp);
-  EXPECT_NE(e.find("expands to more than"), std::string::npos) << e;
+  EXPECT_NE(e.find("expand to more than"), std::string::npos) << e;
   // A huge file is refused before it is read.
   ReadLimits lim;
   lim.max_file_bytes = 1000;
