@@ -405,19 +405,17 @@ int do_run(Env& env, RunOpts o) {
     });
     wd->start();
   }
-  std::ofstream trace;
-  std::string trace_tmp;
-  CsvTrace csv(trace);
+  OutputFile trace;
+  CsvTrace csv(trace.stream());
   if (ring) {
-    trace_tmp = o.trace + ".tmp" + std::to_string(getpid());
-    trace.open(trace_tmp, std::ios::binary);
-    if (!trace) {
-      log.error("cannot write the trace '" + o.trace + "'; running without it.");
+    std::string terr;
+    if (!trace.open(o.trace, terr)) {
+      log.error(terr + "; running without the trace.");
       ring.reset();
     } else {
-      trace << "t";
-      for (const auto& c : cols) trace << "," << c.first;
-      trace << "\n";
+      trace.stream() << "t";
+      for (const auto& c : cols) trace.stream() << "," << c.first;
+      trace.stream() << "\n";
     }
   }
   log.info(diagram_path + ": running, period " + fmt_num(d->base_period()) + " s, priority " + std::to_string(o.priority) +
@@ -533,10 +531,8 @@ int do_run(Env& env, RunOpts o) {
   pthread_sigmask(SIG_SETMASK, &old_mask, nullptr);
   if (ring) {
     ring->drain(observers);
-    trace.close();
-    std::error_code ec;
-    std::filesystem::rename(trace_tmp, o.trace, ec);
-    if (ec) log.error("cannot write the trace '" + o.trace + "': " + ec.message());
+    std::string terr;
+    if (!trace.commit(terr)) log.error(terr);
   }
   Fault f;
   while (hooks.faults.pop(f)) {

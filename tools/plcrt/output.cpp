@@ -1,5 +1,7 @@
 #include "output.hpp"
 
+#include "common.hpp"
+
 #include <unistd.h>
 
 #include <charconv>
@@ -22,36 +24,7 @@ void make_parent(const std::string& path) {
   if (!parent.empty()) fs::create_directories(parent, ec);
 }
 
-bool write_file(Env& env, const std::string& path, const std::string& text) {
-  // Write to a temporary file next to the target, then rename: a crash never leaves a
-  // half-written file where the user's file was.
-  make_parent(path);
-  fs::path tmp = fs::path(path).string() + ".tmp" + std::to_string(getpid());
-  {
-    std::ofstream o(tmp, std::ios::binary);
-    if (!o) {
-      env.err << "error: cannot write '" << path << "'\n";
-      env.exit_code = 2;
-      return false;
-    }
-    o << text;
-    if (!o.flush()) {
-      env.err << "error: writing '" << path << "' failed\n";
-      env.exit_code = 2;
-      return false;
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    env.err << "error: cannot write '" << path << "': " << ec.message() << "\n";
-    fs::remove(tmp, ec);
-    env.exit_code = 2;
-    return false;
-  }
-  return true;
-}
-
+bool write_file(Env& env, const std::string& path, const std::string& text) { return write_output(env, path, text); }
 
 // Selected trace columns: (header, arena offset).
 bool trace_columns(Env& env, const Diagram& d, const DiagramDoc& doc, const std::string& list, std::vector<std::pair<std::string, int>>& cols) {

@@ -19,8 +19,8 @@ bool trace_columns(Env& env, const Diagram& d, const DiagramDoc& doc, const std:
                    std::vector<std::pair<std::string, int>>& cols);
 // Creates the parent directory of an output file (out/run1/trace.csv) when it is missing.
 void make_parent(const std::string& path);
-// Writes `text` to `path` through a temporary file and a rename, so a crash never leaves a
-// half-written file where the user's was. Prints the error, sets exit code 2, returns false.
+// Writes `text` to `path` as OutputFile does (common.hpp): through a temporary and a rename for
+// a regular file, in place for a device or FIFO. Prints the error, sets exit code 2.
 bool write_file(Env& env, const std::string& path, const std::string& text);
 
 }  // namespace plcrt::cli
