@@ -17,7 +17,7 @@ io:
     type: emulator.cylinder
     preset: dgc25_500
     valve: mpye
-    supply_pressure: 701325 Pa   # 6 bar gauge
+    supply_pressure_gauge: 6 bar   # 701325 Pa absolute
     temperature: 20 degC
     initial_position: 0.5
     substeps: 10

@@ -54,7 +54,7 @@ IoModuleType EmulatorCylinder::type() {
       enum_param("preset", {"dgc25_500", "origa_p210_1200"}, "cylinder parameter set").def("dgc25_500"),
       enum_param("valve", {"mpye", "current5"}, "valve: MPYE (valve_cmd in V) or seed 002's current valve (in A)").def("mpye"),
       real_param("payload_extra", "kg", "mass added to the preset's moving mass (DGC: 1.1 kg, Origa: 47 kg)").def("0 kg").at_least(0),
-      real_param("supply_pressure", "Pa", "absolute supply pressure (6 bar gauge = 701325 Pa)").def("701325 Pa").above(101325.0),
+      real_param("supply_pressure_gauge", "Pa(g)", "supply pressure, gauge like every emulator (6 bar = 701325 Pa absolute)").def("6 bar").above(0),
       real_param("temperature", "K", "air and rig temperature (flow, friction)").def("293.15 K").range(233.15, 373.15),
       real_param("initial_position", "1", "initial slider position as a fraction of the stroke").def("0.5").range(0, 1),
       real_param("load_force", "N", "constant external force along +x").def("0 N"),
@@ -92,7 +92,7 @@ EmulatorCylinder::EmulatorCylinder(const ParamSet& p, const IoContext& ctx, Diag
                                     " substeps) is too long for the pneumatic chambers; expected at most 0.5 ms: raise substeps to " +
                                     std::to_string(static_cast<int>(std::ceil(period_ / 5e-4))) + " or more");
   }
-  env_.p_supply = p.real("supply_pressure");
+  env_.p_supply = p.real("supply_pressure_gauge") + phys::kAtmosphere;  // the chamber model is absolute
   env_.p_exhaust = phys::kAtmosphere;
   env_.temperature = p.real("temperature");
   env_.force_ext = p.real("load_force");

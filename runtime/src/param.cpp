@@ -296,6 +296,29 @@ bool build_params(const std::vector<ParamSpec>& specs, const std::vector<Node::E
     ParamValue v;
     if (convert_param(*spec, g.value, v, diag)) out.put(spec->name, std::move(v));
   }
+  // The parameters in the unit of the block's signal must agree: `initial: 0.1 m` with
+  // `final: 6 bar` is a mistake, not a step (and so is [300 mm, 6 bar] in one vector).
+  {
+    std::string first_unit, first_text;
+    for (const auto& g : given) {
+      const ParamSpec* spec = nullptr;
+      for (const auto& s : specs) if (s.name == g.key) spec = &s;
+      if (!spec || spec->unit != kSignalUnit || !out.has(g.key)) continue;
+      const std::vector<Node> single{g.value};
+      for (const auto& it : g.value.is_list() ? g.value.items() : single) {
+        if (!it.is_scalar()) continue;
+        const std::string u = quantity_si_unit(it.text());
+        if (u.empty()) continue;
+        if (first_unit.empty()) {
+          first_unit = u;
+          first_text = g.key + ": " + it.text();
+        } else if (u != first_unit) {
+          diag.error(it.mark(), "parameter '" + g.key + "' of " + where + ": '" + it.text() + "' is in " + u + " but '" + first_text +
+                                    "' is in " + first_unit + "; the values of one signal share one unit");
+        }
+      }
+    }
+  }
   for (const auto& s : specs) {
     bool present = false;
     for (const auto& g : given) present = present || g.key == s.name;

@@ -22,6 +22,7 @@ struct UnitDef {
   double scale;
   Dimension d;
   bool prefixable;
+  PressureRef ref = PressureRef::None;
 };
 
 const std::map<std::string, UnitDef>& units() {
@@ -49,6 +50,16 @@ const std::map<std::string, UnitDef>& units() {
     m["Pa"] = {1, dim({{KG, 1}, {M, -1}, {S, -2}}), true};
     m["bar"] = {1e5, dim({{KG, 1}, {M, -1}, {S, -2}}), true};  // mbar
     m["psi"] = {6894.757293168, dim({{KG, 1}, {M, -1}, {S, -2}}), false};
+    // Gauge and absolute pressures: the same scale, a reference the conversion honours.
+    const Dimension pa = dim({{KG, 1}, {M, -1}, {S, -2}});
+    m["Pa(g)"] = {1, pa, true, PressureRef::Gauge};
+    m["Pa(a)"] = {1, pa, true, PressureRef::Absolute};
+    m["bar(g)"] = {1e5, pa, true, PressureRef::Gauge};
+    m["bar(a)"] = {1e5, pa, true, PressureRef::Absolute};
+    m["barg"] = {1e5, pa, true, PressureRef::Gauge};
+    m["bara"] = {1e5, pa, true, PressureRef::Absolute};
+    m["psig"] = {6894.757293168, pa, false, PressureRef::Gauge};
+    m["psia"] = {6894.757293168, pa, false, PressureRef::Absolute};
     m["J"] = {1, dim({{KG, 1}, {M, 2}, {S, -2}}), true};
     m["W"] = {1, dim({{KG, 1}, {M, 2}, {S, -3}}), true};
     m["V"] = {1, dim({{KG, 1}, {M, 2}, {S, -3}, {A, -1}}), true};
@@ -156,6 +167,14 @@ std::optional<UnitValue> parse_unit(const std::string& unit_in, std::string* err
       if (error) *error = "unknown unit '" + (sym.empty() ? unit : sym) + "'";
       return std::nullopt;
     }
+    if (d.ref != PressureRef::None) {
+      // A gauge or absolute pressure is a point on a scale, not a factor: only alone.
+      if (i != 0 || j < unit.size()) {
+        if (error) *error = "'" + sym + "' (a gauge or absolute pressure) cannot be part of a compound unit in '" + unit + "'";
+        return std::nullopt;
+      }
+      v.ref = d.ref;
+    }
     v.scale *= std::pow(d.scale, sign * power);
     for (std::size_t q = 0; q < v.dim.e.size(); ++q) v.dim.e[q] += sign * power * d.d.e[q];
     if (j >= unit.size()) break;
@@ -190,19 +209,35 @@ bool parse_quantity(const std::string& text, const std::string& target, double& 
   std::size_t ub = unit.find_first_not_of(" \t");
   unit = ub == std::string::npos ? std::string() : unit.substr(ub);
   while (!unit.empty() && (unit.back() == ' ' || unit.back() == '\t')) unit.pop_back();
-  auto tgt = parse_unit(target, &error);
+  const bool any = target == kSignalUnit;
+  auto tgt = any ? std::optional<UnitValue>(UnitValue{}) : parse_unit(target, &error);
   if (!tgt) {
     error = "internal: parameter unit '" + target + "': " + error;
     return false;
   }
   if (unit.empty()) {
-    si = num;  // plain numbers are SI
+    si = num;  // plain numbers are SI (in the parameter's pressure convention)
     return true;
   }
   std::string uerr;
   auto u = parse_unit(unit, &uerr);
   if (!u) {
-    error = uerr + " in '" + text + "'; expected a quantity in " + target + " (e.g. " + unit_examples(target) + ")";
+    error = uerr + " in '" + text + "'; expected a quantity in " + (any ? std::string("any unit") : target) + " (e.g. " +
+            unit_examples(target) + ")";
+    return false;
+  }
+  if (any) {
+    // In the unit of the signal: any dimension, converted to SI (the block checks that its
+    // values agree with each other).
+    if (u->ref != PressureRef::None) {
+      error = "'" + unit + "' is a gauge or absolute pressure; a signal value takes 'bar' or 'Pa' in the signal's own convention";
+      return false;
+    }
+    si = num * u->scale + u->offset;
+    return true;
+  }
+  if (u->ref != PressureRef::None && tgt->ref == PressureRef::None && tgt->dim == u->dim) {
+    error = "'" + unit + "' says gauge or absolute, but this value is a pressure difference; write it in 'bar' or 'Pa'";
     return false;
   }
   Dimension want = tgt->dim, got = u->dim;
@@ -214,8 +249,36 @@ bool parse_quantity(const std::string& text, const std::string& target, double& 
     return false;
   }
   si = num * u->scale + u->offset;
+  // A pressure given in the other convention than the parameter's: shift by one atmosphere.
+  if (u->ref == PressureRef::Gauge && tgt->ref == PressureRef::Absolute) si += kStandardAtmosphere;
+  if (u->ref == PressureRef::Absolute && tgt->ref == PressureRef::Gauge) si -= kStandardAtmosphere;
   if (tgt->offset != 0 || tgt->scale != 1) si = (si - tgt->offset) / tgt->scale;
   return true;
+}
+
+std::string si_unit_name(const Dimension& d) {
+  // The first named unit of that dimension (each parses to scale 1, so it is the SI unit).
+  static const char* named[] = {"m", "kg", "s", "A", "K", "rad", "Hz", "Pa", "N", "J", "W", "V", "Ohm",
+                                "m/s", "m/s^2", "m^3", "rad/s", "N*s/m", "N/m"};
+  for (const char* n : named) {
+    auto u = parse_unit(n);
+    if (u && u->dim == d) return n;
+  }
+  const std::string s = d.str();
+  return s == "1" ? std::string() : s;
+}
+
+std::string quantity_si_unit(const std::string& text) {
+  std::size_t b = text.find_first_not_of(" \t+");
+  if (b == std::string::npos) return {};
+  double num = 0;
+  auto [p, ec] = std::from_chars(text.data() + b, text.data() + text.size(), num);
+  if (ec != std::errc()) return {};
+  std::string unit(p, text.data() + text.size());
+  std::size_t ub = unit.find_first_not_of(" \t");
+  if (ub == std::string::npos) return {};
+  auto u = parse_unit(unit.substr(ub));
+  return u ? si_unit_name(u->dim) : std::string();
 }
 
 std::string unit_examples(const std::string& target) {
@@ -226,6 +289,9 @@ std::string unit_examples(const std::string& target) {
       {"N", "'35 N', '3.5 kgf'"},         {"kg", "'46 kg', '250 g'"},
       {"Hz", "'50 Hz', '2 kHz'"},         {"V", "'5 V', '250 mV'"},
       {"A", "'300 mA'"},                  {"1", "a plain number"},
+      {"Pa(g)", "'6 bar' (gauge), '6 barg', '7.01325 bara'"},
+      {"Pa(a)", "'7 bar' (absolute), '7 bara', '6 barg'"},
+      {"any", "'300 mm', '6 bar', '2 V' or a plain SI number"},
   };
   auto it = ex.find(target);
   return it != ex.end() ? it->second : "'<number> " + target + "'";

@@ -122,7 +122,7 @@ void register_math_core(Registry& r) {
          .summary = "A constant value (scalar or vector).",
          .doc = "y = value. Tunable: the value may change while running (same size).",
          .reference = "-",
-         .params = {vector_param("value", "1", "the value; its length sets the width").tune()},
+         .params = {vector_param("value", "any", "the value; its length sets the width").tune()},
          .example = {{"value", "[1, 2]"}},
          .factory = blk::factory<Constant>()});
   r.add({.name = "math.gain",

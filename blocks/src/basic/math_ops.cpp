@@ -299,8 +299,8 @@ void register_math_ops(Registry& r) {
          .doc = "y = min(max(u, lower), upper), element-wise; lower <= upper. Both limits are tunable (the pair must "
                 "stay ordered).",
          .reference = "Simulink Saturation block",
-         .params = {real_param("lower", "1", "lower limit").def("-1").tune(),
-                    real_param("upper", "1", "upper limit").def("1").tune(), width_param()},
+         .params = {real_param("lower", "any", "lower limit").def("-1").tune(),
+                    real_param("upper", "any", "upper limit").def("1").tune(), width_param()},
          .example = {{"lower", "-2"}, {"upper", "3"}},
          .factory = blk::factory<Saturation>()});
   r.add({.name = "math.dead_band",
@@ -308,8 +308,8 @@ void register_math_ops(Registry& r) {
          .doc = "y = 0 for start <= u <= end; y = u - end for u > end; y = u - start for u < start (continuous, "
                 "slope 1 outside). start <= end; both tunable.",
          .reference = "Simulink Dead Zone block",
-         .params = {real_param("start", "1", "lower edge of the dead zone").def("-0.5").tune(),
-                    real_param("end", "1", "upper edge of the dead zone").def("0.5").tune(), width_param()},
+         .params = {real_param("start", "any", "lower edge of the dead zone").def("-0.5").tune(),
+                    real_param("end", "any", "upper edge of the dead zone").def("0.5").tune(), width_param()},
          .example = {{"start", "-0.1"}, {"end", "0.2"}},
          .factory = blk::factory<DeadBand>()});
   r.add({.name = "math.rate_limiter",

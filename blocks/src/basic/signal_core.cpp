@@ -27,8 +27,8 @@ void register_signal_core(Registry& r) {
          .doc = "y = initial for t < time, final for t >= time (t = k * base period).",
          .reference = "-",
          .params = {real_param("time", "s", "step time").def("0").at_least(0),
-                    real_param("initial", "1", "value before the step").def("0"),
-                    real_param("final", "1", "value from the step on").def("1")},
+                    real_param("initial", "any", "value before the step").def("0"),
+                    real_param("final", "any", "value from the step on").def("1")},
          .example = {{"time", "10 ms"}, {"final", "2"}},
          .factory = blk::factory<Step>()});
 }

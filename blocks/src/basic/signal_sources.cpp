@@ -167,7 +167,7 @@ void register_signal_sources(Registry& r) {
          .reference = "Simulink Ramp block",
          .params = {real_param("slope", "s^-1", "rate of rise, units/s").def("1"),
                     real_param("start", "s", "time the ramp starts").def("0").at_least(0),
-                    real_param("initial", "1", "output before the start").def("0")},
+                    real_param("initial", "any", "output before the start").def("0")},
          .example = {{"slope", "2"}, {"start", "10 ms"}},
          .factory = blk::factory<Ramp>()});
   r.add({.name = "signal.sine",
@@ -176,10 +176,10 @@ void register_signal_sources(Registry& r) {
                 "reduced to its fraction before use, so the phase stays exact over long runs. amplitude and bias are "
                 "tunable. A warning is given above the Nyquist frequency.",
          .reference = "Simulink Sine Wave block (time-based)",
-         .params = {real_param("amplitude", "1", "peak amplitude").def("1").tune(),
+         .params = {real_param("amplitude", "any", "peak amplitude").def("1").tune(),
                     real_param("frequency", "Hz", "frequency").at_least(0),
                     real_param("phase", "rad", "phase at t = 0").def("0"),
-                    real_param("bias", "1", "offset added").def("0").tune()},
+                    real_param("bias", "any", "offset added").def("0").tune()},
          .example = {{"amplitude", "2"}, {"frequency", "5 Hz"}},
          .factory = blk::factory<Sine>()});
   r.add({.name = "signal.square",
@@ -188,10 +188,10 @@ void register_signal_sources(Registry& r) {
                 "otherwise (the high part starts each period at t = n / frequency). Samples within 1e-9 cycles of an "
                 "edge count as after it.",
          .reference = "function-generator square wave; Simulink Pulse Generator with a +-amplitude swing",
-         .params = {real_param("amplitude", "1", "half the peak-to-peak swing").def("1"),
+         .params = {real_param("amplitude", "any", "half the peak-to-peak swing").def("1"),
                     real_param("frequency", "Hz", "frequency").above(0),
                     real_param("duty", "1", "fraction of the period at the high value").def("0.5").range(0, 1),
-                    real_param("bias", "1", "mid value").def("0")},
+                    real_param("bias", "any", "mid value").def("0")},
          .example = {{"frequency", "10 Hz"}, {"duty", "0.25"}},
          .factory = blk::factory<Square>()});
   r.add({.name = "signal.chirp",
@@ -203,8 +203,8 @@ void register_signal_sources(Registry& r) {
          .reference = "linear chirp, e.g. scipy.signal.chirp(method='linear') with phi = -90 deg",
          .params = {real_param("f0", "Hz", "start frequency").at_least(0), real_param("f1", "Hz", "end frequency").at_least(0),
                     real_param("duration", "s", "sweep time T").above(0),
-                    real_param("amplitude", "1", "peak amplitude").def("1"),
-                    real_param("bias", "1", "offset").def("0"),
+                    real_param("amplitude", "any", "peak amplitude").def("1"),
+                    real_param("bias", "any", "offset").def("0"),
                     enum_param("after", {"hold", "repeat"}, "what follows the sweep").def("hold")},
          .example = {{"f0", "1 Hz"}, {"f1", "20 Hz"}, {"duration", "2 s"}},
          .factory = blk::factory<Chirp>()});

@@ -189,7 +189,7 @@ IoModuleType muscle_platform_type() {
       real_param("tau_muscle", "s", "muscle pressure time constant (assumed)").def("50 ms").above(0),
       real_param("tau_cylinder", "s", "cylinder pressure time constant, MPPES + tank (assumed)").def("200 ms").above(0),
       real_param("muscle_damping", "N*s/m", "viscous damping along each muscle (assumed)").def("200").at_least(0),
-      real_param("supply_pressure", "Pa", "supply pressure, gauge (muscles rated 0-6 bar [S40])").def("6 bar").range(1e5, 1e6),
+      real_param("supply_pressure_gauge", "Pa(g)", "supply pressure, gauge (muscles rated 0-6 bar [S40])").def("6 bar").range(1e5, 1e6),
       vector_param("initial_pose", "1", "initial roll [rad], pitch [rad], height [m]").def("[0, 0, 0.40]"),
       int_param("substeps", "fixed RK4 substeps per base period").def("10").range(1, 1000),
   };
@@ -207,7 +207,7 @@ IoModuleType muscle_platform_type() {
     cfg.tau_muscle = p.real("tau_muscle");
     cfg.tau_cylinder = p.real("tau_cylinder");
     cfg.muscle_damping = p.real("muscle_damping");
-    cfg.supply_gauge = p.real("supply_pressure");
+    cfg.supply_gauge = p.real("supply_pressure_gauge");
     cfg.substeps = static_cast<int>(p.integer("substeps"));
     bool ok = true;
     const auto& ip = p.vec("initial_pose");

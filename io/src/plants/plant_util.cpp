@@ -10,7 +10,7 @@ phys::Polytropic polytropic_from(const std::string& s) {
 
 std::vector<ParamSpec> pneumatic_params(const char* substeps_default) {
   return {
-      real_param("supply_pressure", "Pa", "supply pressure, gauge (seed 000 §2: six bar)").def("6 bar").range(1e5, 1e6),
+      real_param("supply_pressure_gauge", "Pa(g)", "supply pressure, gauge (seed 000 §2: six bar)").def("6 bar").range(1e5, 1e6),
       real_param("valve_conductance", "m^3/s*Pa",
                  "MPYE sonic conductance C at full opening, ISO 6358 (devices-facts §2: 6.2e-9, Δ from the [S6] area fit)")
           .def("6.2e-9")
@@ -35,7 +35,7 @@ void append_params(std::vector<ParamSpec>& to, const char* substeps_default) {
 
 void read_pneumatic_params(const ParamSet& p, double& supply_abs, MpyeValve& valve, phys::Polytropic& poly,
                            int& substeps, unsigned long long& seed) {
-  supply_abs = p.real("supply_pressure") + phys::kAtmosphere;
+  supply_abs = p.real("supply_pressure_gauge") + phys::kAtmosphere;
   valve = {p.real("valve_conductance"), p.real("valve_b"), p.real("valve_leak")};
   poly = polytropic_from(p.text("polytropic"));
   substeps = static_cast<int>(p.integer("substeps"));

@@ -18,11 +18,32 @@ struct Dimension {
   std::string str() const;
 };
 
+// Pressure reference of a unit: "barg" and "Pa(g)" are gauge (relative to the standard
+// atmosphere), "bara" and "Pa(a)" absolute, "bar" and "Pa" say nothing (the parameter's
+// convention applies, or it is a difference).
+enum class PressureRef { None, Gauge, Absolute };
+
 struct UnitValue {
   double scale = 1.0;   // SI = scale * value + offset
   double offset = 0.0;
   Dimension dim;
+  PressureRef ref = PressureRef::None;
 };
+
+// The standard atmosphere [Pa] (ISO 2533) that separates gauge from absolute pressure.
+inline constexpr double kStandardAtmosphere = 101325.0;
+
+// The declared unit of a parameter that takes values in the unit of the signal it sets or
+// bounds (a setpoint, a limit): any quantity is accepted and converted to SI, a plain number is
+// SI, and all such values of one block must share one dimension.
+inline constexpr const char* kSignalUnit = "any";
+
+// The SI unit of a dimension as people write it ("m", "Pa", "m/s", "N"), or Dimension::str().
+std::string si_unit_name(const Dimension& d);
+
+// The SI unit name of the unit written after the number in `text` ("300 mm" -> "m"), "" for a
+// plain number or text that is not a quantity.
+std::string quantity_si_unit(const std::string& text);
 
 // Parses a unit expression ("mm", "m/s^2", "N*s/m", "bar", "1"). nullopt when unknown; `error`
 // then says which symbol.
