@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "plcrt/runtime/diagram.hpp"
+#include "plcrt/runtime/units.hpp"
 
 namespace plcrt {
 
@@ -61,7 +62,9 @@ bool Diagram::resolve_signal(const std::string& ref_in, int& signal, int& elemen
     if (p < 0) {
       std::vector<std::string> pn;
       for (const auto& o : outs) pn.push_back(o.name);
-      error = "block '" + bname + "' (" + cb.type + ") has no output '" + pname + "'; outputs: " + quoted_list(pn, " and ");
+      const std::string sug = closest_match(pname, pn);
+      error = "block '" + bname + "' (" + cb.type + ") has no output '" + pname + "'" +
+              (sug.empty() ? "" : "; did you mean '" + sug + "'?") + "; outputs: " + quoted_list(pn, " and ");
       return false;
     }
   }
@@ -123,6 +126,12 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
     if (!(t.period > 0) || r < 1 || std::abs(ratio - r) > 1e-9 * std::max(1.0, ratio)) {
       diag.error(t.mark, "task '" + t.name + "': period " + std::to_string(t.period) +
                              " s is not a positive integer multiple of the base period " + std::to_string(spec.base_period) + " s");
+      // Keep the name known (at the base rate; the compile fails anyway) so that every block
+      // of the task does not add an "unknown task" error to the one that matters.
+      if (!task_index.count(t.name)) {
+        task_index[t.name] = static_cast<int>(d->tasks_.size());
+        d->tasks_.push_back({t.name, spec.base_period, 1});
+      }
       continue;
     }
     if (task_index.count(t.name)) {
@@ -273,7 +282,20 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
     for (std::size_t p = 0; p < cb.block->outputs().size(); ++p) {
       const auto& o = cb.block->outputs()[p];
       cb.output_signal.push_back(static_cast<int>(d->signals_.size()));
-      d->signals_.push_back({cb.name + "." + o.name, static_cast<int>(b), static_cast<int>(p), 0, o.size, o.unit});
+      // A signal-agnostic block (signal.step, math.saturation) with one output takes the unit its
+      // values were written in (`final: 300 mm` -> m), so plots and `inspect` can show it.
+      std::string unit = o.unit;
+      if (unit.empty() && cb.block->outputs().size() == 1 && cb.module < 0) {
+        if (const BlockType* bt = reg_.find(cb.type))
+          for (const auto& ps : bt->params)
+            for (const auto& e : built_from[b]->params)
+              if (ps.unit == kSignalUnit && e.key == ps.name) {
+                if (unit.empty() && e.value.is_scalar()) unit = quantity_si_unit(e.value.text());
+                for (const auto& it : e.value.items())
+                  if (unit.empty() && it.is_scalar()) unit = quantity_si_unit(it.text());
+              }
+      }
+      d->signals_.push_back({cb.name + "." + o.name, static_cast<int>(b), static_cast<int>(p), 0, o.size, unit});
     }
     cb.input_signal.assign(cb.block->inputs().size(), -1);
   }
@@ -336,6 +358,17 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
       }
       const auto& si = d->signals_[static_cast<std::size_t>(sig)];
       int want = ins[static_cast<std::size_t>(port)].size;
+      if (elem >= 0) {
+        // An input is bound to a whole output signal (one arena slice per port), so one element
+        // cannot be wired directly: say so instead of reporting the vector's size.
+        diag.error(is.source.mark, "input '" + ins[static_cast<std::size_t>(port)].name + "' of block " + describe(cb) +
+                                       ": '" + is.source.str() + "' picks element " + std::to_string(elem) + " of the " +
+                                       std::to_string(si.size) + "-element '" + si.name +
+                                       "', but wiring takes whole signals; pick it with a signal.selector block {width: " +
+                                       std::to_string(si.size) + ", indices: [" + std::to_string(elem) + "], in: " + si.name +
+                                       "} and wire its output");
+        continue;
+      }
       if (si.size != want) {
         diag.error(is.source.mark, "size mismatch: '" + si.name + "' has " + std::to_string(si.size) + " element" +
                                        (si.size == 1 ? "" : "s") + " but input '" + ins[static_cast<std::size_t>(port)].name +
