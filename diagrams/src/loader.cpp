@@ -1,5 +1,7 @@
 #include "plcrt/diagrams/loader.hpp"
 
+#include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -12,7 +14,7 @@ namespace fs = std::filesystem;
 
 const std::vector<std::string>& diagram_top_keys() {
   static const std::vector<std::string> k = {"plcrt", "name", "doc", "period", "duration", "tasks",
-                                             "subsystems", "blocks", "io", "metrics"};
+                                             "subsystems", "blocks", "io", "metrics", "plots"};
   return k;
 }
 const std::vector<std::string>& block_reserved_keys() {
@@ -45,6 +47,12 @@ void check_keys(const Node& map, const std::vector<std::string>& allowed, const 
 }
 
 namespace {
+
+std::string fmt_si(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
 
 bool is_identifier(const std::string& s) {
   if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
@@ -133,6 +141,7 @@ class Loader {
     }
     if (const Node* n = root.find("io")) read_io(*n);
     if (const Node* n = root.find("metrics")) read_metrics(*n);
+    if (const Node* n = root.find("plots")) read_plots(*n);
     resolve_aliases();
     for (const auto& [k, v] : aliases_) out_.aliases[k] = v.str();
     return diag_.error_count() == before;
@@ -508,6 +517,50 @@ class Loader {
     }
   }
 
+  // plots: {panel: [signal, ...]} or {panel: {signals: [...], unit: mm, doc: ...}}
+  void read_plots(const Node& n) {
+    const std::string shape = "a mapping of panel name -> list of signals, like {position: [ref.y, cyl.position]}";
+    if (!n.is_map()) {
+      diag_.error(n.mark(), "'plots' must be " + shape + ", found a " + n.kind_name());
+      return;
+    }
+    for (const auto& e : n.entries()) {
+      PlotSpec p;
+      p.name = e.key;
+      p.mark = e.key_mark;
+      const Node* list = &e.value;
+      if (e.value.is_map()) {
+        check_keys(e.value, {"signals", "unit", "doc"}, "plot '" + e.key + "'", diag_);
+        list = e.value.find("signals");
+        if (!list) {
+          diag_.error(e.value.mark(), "plot '" + e.key + "' needs 'signals': a list of signals drawn on one axis");
+          continue;
+        }
+        if (const Node* u = e.value.find("unit")) {
+          std::string err;
+          if (!u->is_scalar() || u->text().empty()) diag_.error(u->mark(), "plot '" + e.key + "': 'unit' must be a unit like 'mm' or 'bar'");
+          else if (!parse_unit(u->text(), &err)) diag_.error(u->mark(), "plot '" + e.key + "': " + err);
+          else { p.unit = u->text(); p.unit_mark = u->mark(); }
+        }
+        if (const Node* d = e.value.find("doc"); d && !d->is_scalar()) diag_.error(d->mark(), "'doc' must be text");
+      }
+      if (!list->is_list() || list->items().empty()) {
+        diag_.error(list->mark().known() ? list->mark() : e.key_mark,
+                    "plot '" + e.key + "' must list its signals, like [ref.y, cyl.position], found " +
+                        (list->is_list() ? std::string("an empty list") : std::string("a ") + list->kind_name()));
+        continue;
+      }
+      for (const auto& s : list->items()) {
+        if (!s.is_scalar() || s.text().empty()) {
+          diag_.error(s.mark(), "plot '" + e.key + "': expected a signal like 'block.port', found a " + s.kind_name());
+          continue;
+        }
+        p.signals.emplace_back(s.text(), s.mark());
+      }
+      out_.plots.push_back(std::move(p));
+    }
+  }
+
   // Rewrites a reference to a subsystem output as the inner signal it names.
   bool resolve_one(PortRef& r) {
     for (int guard = 0; guard < 32; ++guard) {
@@ -555,6 +608,170 @@ std::string DiagramDoc::resolve(const std::string& ref) const {
   return base + idx;
 }
 
+bool bind_plots(const DiagramDoc& doc, const Diagram& d, std::vector<BoundPlot>& out, Diagnostics& diag) {
+  const std::size_t before = diag.error_count();
+  out.clear();
+  for (const auto& p : doc.plots) {
+    BoundPlot bp;
+    bp.name = p.name;
+    // The panel's dimension comes from the first signal with a declared unit; every other
+    // signal with a unit must agree (a position and a pressure on one axis is the flat line
+    // this section exists to avoid).
+    std::optional<UnitValue> dim;
+    std::string dim_unit, dim_signal;
+    bool ok = true;
+    for (const auto& [text, mark] : p.signals) {
+      int sig = -1, elem = -1;
+      std::string err;
+      if (!d.resolve_signal(doc.resolve(text), sig, elem, err)) {
+        diag.error(mark, "plot '" + p.name + "': " + err);
+        ok = false;
+        continue;
+      }
+      const auto& si = d.signals()[static_cast<std::size_t>(sig)];
+      if (elem >= 0) bp.columns.push_back(si.name + "[" + std::to_string(elem) + "]");
+      else if (si.size == 1) bp.columns.push_back(si.name);
+      else for (int i = 0; i < si.size; ++i) bp.columns.push_back(si.name + "[" + std::to_string(i) + "]");
+      if (si.unit.empty() || si.unit == "1") continue;
+      auto u = parse_unit(si.unit);
+      if (!u) continue;  // an informational unit plcrt cannot read: no check possible
+      if (!dim) {
+        dim = u;
+        dim_unit = si.unit;
+        dim_signal = text;
+      } else if (!(dim->dim == u->dim)) {
+        diag.error(mark, "plot '" + p.name + "': '" + text + "' is in " + si.unit + " but '" + dim_signal + "' is in " + dim_unit +
+                             "; the signals of one panel share one unit (put them in two panels)");
+        ok = false;
+      }
+    }
+    if (!p.unit.empty()) {
+      auto du = parse_unit(p.unit);
+      if (du && dim && !(du->dim == dim->dim)) {
+        diag.error(p.unit_mark, "plot '" + p.name + "': unit '" + p.unit + "' (" + du->dim.str() + ") does not fit its signals in " +
+                                    dim_unit + " (" + dim->dim.str() + ")");
+        ok = false;
+      } else if (du && du->offset == 0) {
+        bp.unit = p.unit;
+        bp.scale = 1.0 / du->scale;
+      } else if (du) {
+        diag.error(p.unit_mark, "plot '" + p.name + "': unit '" + p.unit + "' is affine (an offset); plot in K");
+        ok = false;
+      }
+    } else {
+      bp.unit = dim_unit;
+    }
+    if (ok) out.push_back(std::move(bp));
+  }
+  return diag.error_count() == before;
+}
+
+void lint_windows(const std::vector<MetricSpec>& metrics, const Diagram& d, const std::vector<double>& extra_steps,
+                  Diagnostics& diag, bool step_blocks) {
+  std::vector<std::pair<double, std::string>> steps;
+  for (const auto& cb : d.blocks())
+    if (step_blocks && cb.type == "signal.step" && cb.params.has("time")) steps.emplace_back(cb.params.real("time"), "'" + cb.name + "' (signal.step)");
+  for (double t : extra_steps) steps.emplace_back(t, "a stimulus");
+  const double dt = d.base_period();
+  for (const auto& m : metrics) {
+    if (!std::isfinite(m.to) || m.kind == MetricKind::ValueAt) continue;
+    for (const auto& [t, who] : steps) {
+      if (t > 0 && std::abs(t - m.to) <= 1e-9 * std::max(1.0, std::abs(t))) {
+        diag.warning(m.mark, "the window of '" + (m.name.empty() ? m.signal : m.name) + "' ends at t=" + fmt_si(m.to) + " s, where " +
+                                 who + " steps; a window includes its end, so it holds the first scan after the step: end it at " +
+                                 fmt_si(m.to - dt) + " s (one period earlier) to measure before the step");
+        break;
+      }
+    }
+  }
+}
+
+bool is_subsystem_file(const Node& root) {
+  return root.is_map() && root.find("blocks") && (root.find("inputs") || root.find("outputs"));
+}
+
+namespace {
+
+void find_refs(const Node& n, const std::string& text, std::vector<SourceMark>& out) {
+  if (n.is_scalar() && !n.quoted() && n.text() == text) out.push_back(n.mark());
+  for (const auto& i : n.items()) find_refs(i, text, out);
+  for (const auto& e : n.entries()) find_refs(e.value, text, out);
+}
+
+bool same_place(const SourceMark& a, const SourceMark& b) {
+  return a.file && b.file && *a.file == *b.file && a.line == b.line && a.col == b.col;
+}
+
+}  // namespace
+
+bool check_subsystem_file(const Node& root, const std::string& path, const Registry& reg, const IoRegistry* io,
+                          SubsystemCheck& out, Diagnostics& diag) {
+  out = SubsystemCheck();
+  out.name = fs::path(path).stem().string();
+  for (auto& c : out.name)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) c = '_';
+  if (out.name.empty() || std::isdigit(static_cast<unsigned char>(out.name[0]))) out.name = "_" + out.name;
+  // Keys are checked here, with the subsystem's own list: the wrapper below sees the file as a
+  // definition, and a definition with an unknown key would be reported as "subsystem 'x'".
+  check_keys(root, {"doc", "inputs", "outputs", "params", "blocks"}, "the subsystem file (a subsystem definition)", diag);
+  // A wrapper diagram: the file as the one subsystem definition, one instance of it, and a
+  // stub source per input. Marks of the wrapper name the file so nothing reads "<unknown>".
+  auto file = std::make_shared<const std::string>(path + " (checked as subsystem '" + out.name + "')");
+  const SourceMark wm{file, 0, 0};
+  const std::string inst = out.name, stub = "__input_";
+  Node sub = Node::map(root.mark());
+  for (const auto& e : root.entries())
+    if (e.key == "doc" || e.key == "inputs" || e.key == "outputs" || e.key == "params" || e.key == "blocks") sub.entries().push_back(e);
+  Node subsystems = Node::map(wm);
+  subsystems.entries().push_back({inst, wm, sub});
+  Node blocks = Node::map(wm);
+  Node instance = Node::map(wm);
+  instance.entries().push_back({"type", wm, Node::scalar(inst, wm)});
+  Node in = Node::map(wm);
+  std::vector<std::string> inputs;
+  if (const Node* i = root.find("inputs"); i && i->is_list())
+    for (const auto& x : i->items())
+      if (x.is_scalar()) inputs.push_back(x.text());
+  for (const auto& name : inputs) {
+    Node b = Node::map(wm);
+    b.entries().push_back({"type", wm, Node::scalar("signal.step", wm)});
+    b.entries().push_back({"final", wm, Node::scalar("0", wm)});
+    blocks.entries().push_back({stub + name, wm, b});
+    in.entries().push_back({name, wm, Node::scalar(stub + name + ".y", wm)});
+  }
+  if (!inputs.empty()) instance.entries().push_back({"in", wm, in});
+  // Parameters without a default: the places that use them are where their errors would be.
+  std::vector<SourceMark> unset_uses;
+  if (const Node* ps = root.find("params"); ps && ps->is_map())
+    for (const auto& p : ps->entries())
+      if (p.value.is_null()) {
+        out.unchecked_params.push_back(p.key);
+        if (const Node* bl = root.find("blocks")) find_refs(*bl, "$" + p.key, unset_uses);
+      }
+  blocks.entries().push_back({inst, wm, instance});
+  Node top = Node::map(root.mark());
+  top.entries().push_back({"name", wm, Node::scalar(out.name, wm)});
+  top.entries().push_back({"subsystems", wm, subsystems});
+  top.entries().push_back({"blocks", wm, blocks});
+
+  Diagnostics raw;
+  DiagramDoc doc;
+  if (load_diagram_node(top, path, reg, doc, raw)) build_diagram(doc, reg, io, raw);
+  for (const auto& b : doc.spec.blocks)
+    if (b.name.rfind(stub, 0) != 0) ++out.blocks;
+  // Keep what is the file's fault; drop what only the stand-ins cause.
+  const std::size_t before = diag.error_count();
+  for (const auto& it : raw.items()) {
+    const bool from_wrapper = it.mark.file == file;                  // "missing parameter" of the instance
+    const bool from_stub = it.message.find("'" + stub) != std::string::npos;  // a vector input on a scalar stub
+    bool at_unset = false;
+    for (const auto& m : unset_uses) at_unset = at_unset || same_place(m, it.mark);
+    if (it.severity == Severity::Error && (from_wrapper || from_stub || at_unset)) continue;
+    diag.add(it.severity, it.mark, it.message);
+  }
+  return diag.error_count() == before;
+}
+
 bool load_diagram_node(const Node& root, const std::string& path, const Registry& reg, DiagramDoc& out, Diagnostics& diag) {
   Loader l(reg, out, diag);
   return l.load(root, path);
@@ -586,6 +803,32 @@ bool apply_overrides(DiagramSpec& spec, const std::vector<std::pair<std::string,
   for (const auto& [key, value] : sets) {
     auto dot = key.rfind('.');
     std::string bname = key.substr(0, dot), pname = key.substr(dot + 1);
+    if (bname == "tasks") {
+      // tasks.<name>=<period>: the period of a declared task (a block named 'tasks' cannot be
+      // overridden this way; the task section wins because it is part of the format).
+      std::vector<std::string> tnames;
+      TaskSpec* task = nullptr;
+      for (auto& t : spec.tasks) {
+        tnames.push_back(t.name);
+        if (t.name == pname) task = &t;
+      }
+      if (!task) {
+        std::string sug = closest_match(pname, tnames);
+        diag.error(value.mark(), "override '" + key + "': no task named '" + pname + "'" +
+                                     (sug.empty() ? "" : "; did you mean '" + sug + "'?") + "; tasks: " +
+                                     (tnames.empty() ? std::string("none declared") : quoted_list(tnames, " and ")));
+        continue;
+      }
+      double p = 0;
+      if (!read_quantity(value, "s", p, diag, "override '" + key + "'")) continue;
+      if (!(p > 0)) {
+        diag.error(value.mark(), "override '" + key + "': a task period must be positive, found " + value.text());
+        continue;
+      }
+      task->period = p;
+      task->mark = value.mark();
+      continue;
+    }
     BlockSpec* target = nullptr;
     std::vector<std::string> names;
     for (auto* list : {&spec.blocks, &spec.modules})

@@ -10,6 +10,7 @@
 #include "plcrt/runtime/executor.hpp"
 #include "plcrt/runtime/probe.hpp"
 #include "plcrt/runtime/sim.hpp"
+#include "plcrt/runtime/units.hpp"
 
 namespace plcrt {
 namespace fs = std::filesystem;
@@ -32,6 +33,27 @@ bool number(const Node* n, double& out, Diagnostics& diag, const std::string& wh
     return false;
   }
   return true;
+}
+
+// A value in the signal's unit: a plain number (SI) now, or a quantity ("0.5 mm") kept for
+// conversion once the signal's unit is known. False when absent or malformed.
+bool signal_value(const Node* n, double& out, AssertionSpec& as, const char* field, Diagnostics& diag, const std::string& what) {
+  if (!n) return false;
+  if (n->as_double(out)) return true;
+  if (n->is_scalar()) {
+    // Validate the unit now (so a typo is reported by position even if the case is never run).
+    double si = 0;
+    std::string err;
+    if (parse_quantity(n->text(), kSignalUnit, si, err)) {
+      as.quantities.push_back({field, n->text(), n->mark()});
+      out = si;
+      return true;
+    }
+    diag.error(n->mark(), what + ": " + err);
+    return false;
+  }
+  diag.error(n->mark(), what + ": expected a number or a quantity like '0.5 mm', found a " + n->kind_name());
+  return false;
 }
 
 bool time_of(const Node* n, double& out, Diagnostics& diag, const std::string& what) {
@@ -158,15 +180,16 @@ bool load_test_file(const std::string& path, TestFileSpec& out, Diagnostics& dia
         };
         auto opt = [&](const char* key, std::optional<double>& v) {
           double x;
-          if (const Node* n = a.find(key); n && number(n, x, diag, std::string("'") + key + "'")) v = x;
+          if (const Node* n = a.find(key); n && signal_value(n, x, as, key, diag, std::string("'") + key + "'")) v = x;
         };
         if (a.find("at")) {
           as.kind = AssertionSpec::Kind::At;
           check_keys(a, {"at", "signal", "value", "tol"}, "an 'at' assertion", diag);
           time_of(a.find("at"), as.t, diag, "'at'");
           if (!sig("signal")) diag.error(a.mark(), "an 'at' assertion needs 'signal'");
-          if (!number(a.find("value"), as.value, diag, "'value'") && !a.find("value")) diag.error(a.mark(), "an 'at' assertion needs 'value'");
-          if (a.find("tol")) number(a.find("tol"), as.tol, diag, "'tol'");
+          if (!signal_value(a.find("value"), as.value, as, "value", diag, "'value'") && !a.find("value"))
+            diag.error(a.mark(), "an 'at' assertion needs 'value'");
+          if (a.find("tol")) signal_value(a.find("tol"), as.tol, as, "tol", diag, "'tol'");
         } else if (a.find("always")) {
           as.kind = AssertionSpec::Kind::Always;
           check_keys(a, {"always", "min", "max", "from", "to"}, "an 'always' assertion", diag);
@@ -188,8 +211,9 @@ bool load_test_file(const std::string& path, TestFileSpec& out, Diagnostics& dia
           as.kind = AssertionSpec::Kind::Settles;
           check_keys(a, {"settles", "target", "band", "by"}, "a 'settles' assertion", diag);
           sig("settles");
-          if (a.find("target")) number(a.find("target"), as.target, diag, "'target'");
-          if (!number(a.find("band"), as.band, diag, "'band'") && !a.find("band")) diag.error(a.mark(), "a 'settles' assertion needs 'band'");
+          if (a.find("target")) signal_value(a.find("target"), as.target, as, "target", diag, "'target'");
+          if (!signal_value(a.find("band"), as.band, as, "band", diag, "'band'") && !a.find("band"))
+            diag.error(a.mark(), "a 'settles' assertion needs 'band'");
           if (!time_of(a.find("by"), as.by, diag, "'by'") && !a.find("by")) diag.error(a.mark(), "a 'settles' assertion needs 'by'");
         } else if (a.find("max_error")) {
           as.kind = AssertionSpec::Kind::MaxError;
@@ -197,7 +221,8 @@ bool load_test_file(const std::string& path, TestFileSpec& out, Diagnostics& dia
           sig("max_error");
           if (const Node* r = a.find("reference"); r && r->is_scalar()) as.reference = r->text();
           else diag.error(a.mark(), "a 'max_error' assertion needs 'reference' (a signal)");
-          if (!number(a.find("max"), as.max_error, diag, "'max'") && !a.find("max")) diag.error(a.mark(), "a 'max_error' assertion needs 'max'");
+          if (!signal_value(a.find("max"), as.max_error, as, "max_error", diag, "'max'") && !a.find("max"))
+            diag.error(a.mark(), "a 'max_error' assertion needs 'max'");
           if (a.find("from")) time_of(a.find("from"), as.from, diag, "'from'");
         } else if (a.find("metric")) {
           as.kind = AssertionSpec::Kind::Metric;
@@ -218,8 +243,44 @@ bool load_test_file(const std::string& path, TestFileSpec& out, Diagnostics& dia
   return diag.error_count() == before;
 }
 
-bool run_test_case(const TestFileSpec& file, const TestCaseSpec& tc, const Registry& reg, const IoRegistry* io,
-                   CaseResult& result, Diagnostics& diag) {
+namespace {
+
+// Converts the quantities of an assertion against the unit of the signal it reads.
+void convert_quantities(AssertionSpec& a, const std::string& unit, const std::string& signal, Diagnostics& diag) {
+  for (const auto& q : a.quantities) {
+    double v = 0;
+    std::string err;
+    if (unit.empty() || unit == "1") {
+      diag.error(q.mark, "'" + q.field + "': '" + q.text + "' has a unit, but '" + signal +
+                             "' declares none; write the value as a plain number in the signal's own units");
+      continue;
+    }
+    if (!parse_quantity(q.text, unit, v, err)) {
+      diag.error(q.mark, "'" + q.field + "' of '" + signal + "' (in " + unit + "): " + err);
+      continue;
+    }
+    if (q.field == "value") a.value = v;
+    else if (q.field == "tol") a.tol = v;
+    else if (q.field == "min") a.min = v;
+    else if (q.field == "max") a.max = v;
+    else if (q.field == "target") a.target = v;
+    else if (q.field == "band") a.band = v;
+    else if (q.field == "max_error") a.max_error = v;
+  }
+}
+
+std::string signal_unit(const Diagram& d, const std::string& ref) {
+  int sig = -1, elem = -1;
+  std::string err;
+  if (!d.resolve_signal(ref, sig, elem, err)) return {};
+  return d.signals()[static_cast<std::size_t>(sig)].unit;
+}
+
+}  // namespace
+
+bool run_test_case(const TestFileSpec& file, const TestCaseSpec& tc_in, const Registry& reg, const IoRegistry* io,
+                   CaseResult& result, Diagnostics& diag, bool dry_run) {
+  TestCaseSpec tc = tc_in;  // quantities are converted in place below
   const std::size_t before = diag.error_count();
   result = CaseResult();
   result.name = tc.name;
@@ -255,6 +316,52 @@ bool run_test_case(const TestFileSpec& file, const TestCaseSpec& tc, const Regis
   for (const auto& m : doc.metrics) {
     metric_probes.emplace_back();
     metric_probes.back().bind(*d, m, diag);
+  }
+  // Values written with units take the unit of the signal they compare with.
+  for (auto& a : tc.asserts) {
+    if (a.quantities.empty()) continue;
+    std::string unit;
+    if (a.kind == AssertionSpec::Kind::Metric) {
+      for (const auto& mm : doc.metrics)
+        if (mm.name == a.signal) unit = mm.kind == MetricKind::SettlingTime ? "s" : signal_unit(*d, mm.signal);
+    } else {
+      unit = signal_unit(*d, doc.resolve(a.signal));
+    }
+    convert_quantities(a, unit, a.signal, diag);
+  }
+  // What can never hold within the run: an `at` or a window that starts after the end.
+  const double duration = tc.duration ? *tc.duration : doc.duration.value_or(1.0);
+  for (const auto& a : tc.asserts) {
+    auto beyond = [&](double t, const char* key) {
+      diag.error(a.mark, "'" + std::string(key) + "' at t=" + num(t) + " s lies beyond the end of the run (" + num(duration) +
+                             " s); the assertion could never pass: lengthen 'duration' or move it");
+    };
+    if (a.kind == AssertionSpec::Kind::At && a.t > duration + 1e-12) beyond(a.t, "at");
+    if ((a.kind == AssertionSpec::Kind::Always || a.kind == AssertionSpec::Kind::MaxError) && a.from > duration + 1e-12)
+      beyond(a.from, "from");
+    if ((a.kind == AssertionSpec::Kind::Eventually || a.kind == AssertionSpec::Kind::Settles) && a.by < 1e299 && a.by > duration + 1e-12)
+      diag.warning(a.mark, "'by' at t=" + num(a.by) + " s lies beyond the end of the run (" + num(duration) +
+                               " s); the run is judged at its end, " + num(duration) + " s");
+  }
+  if (dry_run) {
+    std::vector<double> steps;
+    for (const auto& s : tc.stimuli)
+      if (!s.linear)
+        for (const auto& p : s.points) steps.push_back(p.first);
+    // The diagram's own metrics against its step blocks are `check`'s of the diagram; here
+    // only against this case's stimuli, and the case's windows against both.
+    lint_windows(doc.metrics, *d, steps, diag, /*step_blocks=*/false);
+    std::vector<MetricSpec> windows;
+    for (const auto& a : tc.asserts) {
+      if (a.kind != AssertionSpec::Kind::Always || !(a.to < 1e299)) continue;
+      MetricSpec m;
+      m.name = "always " + a.signal;
+      m.signal = a.signal;
+      m.to = a.to;
+      m.mark = a.mark;
+      windows.push_back(m);
+    }
+    lint_windows(windows, *d, steps, diag);
   }
   for (const auto& a : tc.asserts) {
     Check c{&a, {}, {}};
@@ -307,8 +414,7 @@ bool run_test_case(const TestFileSpec& file, const TestCaseSpec& tc, const Regis
   }
   if (diag.error_count() != before) return false;
 
-  const double duration = tc.duration ? *tc.duration : doc.duration.value_or(1.0);
-  const auto n = scans_for(duration, d->base_period());
+  const auto n = scans_for(dry_run ? 0.0 : duration, d->base_period());
   auto t0 = std::chrono::steady_clock::now();
   auto arena = ex.arena();
   SimResult sr = run_virtual(ex, n, stim, [&](double t) {
@@ -365,7 +471,9 @@ bool run_test_case(const TestFileSpec& file, const TestCaseSpec& tc, const Regis
       case AssertionSpec::Kind::Metric: {
         double v = std::numeric_limits<double>::quiet_NaN();
         for (auto& p : metric_probes) if (p.spec().name == a.signal) v = p.value();
-        if ((a.min && !(v >= *a.min)) || (a.max && !(v <= *a.max))) fail = "metric " + a.signal + " = " + num(v);
+        // A metric without a value is null, as in `plcrt sim --metrics-json`.
+        if ((a.min && !(v >= *a.min)) || (a.max && !(v <= *a.max)))
+          fail = "metric " + a.signal + " = " + (std::isfinite(v) ? num(v) : std::string("null"));
         break;
       }
     }

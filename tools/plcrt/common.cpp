@@ -25,11 +25,14 @@ std::unique_ptr<Diagram> load_and_compile(Env& env, const std::string& path, con
   std::unique_ptr<Diagram> d;
   if (load_diagram(path, env.registry, doc, diag)) {
     std::vector<std::pair<std::string, Node>> ov;
-    auto file = std::make_shared<const std::string>("--set");
     int i = 0;
     for (const auto& s : sets) {
+      // Every message about an override names the argument it came from, not a line of the
+      // diagram: "--set #2 (pid.kp=x)". Long arguments are cut so a message stays one line.
+      std::string shown = s.size() > 60 ? s.substr(0, 57) + "..." : s;
+      auto file = std::make_shared<const std::string>("--set #" + std::to_string(++i) + " (" + shown + ")");
       std::pair<std::string, Node> o;
-      if (parse_override(s, SourceMark{file, 1, ++i}, o, diag)) ov.push_back(std::move(o));
+      if (parse_override(s, SourceMark{file, 0, 0}, o, diag)) ov.push_back(std::move(o));
     }
     if (!diag.has_errors() && apply_overrides(doc.spec, ov, diag)) d = build_diagram(doc, env.registry, &standard_io(), diag);
   }

@@ -25,6 +25,14 @@ struct AssertionSpec {
   double target = 0, band = 0;          // Settles
   double max_error = 0;                 // MaxError
   SourceMark mark;
+  // Values written with a unit ("tol: 0.5 mm", "band: 2 %"), converted once the diagram is
+  // compiled and the signal's unit is known: field name ("value", "tol", "min", "max",
+  // "target", "band", "max_error") -> text and mark.
+  struct Quantity {
+    std::string field, text;
+    SourceMark mark;
+  };
+  std::vector<Quantity> quantities;
   std::string describe() const;
 };
 
@@ -64,7 +72,9 @@ struct CaseResult {
 // Runs one case on a freshly loaded and compiled diagram. Bad input (an unknown signal, a
 // diagram that does not compile) is reported in diag and returns false; a failed assertion is a
 // result, not an error.
+// `dry_run` (for `plcrt check`): compile, bind and convert everything, report what cannot hold
+// within the case's duration, and simulate no scan.
 bool run_test_case(const TestFileSpec& file, const TestCaseSpec& tc, const Registry& reg, const IoRegistry* io,
-                   CaseResult& result, Diagnostics& diag);
+                   CaseResult& result, Diagnostics& diag, bool dry_run = false);
 
 }  // namespace plcrt
