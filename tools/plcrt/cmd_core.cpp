@@ -9,16 +9,19 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "common.hpp"
 #include "plcrt/diagrams/testcase.hpp"
+#include "plcrt/diagrams/yaml_reader.hpp"
 #include "plcrt/runtime/executor.hpp"
 #include "plcrt/runtime/probe.hpp"
 #include "plcrt/runtime/realtime.hpp"
 #include "plcrt/runtime/sim.hpp"
+#include "plcrt/runtime/units.hpp"
 
 namespace plcrt::cli {
 namespace fs = std::filesystem;
@@ -34,6 +37,56 @@ std::string fmt(double v) {
 }
 
 ojson json_number(double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
+
+// A parameter value as JSON: numbers as numbers, vectors and matrices as arrays, the rest as
+// the text the diagram would hold.
+ojson param_json(const ParamValue& v) {
+  switch (v.kind) {
+    case ParamKind::Real: return json_number(v.real);
+    case ParamKind::Int: return ojson(v.integer);
+    case ParamKind::Bool: return ojson(v.boolean);
+    case ParamKind::Vector: {
+      ojson a = ojson::array();
+      for (double x : v.vec) a.push_back(json_number(x));
+      return a;
+    }
+    case ParamKind::Matrix: {
+      ojson a = ojson::array();
+      for (int r = 0; r < v.mat.rows; ++r) {
+        ojson row = ojson::array();
+        for (int c = 0; c < v.mat.cols; ++c) row.push_back(json_number(v.mat(r, c)));
+        a.push_back(row);
+      }
+      return a;
+    }
+    default: return ojson(v.str());
+  }
+}
+
+// A derived value (text from the block) as a number when the whole text is one.
+ojson derived_json(const std::string& t) {
+  double x = 0;
+  const auto r = std::from_chars(t.data(), t.data() + t.size(), x);
+  if (!t.empty() && r.ec == std::errc() && r.ptr == t.data() + t.size() && std::isfinite(x)) return ojson(x);
+  return ojson(t);
+}
+
+// The declared spec of a block's or module's parameter (unit, tunable), if any.
+const ParamSpec* param_spec(const Env& env, const CompiledBlock& cb, const std::string& name) {
+  const std::vector<ParamSpec>* specs = nullptr;
+  if (cb.module >= 0) {
+    if (const auto* t = standard_io().find(cb.type)) specs = &t->params;
+  } else if (const auto* t = env.registry.find(cb.type)) {
+    specs = &t->params;
+  }
+  if (specs)
+    for (const auto& s : *specs)
+      if (s.name == name) return &s;
+  return nullptr;
+}
+
+// Units shown to people: empty and "1" mean none.
+std::string unit_suffix(const std::string& u) { return u.empty() || u == "1" || u == kSignalUnit ? std::string() : " " + u; }
 
 // Creates the parent directory of an output file (out/run1/trace.csv) when it is missing.
 void make_parent(const std::string& path) {
@@ -72,6 +125,12 @@ bool write_file(Env& env, const std::string& path, const std::string& text) {
   return true;
 }
 
+// "5 blocks, 1 I/O module": the counts `check` and `inspect` print (blocks without modules).
+std::string summary_counts(const Diagram& d) {
+  const std::size_t nb = d.blocks().size() - d.modules().size(), nm = d.modules().size();
+  return std::to_string(nb) + " block" + (nb == 1 ? "" : "s") + ", " + std::to_string(nm) + " I/O module" + (nm == 1 ? "" : "s");
+}
+
 std::string tools_dir() {
   if (const char* e = std::getenv("PLCRT_TOOLS_DIR")) return e;
   return std::string(PLCRT_SOURCE_DIR_FOR_DOCS) + "/tools";
@@ -107,6 +166,25 @@ bool trace_columns(Env& env, const Diagram& d, const DiagramDoc& doc, const std:
   return ok;
 }
 
+// The sidecar of a trace: "<trace>.meta.json".
+std::string trace_meta_path(const std::string& trace) { return trace + ".meta.json"; }
+
+// {"units": {column: unit}, "panels": [{"name", "columns", "unit", "scale"}]}: what a plot needs
+// beyond the numbers. Units are the SI units the ports declare ("" when a port declares none).
+ojson trace_meta(const Diagram& d, const std::vector<std::pair<std::string, int>>& cols, const std::vector<BoundPlot>& plots) {
+  ojson units = ojson::object();
+  units["t"] = "s";
+  for (const auto& c : cols) {
+    std::string base = c.first.substr(0, c.first.find('['));
+    int sig = -1, elem = -1;
+    std::string err;
+    units[c.first] = d.resolve_signal(base, sig, elem, err) ? d.signals()[static_cast<std::size_t>(sig)].unit : std::string();
+  }
+  ojson panels = ojson::array();
+  for (const auto& p : plots) panels.push_back({{"name", p.name}, {"columns", p.columns}, {"unit", p.unit}, {"scale", p.scale}});
+  return {{"format", "plcrt trace meta 1"}, {"units", units}, {"panels", panels}};
+}
+
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }
 
@@ -129,6 +207,26 @@ int do_sim(Env& env, const SimOpts& o) {
   const bool want_trace = !o.trace.empty() || !o.plot.empty();
   if (want_trace && !trace_columns(env, *d, doc, o.signals, cols)) return env.exit_code = 2;
   Diagnostics diag;
+  std::vector<BoundPlot> plots;
+  if (!bind_plots(doc, *d, plots, diag)) {
+    print_diagnostics(env, diag);
+    return env.exit_code = 2;
+  }
+  if (!o.plot.empty()) {
+    // A plot draws the panels of the `plots:` section: their signals join the trace when
+    // --signals left them out.
+    for (const auto& p : plots)
+      for (const auto& c : p.columns) {
+        bool have = false;
+        for (const auto& x : cols) have = have || x.first == c;
+        if (have) continue;
+        int sig = -1, elem = -1;
+        std::string err;
+        if (!d->resolve_signal(c, sig, elem, err)) continue;
+        const auto& si = d->signals()[static_cast<std::size_t>(sig)];
+        cols.emplace_back(c, si.offset + std::max(elem, 0));
+      }
+  }
   std::vector<MetricProbe> probes(doc.metrics.size());
   for (std::size_t i = 0; i < doc.metrics.size(); ++i) probes[i].bind(*d, doc.metrics[i], diag);
   if (diag.has_errors()) {
@@ -187,6 +285,23 @@ int do_sim(Env& env, const SimOpts& o) {
       env.err << "error: cannot write trace '" << trace_path << "': " << ec.message() << "\n";
       return env.exit_code = 2;
     }
+    // The units of the columns and the plot panels go into a sidecar next to the trace: the
+    // CSV itself stays plain (one header row, numbers), as every reader of it expects.
+    // Only next to a regular file (not next to /dev/null or a FIFO), and a sidecar that cannot
+    // be written costs the plot its units, not the run: a warning.
+    if (fs::is_regular_file(trace_path, ec)) {
+      const std::string meta = trace_meta_path(trace_path), meta_tmp = meta + ".tmp" + std::to_string(getpid());
+      bool ok = false;
+      {
+        std::ofstream m(meta_tmp, std::ios::binary);
+        ok = static_cast<bool>(m << trace_meta(*d, cols, plots).dump(2) << "\n");
+      }
+      if (ok) fs::rename(meta_tmp, meta, ec);
+      if (!ok || ec) {
+        fs::remove(meta_tmp, ec);
+        env.err << "warning: cannot write the trace's units to '" << meta << "'; a plot of it will have no units\n";
+      }
+    }
   }
   ojson mj = ojson::object();
   for (auto& p : probes) mj[p.spec().name] = json_number(p.value());
@@ -196,10 +311,34 @@ int do_sim(Env& env, const SimOpts& o) {
             << " scans) in " << fmt(std::round(wall * 1000) / 1000) << " s wall";
     if (want_trace && !temp_trace) env.out << "; trace " << trace_path;
     env.out << "\n";
-    for (auto& p : probes) env.out << "  " << p.spec().name << " = " << fmt(p.value()) << "\n";
+    // A metric without a value (a settling time never reached, an empty window) prints as the
+    // JSON writes it, null, not as the inf or nan it is held in.
+    for (auto& p : probes) env.out << "  " << p.spec().name << " = " << (std::isfinite(p.value()) ? fmt(p.value()) : "null") << "\n";
   }
   if (!o.plot.empty()) {
-    std::string cmd = "/usr/bin/python3 '" + tools_dir() + "/plot_trace.py' '" + trace_path + "' -o '" + o.plot + "'";
+    // Figures beyond the first are written next to it (out-2.png, ...): remove those of an
+    // earlier run first, so that what is there afterwards is this run's.
+    const fs::path plot_path(o.plot);
+    auto page = [&](int k) {
+      return (plot_path.parent_path() / (plot_path.stem().string() + "-" + std::to_string(k) + plot_path.extension().string())).string();
+    };
+    {
+      // Every "<stem>-<n><ext>" beside the plot, n >= 2 (not only a contiguous run of them).
+      std::error_code ec;
+      const fs::path dir = plot_path.parent_path().empty() ? fs::path(".") : plot_path.parent_path();
+      const std::string stem = plot_path.stem().string() + "-", ext = plot_path.extension().string();
+      std::vector<fs::path> stale;
+      for (const auto& e : fs::directory_iterator(dir, ec)) {
+        const std::string fname = e.path().filename().string();
+        if (fname.size() <= stem.size() + ext.size() || fname.compare(0, stem.size(), stem) != 0 ||
+            fname.compare(fname.size() - ext.size(), ext.size(), ext) != 0)
+          continue;
+        const std::string num = fname.substr(stem.size(), fname.size() - stem.size() - ext.size());
+        if (num.find_first_not_of("0123456789") == std::string::npos && num != "0" && num != "1") stale.push_back(e.path());
+      }
+      for (const auto& f : stale) fs::remove(f, ec);
+    }
+    std::string cmd = "/usr/bin/python3 '" + tools_dir() + "/plot_trace.py' '" + trace_path + "' -o '" + o.plot + "' --quiet";
     if (!doc.spec.name.empty()) cmd += " --title '" + doc.spec.name + "'";
     int rc = std::system(cmd.c_str());
     if (rc != 0) {
@@ -210,8 +349,15 @@ int do_sim(Env& env, const SimOpts& o) {
     if (temp_trace) {
       std::error_code ec;
       fs::remove(trace_path, ec);
+      fs::remove(trace_meta_path(trace_path), ec);
     }
-    if (!o.quiet) env.out << "  plot " << o.plot << "\n";
+    if (!o.quiet) {
+      env.out << "  plot " << o.plot;
+      int pages = 1;
+      for (int k = 2; fs::exists(page(k)); ++k) ++pages;
+      if (pages > 1) env.out << " and " << pages - 1 << " more figure" << (pages > 2 ? "s" : "") << " (" << page(2) << (pages > 2 ? " ... " + page(pages) : "") << ")";
+      env.out << "\n";
+    }
   }
   if (r.faulted) {
     env.err << o.file << ": " << r.fault << "\n";
@@ -253,10 +399,9 @@ void add_core_commands(CLI::App& app, Env& env) {
           TestFileSpec tf;
           bool ok = load_test_file(f, tf, diag);
           if (ok) {
-            for (auto tc : tf.cases) {
-              tc.duration = 0.0;
+            for (const auto& tc : tf.cases) {
               CaseResult r;
-              ok = run_test_case(tf, tc, env.registry, &standard_io(), r, diag) && ok;
+              ok = run_test_case(tf, tc, env.registry, &standard_io(), r, diag, /*dry_run=*/true) && ok;
             }
           }
           print_diagnostics(env, diag);
@@ -267,12 +412,51 @@ void add_core_commands(CLI::App& app, Env& env) {
           env.out << f << ": ok (test file, " << tf.cases.size() << " cases of " << tf.diagram << ")\n";
           continue;
         }
+        {
+          // A file that defines one subsystem is checked as one, not as a diagram missing its
+          // period and full of unknown keys.
+          Diagnostics rd;
+          Node root;
+          if (read_yaml_file(f, root, rd) && is_subsystem_file(root)) {
+            SubsystemCheck sc;
+            Diagnostics sd;
+            const bool ok = check_subsystem_file(root, f, env.registry, &standard_io(), sc, sd);
+            print_diagnostics(env, sd);
+            if (!ok) {
+              env.err << f << ": " << sd.error_count() << " error" << (sd.error_count() == 1 ? "" : "s") << "\n";
+              worst = 2;
+              continue;
+            }
+            env.out << f << ": ok (subsystem '" << sc.name << "', " << sc.blocks << " block" << (sc.blocks == 1 ? "" : "s");
+            if (!sc.unchecked_params.empty())
+              env.out << "; " << quoted_list(sc.unchecked_params, " and ")
+                      << (sc.unchecked_params.size() == 1 ? " has no default: the blocks using it are"
+                                                           : " have no default: the blocks using them are")
+                      << " checked where the subsystem is instantiated";
+            env.out << ")\n";
+            continue;
+          }
+        }
         DiagramDoc doc;
         env.exit_code = 0;
         auto d = load_and_compile(env, f, {}, doc);
         if (!d) { worst = 2; continue; }
-        env.out << f << ": ok (" << d->blocks().size() - d->modules().size() << " blocks, " << d->modules().size()
-                << " I/O modules, " << d->signals().size() << " signals, period " << fmt(d->base_period()) << " s)\n";
+        // What `sim` binds later is checked now too: metrics (as sim binds them), plot panels,
+        // and metric windows that end on a setpoint step.
+        Diagnostics extra;
+        std::vector<MetricProbe> probes(doc.metrics.size());
+        for (std::size_t i = 0; i < doc.metrics.size(); ++i) probes[i].bind(*d, doc.metrics[i], extra);
+        std::vector<BoundPlot> plots;
+        bind_plots(doc, *d, plots, extra);
+        lint_windows(doc.metrics, *d, {}, extra);
+        print_diagnostics(env, extra);
+        if (extra.has_errors()) {
+          env.err << f << ": " << extra.error_count() << " error" << (extra.error_count() == 1 ? "" : "s") << "\n";
+          worst = 2;
+          continue;
+        }
+        env.out << f << ": ok (" << summary_counts(*d) << ", " << d->signals().size() << " signals, period "
+                << fmt(d->base_period()) << " s)\n";
       }
       env.exit_code = worst;
     });
@@ -328,12 +512,37 @@ void add_core_commands(CLI::App& app, Env& env) {
     auto file = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();
     c->add_option("file", *file, "diagram file")->required();
+    auto show = std::make_shared<std::string>();
+    auto sets = std::make_shared<std::vector<std::string>>();
     c->add_option("-o,--output", *out, "out.dot or out.svg (default: DOT on stdout)");
-    c->callback([&env, file, out] {
+    c->add_option("--params", *show, "comma-separated parameters whose values are drawn in the blocks: kp (every block with one) or ax1/pid.kp");
+    c->add_option("--set", *sets, "override a parameter: block.param=value (repeatable)");
+    c->callback([&env, file, out, show, sets] {
       DiagramDoc doc;
-      auto d = load_and_compile(env, *file, {}, doc);
+      auto d = load_and_compile(env, *file, *sets, doc);
       if (!d) return;
-      std::string dot = diagram_dot(*d);
+      std::vector<std::string> wanted;
+      {
+        std::stringstream ss(*show);
+        std::string item;
+        while (std::getline(ss, item, ',')) if (!item.empty()) wanted.push_back(item);
+      }
+      // Every requested parameter must exist somewhere: a typo is an error, not an empty picture.
+      std::vector<std::string> all;
+      for (const auto& cb : d->blocks())
+        for (const auto& [k, v] : cb.params.values()) { all.push_back(k); all.push_back(cb.name + "." + k); }
+      for (const auto& w : wanted) {
+        bool found = false;
+        for (const auto& cb : d->blocks())
+          for (const auto& [k, v] : cb.params.values()) found = found || shows_param({w}, cb.name, k);
+        if (!found) {
+          std::string sug = closest_match(w, all);
+          env.err << "error: --params: no block has a parameter '" << w << "'" << (sug.empty() ? "" : "; did you mean '" + sug + "'?") << "\n";
+          env.exit_code = 2;
+        }
+      }
+      if (env.exit_code != 0) return;
+      std::string dot = diagram_dot(*d, wanted);
       if (out->empty()) {
         env.out << dot;
         return;
@@ -407,18 +616,36 @@ void add_core_commands(CLI::App& app, Env& env) {
         e["task"] = d->tasks()[static_cast<std::size_t>(cb.task)].name;
         e["source"] = cb.mark.str();
         ojson params = ojson::object();
-        for (const auto& [k, v] : cb.params.values()) params[k] = v.str();
+        for (const auto& [k, v] : cb.params.values()) {
+          const ParamSpec* ps = param_spec(env, cb, k);
+          ojson pj = {{"value", param_json(v)}};
+          // The unit the value is held in (SI, the parameter's declared unit).
+          if (ps && (v.kind == ParamKind::Real || v.kind == ParamKind::Vector || v.kind == ParamKind::Matrix)) {
+            pj["unit"] = ps->unit;
+            // In the unit of the signal: that of the block's one output (SI), if it has one.
+            if (ps->unit == kSignalUnit)
+              pj["unit"] = cb.output_signal.size() == 1 ? d->signals()[static_cast<std::size_t>(cb.output_signal[0])].unit : std::string();
+          }
+          pj["tunable"] = ps ? ps->tunable : false;
+          params[k] = pj;
+        }
         e["params"] = params;
         ojson derived = ojson::object();
         auto dv = cb.module >= 0 ? d->modules()[static_cast<std::size_t>(cb.module)]->derived() : cb.block->derived();
-        for (const auto& [k, v] : dv) derived[k] = v;
+        for (const auto& [k, v] : dv) derived[k] = derived_json(v);
         e["derived"] = derived;
         ojson ins = ojson::object();
-        for (std::size_t i = 0; i < cb.input_signal.size(); ++i)
-          ins[cb.block->inputs()[i].name] = d->signals()[static_cast<std::size_t>(cb.input_signal[i])].name;
+        for (std::size_t i = 0; i < cb.input_signal.size(); ++i) {
+          const auto& port = cb.block->inputs()[i];
+          ins[port.name] = {{"from", d->signals()[static_cast<std::size_t>(cb.input_signal[i])].name}, {"size", port.size},
+                            {"unit", port.unit}};
+        }
         e["inputs"] = ins;
         ojson outs = ojson::object();
-        for (const auto& o : cb.block->outputs()) outs[o.name] = o.size;
+        // The signal's unit: the port's, or the one a signal-agnostic block's values gave it.
+        for (std::size_t i = 0; i < cb.block->outputs().size(); ++i)
+          outs[cb.block->outputs()[i].name] = {{"size", cb.block->outputs()[i].size},
+                                               {"unit", d->signals()[static_cast<std::size_t>(cb.output_signal[i])].unit}};
         e["outputs"] = outs;
         e["state"] = {{"reals", cb.block->state_reals()}, {"words", cb.block->state_words()}};
         order.push_back(e);
@@ -430,14 +657,43 @@ void add_core_commands(CLI::App& app, Env& env) {
         env.out << j.dump(2) << "\n";
         return;
       }
-      env.out << "diagram " << d->name() << ": period " << fmt(d->base_period()) << " s, " << d->blocks().size()
-              << " blocks, arena " << d->arena_size() << " signals + " << d->state_reals() << " state\n";
+      // The same counts as `check` and the same 1-based execution positions as `graph`.
+      env.out << "diagram " << d->name() << ": period " << fmt(d->base_period()) << " s, " << summary_counts(*d) << ", arena "
+              << d->arena_size() << " signal values + " << d->state_reals() << " state\n";
+      auto text = [](const ojson& v) {
+        if (v.is_string()) return v.get<std::string>();
+        if (v.is_number_float()) return fmt(v.get<double>());
+        return v.dump();
+      };
       for (const auto& e : j["blocks"]) {
         env.out << "#" << e["position"].get<int>() << " " << e["name"].get<std::string>() << " (" << e["type"].get<std::string>()
                 << ", task " << e["task"].get<std::string>() << ", " << e["source"].get<std::string>() << ")\n";
-        for (const auto& [k, v] : e["inputs"].items()) env.out << "    in  " << k << " <- " << v.get<std::string>() << "\n";
-        for (const auto& [k, v] : e["params"].items()) env.out << "    " << k << " = " << v.get<std::string>() << "\n";
-        for (const auto& [k, v] : e["derived"].items()) env.out << "    derived " << k << " = " << v.get<std::string>() << "\n";
+        for (const auto& [k, v] : e["inputs"].items())
+          env.out << "    in  " << k << " <- " << v["from"].get<std::string>()
+                  << (unit_suffix(v["unit"].get<std::string>()).empty() ? "" : " [" + v["unit"].get<std::string>() + "]") << "\n";
+        for (const auto& [k, v] : e["outputs"].items())
+          if (!unit_suffix(v["unit"].get<std::string>()).empty()) env.out << "    out " << k << " [" << v["unit"].get<std::string>() << "]\n";
+        for (const auto& [k, v] : e["params"].items()) {
+          std::string val = v["value"].is_array() ? v["value"].dump() : text(v["value"]);
+          if (v["value"].is_array()) {
+            // dump() writes 0.2 as 0.2 but keeps full precision; shortest text reads better.
+            std::string t;
+            std::function<void(const ojson&)> put = [&](const ojson& x) {
+              if (x.is_array()) {
+                t += "[";
+                for (std::size_t i = 0; i < x.size(); ++i) { if (i) t += ", "; put(x[i]); }
+                t += "]";
+              } else {
+                t += text(x);
+              }
+            };
+            put(v["value"]);
+            val = t;
+          }
+          env.out << "    " << k << " = " << val << (v.contains("unit") ? unit_suffix(v["unit"].get<std::string>()) : "")
+                  << (v["tunable"].get<bool>() ? "  (tunable)" : "") << "\n";
+        }
+        for (const auto& [k, v] : e["derived"].items()) env.out << "    derived " << k << " = " << text(v) << "\n";
       }
     });
   }

@@ -24,7 +24,10 @@ std::string block_reference(const Registry& reg, const std::string& type, bool m
 std::string module_reference(const IoRegistry& reg, const std::string& type, bool markdown);
 // JSON Schema (draft 2020-12) of the diagram format.
 std::string diagram_schema(const Registry& reg, const IoRegistry& io);
-// Graphviz DOT of a compiled diagram.
-std::string diagram_dot(const Diagram& d);
+// Graphviz DOT of a compiled diagram. `show_params` names parameters whose values are drawn in
+// the blocks: "kp" (every block that has one) or "ax1/pid.kp" (one block).
+std::string diagram_dot(const Diagram& d, const std::vector<std::string>& show_params = {});
+// True when `show` selects parameter `param` of block `block` (as diagram_dot reads it).
+bool shows_param(const std::vector<std::string>& show, const std::string& block, const std::string& param);
 
 }  // namespace plcrt::cli

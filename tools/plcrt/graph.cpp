@@ -39,7 +39,14 @@ std::string esc_record(const std::string& s) {
 
 }  // namespace
 
-std::string diagram_dot(const Diagram& d) {
+bool shows_param(const std::vector<std::string>& show, const std::string& block, const std::string& param) {
+  for (const auto& w : show) {
+    if (w == param || w == block + "." + param) return true;
+  }
+  return false;
+}
+
+std::string diagram_dot(const Diagram& d, const std::vector<std::string>& show_params) {
   std::ostringstream os;
   os << "digraph " << id(d.name()) << " {\n  rankdir=LR;\n  node [shape=record, fontname=\"Helvetica\", fontsize=10];\n"
      << "  edge [fontname=\"Helvetica\", fontsize=8];\n";
@@ -62,8 +69,12 @@ std::string diagram_dot(const Diagram& d) {
         ins += (i ? "|" : "") + std::string("<i") + std::to_string(i) + "> " + esc_record(cb.block->inputs()[i].name);
       for (std::size_t i = 0; i < cb.block->outputs().size(); ++i)
         outs += (i ? "|" : "") + std::string("<o") + std::to_string(i) + "> " + esc_record(cb.block->outputs()[i].name);
+      // Execution position 1-based, as `plcrt inspect` numbers it.
+      std::string values;
+      for (const auto& [k, v] : cb.params.values())
+        if (shows_param(show_params, cb.name, k)) values += "\\n" + esc_record(k + " = " + v.str());
       std::string label = "{" + (ins.empty() ? std::string() : "{" + ins + "}|") + esc_record(cb.name) + "\\n" +
-                          esc_record(cb.type) + "\\n#" + std::to_string(order_pos[b]) +
+                          esc_record(cb.type) + "\\n#" + std::to_string(order_pos[b] + 1) + values +
                           (outs.empty() ? std::string() : "|{" + outs + "}") + "}";
       os << (g.empty() ? "  " : "    ") << id(cb.name) << " [label=" << label_str(label);
       if (cb.module >= 0) os << ", style=filled, fillcolor=\"#ffe9b3\"";
