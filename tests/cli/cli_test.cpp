@@ -131,8 +131,8 @@ TEST(Cli, InspectShowsOrderParametersAndDerived) {
   auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["blocks"].size(), 1u);
   EXPECT_EQ(j["blocks"][0]["type"], "plant.fopdt");
-  EXPECT_EQ(j["blocks"][0]["params"]["tau"], "0.2");
-  EXPECT_EQ(j["blocks"][0]["derived"]["delay_scans"], "0");
+  EXPECT_EQ(j["blocks"][0]["params"]["tau"]["value"], 0.2);
+  EXPECT_EQ(j["blocks"][0]["derived"]["delay_scans"], 0);
   CliRun bad = cli({"inspect", src("diagrams/examples/three_axes.yaml"), "--block", "x/plnt"});
   EXPECT_EQ(bad.code, 2);
   EXPECT_EQ(bad.err, "error: no block 'x/plnt'; did you mean 'x/plant'?\n");
