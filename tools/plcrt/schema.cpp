@@ -97,6 +97,8 @@ std::string diagram_schema(const Registry& reg, const IoRegistry& io) {
   metric_props["target"] = {{"type", "number"}};
   metric_props["band"] = {{"type", "number"}, {"minimum", 0}};
   metric_props["doc"] = {{"type", "string"}};
+  // A traced signal, with an optional element index (plots name elements, wiring does not).
+  const json trace_ref = {{"type", "string"}, {"pattern", "^[A-Za-z_][A-Za-z0-9_/\\-]*(\\.[A-Za-z_][A-Za-z0-9_]*)?(\\[[0-9]+\\])?$"}};
   json schema = {
       {"$schema", "https://json-schema.org/draft/2020-12/schema"},
       {"$id", "https://plcrt.invalid/schema/diagram.json"},
@@ -127,7 +129,19 @@ std::string diagram_schema(const Registry& reg, const IoRegistry& io) {
               {"blocks", {{"type", "object"}, {"additionalProperties", {{"type", "object"}, {"required", json::array({"type"})}}}}}}}}}}},
         {"blocks", {{"type", "object"}, {"additionalProperties", {{"$ref", "#/$defs/block"}}}}},
         {"io", {{"type", "object"}, {"additionalProperties", {{"$ref", "#/$defs/module"}}}}},
-        {"metrics", {{"type", "object"}, {"additionalProperties", {{"type", "object"}, {"properties", metric_props}, {"additionalProperties", false}}}}}}}};
+        {"metrics", {{"type", "object"}, {"additionalProperties", {{"type", "object"}, {"properties", metric_props}, {"additionalProperties", false}}}}},
+        // plots: panel -> [signals] or {signals, unit, doc} (README: Diagram format).
+        {"plots",
+         {{"type", "object"},
+          {"additionalProperties",
+           {{"anyOf", json::array({{{"type", "array"}, {"minItems", 1}, {"items", trace_ref}},
+                                   {{"type", "object"},
+                                    {"required", json::array({"signals"})},
+                                    {"additionalProperties", false},
+                                    {"properties",
+                                     {{"signals", {{"type", "array"}, {"minItems", 1}, {"items", trace_ref}}},
+                                      {"unit", {{"type", "string"}, {"description", "display unit, e.g. mm or bar"}}},
+                                      {"doc", {{"type", "string"}}}}}}})}}}}}}}};
   return schema.dump(2) + "\n";
 }
 
