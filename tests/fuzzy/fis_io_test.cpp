@@ -201,3 +201,43 @@ TEST(FuzzyRuleText, ParsesAndPrintsReadableRules) {
   EXPECT_FALSE(parse_rule_text("if x is lo then y is c", f, {}, r, d2));
   EXPECT_NE(d2.str().find("output 'y' has no term 'c'; expected 'a' or 'b'"), std::string::npos) << d2.str();
 }
+
+// What MATLAB reads and files from its tools contain: a UTF-8 byte-order mark, the
+// DisableStructuralChecks line of newer versions, '%' comments after parameters, negative Gaussian
+// sigmas (only sigma^2 matters), repeated term names (rules use indices), an input and an output of
+// the same name, NOT consequents.
+TEST(FuzzyFis, AcceptsWhatMatlabReads) {
+  std::string t = "\xEF\xBB\xBF" + std::string(kSmall);
+  t.replace(t.find("Type='mamdani'"), 14, "Type='mamdani'\nDisableStructuralChecks=0");
+  t.replace(t.find("MF1='lo':'trimf',[-1 0 1]"), 25, "MF1='lo':'gaussmf',[-0.5 0]   % sigma < 0, as clustering writes");
+  t.replace(t.find("MF2='hi'"), 8, "MF2='lo'");  // a repeated term name
+  t.replace(t.find("Name='y'"), 8, "Name='x'");  // output named like the input
+  t.replace(t.find("-2, 2 (0.5) : 1"), 15, "-2, -2 (0.5) : 1");  // NOT consequent
+  FisSpec f;
+  plcrt::Diagnostics d;
+  ASSERT_TRUE(read_fis_text(t, "ok.fis", f, d)) << d.str();
+  EXPECT_EQ(f.name, "small");
+  EXPECT_EQ(f.inputs[0].terms[0].params[0], -0.5);
+  EXPECT_EQ(f.inputs[0].terms[1].name, "lo");
+  EXPECT_EQ(f.outputs[0].name, "x");
+  EXPECT_EQ(f.rules[1].cons[0], -2);
+  // The written form reads back equal (the NOT consequent keeps its sign).
+  FisSpec g;
+  ASSERT_TRUE(read_fis_text(write_fis(f), "rt.fis", g, d)) << d.str();
+  EXPECT_TRUE(f == g);
+  // gaussmf with sigma -s is gaussmf with s.
+  const double pm[2] = {-0.5, 0.0}, pp[2] = {0.5, 0.0};
+  for (double x : {-1.0, -0.2, 0.3, 2.0}) EXPECT_EQ(mf_eval(MfType::Gaussmf, pm, x), mf_eval(MfType::Gaussmf, pp, x));
+  // Still refused: sigma 0, a bad DisableStructuralChecks value; a '%' inside a quoted name is text.
+  std::string z = kSmall;
+  z.replace(z.find("'trimf',[-1 0 1]"), 16, "'gaussmf',[0 0]");
+  EXPECT_NE(errors_of_fis(z).find("gaussmf sigma is 0"), std::string::npos);
+  std::string q = kSmall;
+  q.replace(q.find("Type='mamdani'"), 14, "Type='mamdani'\nDisableStructuralChecks=yes");
+  EXPECT_NE(errors_of_fis(q).find("bad.fis:4:1: error: DisableStructuralChecks = 'yes'; expected 0 or 1"), std::string::npos)
+      << errors_of_fis(q);
+  std::string pct = kSmall;
+  pct.replace(pct.find("MF1='lo'"), 8, "MF1='5%lo'");
+  ASSERT_TRUE(read_fis_text(pct, "pct.fis", f, d)) << d.str();
+  EXPECT_EQ(f.inputs[0].terms[0].name, "5%lo");
+}

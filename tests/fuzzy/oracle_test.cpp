@@ -246,3 +246,156 @@ TEST(FuzzyExact, NoRuleFiresGivesMidRange) {
   EXPECT_EQ(s.evaluate(&in2, out.data(), w2), 0u);
   EXPECT_DOUBLE_EQ(out[0], 5.0);
 }
+
+namespace {
+// Two inputs, 7 x 7 AND table on overlapping triangles (the shape rule pruning is for).
+FisSpec table7(AggMethod ag, ImpMethod im, Defuzz df, bool smooth_out) {
+  FisSpec f;
+  auto seven = [](const std::string& n, bool smooth) {
+    Variable v{n, -3, 3, {}, {}};
+    for (int k = 0; k < 7; ++k) {
+      const double c = k - 3.0;
+      if (smooth && (k == 0 || k == 6)) v.terms.push_back({"T" + std::to_string(k), k == 0 ? MfType::Zmf : MfType::Smf,
+                                                           k == 0 ? std::vector<double>{c, c + 1} : std::vector<double>{c - 1, c}, {}});
+      else if (smooth) v.terms.push_back({"T" + std::to_string(k), MfType::Pimf, {c - 1, c, c, c + 1}, {}});
+      else v.terms.push_back({"T" + std::to_string(k), MfType::Trimf, {c - 1, c, c + 1}, {}});
+    }
+    return v;
+  };
+  f.inputs = {seven("a", false), seven("b", true)};
+  f.outputs = {seven("y", smooth_out), seven("z", false)};
+  f.agg_method = ag;
+  f.imp_method = im;
+  f.defuzz = df;
+  for (int i = 0; i < 7; ++i)
+    for (int j = 0; j < 7; ++j) f.rules.push_back(Rule{{i + 1, j + 1}, {1 + (i + j) % 7, 1 + (i * j) % 7}, 0.5 + 0.07 * j, false, {}});
+  return f;
+}
+}  // namespace
+
+// Rule pruning (only the rules of the pruning input's non-zero terms) skips exact zeros, so the
+// results are the same bits as evaluating all rules: a zero-weight OR rule disables pruning (it
+// never fires, so it changes nothing else).
+TEST(FuzzyEngine, PrunedRulesGiveTheSameBitsAsAllRules) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-3.3, 3.3);
+  int checked = 0;
+  for (auto ag : {AggMethod::Max, AggMethod::Sum, AggMethod::Probor})
+    for (auto im : {ImpMethod::Min, ImpMethod::Prod})
+      for (auto mode : {Engine::Mode::Exact, Engine::Mode::Matlab}) {
+        const FisSpec f = table7(ag, im, Defuzz::Centroid, ag == AggMethod::Probor);
+        FisSpec g = f;
+        g.rules.push_back(Rule{{1, 0}, {1, 1}, 0.0, true, {}});
+        const Engine pruned(f, 101, mode), full(g, 101, mode);
+        for (int k = 0; k < 200; ++k) {
+          const std::vector<double> in = {u(rng), u(rng)};
+          const auto a = pruned(in), b = full(in);
+          ASSERT_EQ(a[0], b[0]) << in[0] << "," << in[1];
+          ASSERT_EQ(a[1], b[1]) << in[0] << "," << in[1];
+          ++checked;
+        }
+      }
+  EXPECT_EQ(checked, 2400);
+}
+
+// Matlab mode against a direct transcription of evalfis' sampling written here (every term at
+// every one of the 101 samples, then defuzz.m's centroid): the support-restricted accumulation
+// gives the same bits.
+TEST(FuzzyEngine, MatlabModeEqualsSamplingEveryTermEverywhere) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-3.3, 3.3);
+  for (auto ag : {AggMethod::Max, AggMethod::Sum, AggMethod::Probor})
+    for (auto im : {ImpMethod::Min, ImpMethod::Prod}) {
+      const FisSpec f = table7(ag, im, Defuzz::Centroid, true);
+      const Engine e(f, 101, Engine::Mode::Matlab);
+      for (int k = 0; k < 100; ++k) {
+        const double in[2] = {u(rng), u(rng)};
+        std::vector<double> w;
+        for (const auto& r : f.rules) {
+          const double ma = mf_eval(f.inputs[0].terms[static_cast<std::size_t>(r.ante[0] - 1)].type,
+                                    f.inputs[0].terms[static_cast<std::size_t>(r.ante[0] - 1)].params.data(), in[0]);
+          const double mb = mf_eval(f.inputs[1].terms[static_cast<std::size_t>(r.ante[1] - 1)].type,
+                                    f.inputs[1].terms[static_cast<std::size_t>(r.ante[1] - 1)].params.data(), in[1]);
+          w.push_back(r.weight * std::min(ma, mb));
+        }
+        const auto& v = f.outputs[0];
+        const double dx = (v.hi - v.lo) / 100;
+        double total = 0, moment = 0;
+        for (int j = 0; j <= 100; ++j) {
+          const double x = j == 100 ? v.hi : v.lo + j * dx;
+          // Per sample, rules in file order, the reduction to one level per term first, as the
+          // evaluator's (exact) max/sum identities do.
+          std::vector<double> lev(v.terms.size(), 0.0);
+          double acc = 0.0;
+          if (ag == AggMethod::Probor) {
+            for (std::size_t r = 0; r < f.rules.size(); ++r) {
+              if (!(w[r] > 0)) continue;
+              const auto& t = v.terms[static_cast<std::size_t>(f.rules[r].cons[0] - 1)];
+              const double m = mf_eval(t.type, t.params.data(), x);
+              const double val = im == ImpMethod::Min ? std::min(w[r], m) : w[r] * m;
+              acc = acc + val - acc * val;
+            }
+          } else {
+            for (std::size_t r = 0; r < f.rules.size(); ++r) {
+              if (!(w[r] > 0)) continue;
+              double& l = lev[static_cast<std::size_t>(f.rules[r].cons[0] - 1)];
+              l = ag == AggMethod::Max ? std::max(l, w[r]) : l + w[r];
+            }
+            if (ag == AggMethod::Sum && im == ImpMethod::Min) {
+              for (std::size_t r = 0; r < f.rules.size(); ++r) {
+                if (!(w[r] > 0)) continue;
+                const auto& t = v.terms[static_cast<std::size_t>(f.rules[r].cons[0] - 1)];
+                acc += std::min(w[r], mf_eval(t.type, t.params.data(), x));
+              }
+            } else {
+              for (std::size_t t = 0; t < lev.size(); ++t) {
+                if (!(lev[t] > 0)) continue;
+                const double m = mf_eval(v.terms[t].type, v.terms[t].params.data(), x);
+                const double val = im == ImpMethod::Min ? std::min(lev[t], m) : lev[t] * m;
+                acc = ag == AggMethod::Max ? std::max(acc, val) : acc + val;
+              }
+            }
+          }
+          total += acc;
+          moment += x * acc;
+        }
+        const double want = total > 0 ? moment / total : 0.5 * (v.lo + v.hi);
+        ASSERT_EQ(e(std::vector<double>{in[0], in[1]})[0], want) << name_of(ag) << "/" << name_of(im) << " at " << in[0]
+                                                                 << "," << in[1];
+      }
+    }
+}
+
+// Zero-width output terms (trimf [c c c]: singletons written as Mamdani terms). evalfis samples
+// them where a sample hits them: on [0, 100] with 101 samples, 20 and 80 are samples, so the
+// centroid is the strength-weighted mean (0.25 * 20 + 0.75 * 80) / 1 = 65. Exact mode takes them
+// as singletons: the same 65; mom/som/lom: the strongest one, 80.
+TEST(FuzzyEngine, ZeroWidthTermsAreSingletons) {
+  FisSpec f;
+  f.inputs = {Variable{"x", 0, 1, {{"A", MfType::Trimf, {-1, 0, 1}, {}}, {"B", MfType::Trimf, {0, 1, 2}, {}}}, {}}};
+  f.outputs = {Variable{"y", 0, 100, {{"L", MfType::Trimf, {20, 20, 20}, {}}, {"H", MfType::Trapmf, {80, 80, 80, 80}, {}}}, {}}};
+  f.rules = {Rule{{1}, {1}, 1.0, false, {}}, Rule{{2}, {2}, 1.0, false, {}}};
+  for (auto mode : {Engine::Mode::Exact, Engine::Mode::Matlab}) {
+    f.defuzz = Defuzz::Centroid;
+    EXPECT_NEAR(Engine(f, 101, mode)({0.75})[0], 65.0, 1e-12);
+    f.defuzz = Defuzz::Mom;
+    EXPECT_NEAR(Engine(f, 101, mode)({0.75})[0], 80.0, 1e-12);
+    f.defuzz = Defuzz::Som;
+    EXPECT_NEAR(Engine(f, 101, mode)({0.1})[0], 20.0, 1e-12);
+  }
+}
+
+// NOT consequents (MATLAB: the term 1 - mu): on [0, 1] with the one rule 'x is A then y is not R',
+// R = trimf [0 0 1] and strength 1, the set is 1 - (1 - y) = y: sampled centroid
+// sum(y^2) / sum(y) over y = j/100 = (2 * 100 + 1) / (3 * 100) = 0.67.
+TEST(FuzzyEngine, NotConsequentIsTheComplement) {
+  FisSpec f;
+  f.inputs = {Variable{"x", 0, 1, {{"A", MfType::Trapmf, {-1, -1, 2, 2}, {}}}, {}}};
+  f.outputs = {Variable{"y", 0, 1, {{"R", MfType::Trimf, {0, 0, 1}, {}}}, {}}};
+  f.rules = {Rule{{1}, {-1}, 1.0, false, {}}};
+  plcrt::Diagnostics d;
+  ASSERT_TRUE(validate(f, d)) << d.str();
+  const Engine e(f, 101, Engine::Mode::Matlab);
+  EXPECT_NEAR(e({0.5})[0], 201.0 / 300.0, 1e-12);
+  EXPECT_FALSE(Engine(f, 101, Engine::Mode::Exact).exact(0));  // sampled in exact mode too
+}

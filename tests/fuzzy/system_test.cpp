@@ -51,6 +51,10 @@ std::unique_ptr<plcrt::Block> build_inline(const std::string& yaml, plcrt::Diagn
   plcrt::ParamValue file;
   file.kind = plcrt::ParamKind::String;
   ps.put("file", file);
+  plcrt::ParamValue mode;
+  mode.kind = plcrt::ParamKind::Enum;
+  mode.text = "auto";
+  ps.put("defuzz_mode", mode);
   plcrt::ParamValue res;
   res.kind = plcrt::ParamKind::Int;
   res.integer = 1001;

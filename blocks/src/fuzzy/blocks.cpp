@@ -41,7 +41,20 @@ class FuzzySystem final : public Block {
  public:
   FuzzySystem(const ParamSet& p, const BlockContext& c, Diagnostics& d) {
     if (!load_spec(p, c, d, spec_)) return;
-    engine_ = Engine(spec_, static_cast<int>(p.integer("resolution")));
+    // 'auto': a MATLAB .fis file gives MATLAB's answer (evalfis samples 101 points); an inline or
+    // .fll rule base is plcrt's own and gets the exact integrals.
+    const std::string& m = p.text("defuzz_mode");
+    const std::string& file = p.text("file");
+    const bool fis_file = file.size() >= 4 && file.compare(file.size() - 4, 4, ".fis") == 0;
+    const bool matlab = m == "matlab" || (m == "auto" && fis_file);
+    const long long res = p.integer("resolution");
+    if (res != 0 && res < 3) {
+      d.error(p.mark("resolution"), blk::where(c) + ": 'resolution' = " + std::to_string(res) +
+                                        "; expected 0 (the mode's default) or at least 3 samples");
+      return;
+    }
+    engine_ = Engine(spec_, res != 0 ? static_cast<int>(res) : matlab ? Engine::kMatlabSamples : 1001,
+                     matlab ? Engine::Mode::Matlab : Engine::Mode::Exact);
     for (const auto& v : spec_.inputs) add_input(port_name(v.name), 1, {}, "input variable '" + v.name + "'");
     for (const auto& v : spec_.outputs) add_output(port_name(v.name), 1, {}, "output variable '" + v.name + "'");
     declare_work(static_cast<int>(engine_.work_size()) + engine_.inputs() + engine_.outputs());
@@ -68,7 +81,9 @@ class FuzzySystem final : public Block {
   std::vector<std::pair<std::string, std::string>> derived() const override {
     std::vector<std::pair<std::string, std::string>> v = {
         {"type", name_of(spec_.type)}, {"rules", std::to_string(spec_.rules.size())},
-        {"defuzz", name_of(spec_.defuzz)}};
+        {"defuzz", name_of(spec_.defuzz)},
+        {"defuzz_mode", engine_.mode() == Engine::Mode::Matlab ? "matlab" : "exact"},
+        {"samples", std::to_string(engine_.resolution())}};
     for (int o = 0; o < engine_.outputs(); ++o)
       v.emplace_back("exact." + spec_.outputs[static_cast<std::size_t>(o)].name, engine_.exact(o) ? "true" : "false");
     return v;
@@ -169,10 +184,13 @@ void register_fuzzy_system_blocks(Registry& r) {
                 "trapmf, gaussmf, gauss2mf, gbellmf, sigmf, dsigmf, psigmf, smf, zmf, pimf (MATLAB definitions); "
                 "Sugeno constant/linear consequents. AND min|prod, OR max|probor, implication min|prod, "
                 "aggregation max|sum|probor, rule weights, NOT clauses. Defuzzification centroid, bisector, mom, "
-                "som, lom (MATLAB's som/lom: smallest/largest |x| of the maximisers), wtaver, wtsum. Centroid, "
-                "bisector and the maxima are exact (analytic, from the linear pieces) when every term of the output "
-                "is trimf/trapmf and aggregation is max or sum; otherwise the aggregated set is sampled at "
-                "'resolution' points with MATLAB's discrete formulas (resolution 101 = MATLAB). When no rule fires "
+                "som, lom (MATLAB's som/lom: smallest/largest |x| of the maximisers), wtaver, wtsum. defuzz_mode "
+                "matlab: the output range is sampled at 'resolution' points (default 101, evalfis' default) with "
+                "MATLAB's discrete formulas, MATLAB's answer for every term kind; exact: centroid, bisector and the "
+                "maxima are the continuous ones, analytic when every term of the output is trimf/trapmf and "
+                "aggregation is max or sum (zero-width terms are singletons), otherwise sampled at 'resolution' "
+                "points (default 1001); auto: matlab for a .fis file, exact for an inline or .fll rule base "
+                "(docs/fuzzy.md). Only the rules that can fire are evaluated. When no rule fires "
                 "the output is the midpoint of its range (MATLAB). Inputs are not clamped to their ranges. A "
                 "non-finite input raises NonFiniteInput and drives the outputs to their range midpoints. The rule "
                 "base is compiled to flat arrays at load time; a scan allocates nothing.",
@@ -181,9 +199,14 @@ void register_fuzzy_system_blocks(Registry& r) {
          .params = {tree_param("fis", "inline rule base (schema: blocks/include/plcrt/blocks/fuzzy/fis_io.hpp)").def("{}"),
                     string_param("file", "rule-base file, .fis (MATLAB) or .fll (fuzzylite), relative to the diagram")
                         .def("''"),
-                    int_param("resolution", "samples of the output range for the sampled (non-exact) defuzzification")
-                        .def("1001")
-                        .at_least(3)},
+                    enum_param("defuzz_mode", {"auto", "matlab", "exact"},
+                               "matlab = evalfis' sampled answer, exact = the continuous integrals, auto = matlab for "
+                               "a .fis file")
+                        .def("auto"),
+                    int_param("resolution", "samples of the output range for the sampled defuzzification (0 = 101 "
+                                            "in matlab mode, 1001 in exact mode)")
+                        .def("0")
+                        .at_least(0)},
          .example = {{"file", "diagrams/examples/fuzzy/seed002_position.fis"}},
          .factory = blk::factory<FuzzySystem>()});
 
@@ -195,7 +218,8 @@ void register_fuzzy_system_blocks(Registry& r) {
                 "mode incremental (seed 000 eq 28): K(t) = clamp(K(t-1) + dK(t)), K(-1) = K0, gains kept as state; "
                 "mode absolute: K = clamp(K0 + dK). Feed kp/ki/kd into control.pid's gain ports; de is an input "
                 "(differentiate e upstream, e.g. with a filtered difference). A non-finite input raises "
-                "NonFiniteInput and holds the previous gains.",
+                "NonFiniteInput and holds the previous gains. The tables export as a MATLAB .fis file and draw as "
+                "surfaces: plcrt fuzzy export fuzzy.pid_gains, plcrt fuzzy surface fuzzy.pid_gains --output 1|2|3.",
          .reference = "seed 000 §4.1, eq (28), Tables 2-4; classic fuzzy self-tuning PID tables (Liu Jinkun)",
          .params = {real_param("kp0", "1", "initial / base proportional gain").def("1"),
                     real_param("ki0", "1", "initial / base integral gain").def("0"),

@@ -181,12 +181,12 @@ void validate_variable(const Variable& v, bool is_output, const FisSpec& fis, Di
   if (!std::isfinite(v.lo) || !std::isfinite(v.hi) || !(v.lo < v.hi))
     d.error(v.mark, what + ": range [" + num(v.lo) + " " + num(v.hi) + "]; expected finite lo < hi");
   if (v.terms.empty()) d.error(v.mark, what + " has no terms; expected at least one membership function");
-  std::set<std::string> seen;
   const int n_in = static_cast<int>(fis.inputs.size());
   for (const auto& t : v.terms) {
+    // Term names need not be unique: MATLAB's rules refer to terms by index, and files written by
+    // its tools repeat names. A readable rule naming a repeated term takes the first.
     const std::string tw = what + ", term '" + t.name + "'";
     if (t.name.empty()) d.error(t.mark, what + ": a term without a name");
-    if (!seen.insert(t.name).second) d.error(t.mark, tw + " is defined twice; term names must be unique");
     const bool sugeno_kind = t.type == MfType::Constant || t.type == MfType::Linear;
     if (!is_output && sugeno_kind)
       d.error(t.mark, tw + ": '" + mf_name(t.type) + "' is a Sugeno output kind; inputs take membership functions");
@@ -216,11 +216,13 @@ void validate_variable(const Variable& v, bool is_output, const FisSpec& fis, Di
         if (!(p[0] <= p[1] && p[1] <= p[2] && p[2] <= p[3]))
           d.error(t.mark, tw + ": trapmf parameters not ordered; expected a <= b <= c <= d");
         break;
+      // Only sigma^2 enters gaussmf.m / gauss2mf.m, and MATLAB's clustering and ANFIS tools write
+      // negative sigmas: accept any non-zero sigma.
       case MfType::Gaussmf:
-        if (!(p[0] > 0)) d.error(t.mark, tw + ": gaussmf sigma " + num(p[0]) + "; expected > 0");
+        if (p[0] == 0.0) d.error(t.mark, tw + ": gaussmf sigma is 0; expected a non-zero number");
         break;
       case MfType::Gauss2mf:
-        if (!(p[0] > 0 && p[2] > 0)) d.error(t.mark, tw + ": gauss2mf sigmas must be > 0");
+        if (p[0] == 0.0 || p[2] == 0.0) d.error(t.mark, tw + ": gauss2mf sigma is 0; expected non-zero sigmas");
         break;
       case MfType::Gbellmf:
         if (p[0] == 0.0) d.error(t.mark, tw + ": gbellmf width a is 0; expected a != 0");
@@ -243,14 +245,16 @@ bool validate(const FisSpec& fis, Diagnostics& d) {
     d.error(fis.mark, std::string("defuzzification '") + name_of(fis.defuzz) + "' in a " + name_of(fis.type) +
                           " system; expected " +
                           (sugeno ? "'wtaver' or 'wtsum'" : "'centroid', 'bisector', 'mom', 'som' or 'lom'"));
-  std::set<std::string> names;
+  // Variable names are unique among the inputs and among the outputs; an input and an output may
+  // share one (MATLAB allows it; ports and rule clauses keep them apart).
+  std::set<std::string> in_names, out_names;
   for (const auto& v : fis.inputs) {
     validate_variable(v, false, fis, d);
-    if (!names.insert(v.name).second) d.error(v.mark, "variable '" + v.name + "' is defined twice");
+    if (!in_names.insert(v.name).second) d.error(v.mark, "input '" + v.name + "' is defined twice");
   }
   for (const auto& v : fis.outputs) {
     validate_variable(v, true, fis, d);
-    if (!names.insert(v.name).second) d.error(v.mark, "variable '" + v.name + "' is defined twice");
+    if (!out_names.insert(v.name).second) d.error(v.mark, "output '" + v.name + "' is defined twice");
   }
   for (std::size_t r = 0; r < fis.rules.size(); ++r) {
     const Rule& rule = fis.rules[r];
@@ -272,13 +276,14 @@ bool validate(const FisSpec& fis, Diagnostics& d) {
     for (std::size_t o = 0; o < rule.cons.size(); ++o) {
       const int k = rule.cons[o], n = static_cast<int>(fis.outputs[o].terms.size());
       if (k != 0) any_c = true;
-      if (k < 0)
+      // A negative index is NOT (the term 1 - mu), as MATLAB; Sugeno consequents cannot be negated.
+      if (k < 0 && fis.type == FisType::Sugeno)
         d.error(rule.mark, rw + ": output " + std::to_string(o + 1) + " ('" + fis.outputs[o].name +
-                               "') has a NOT consequent (" + std::to_string(k) + "); not supported, expected 0.." +
+                               "') has a NOT consequent (" + std::to_string(k) + ") in a Sugeno system; expected 0.." +
                                std::to_string(n));
-      else if (k > n)
+      else if (std::abs(k) > n)
         d.error(rule.mark, rw + ": output " + std::to_string(o + 1) + " ('" + fis.outputs[o].name + "') term index " +
-                               std::to_string(k) + "; expected 0 (none) or 1.." + std::to_string(n));
+                               std::to_string(k) + "; expected 0 (none) or +-1.." + std::to_string(n));
     }
     if (!any_a) d.error(rule.mark, rw + " has no antecedent clause; expected at least one input term");
     if (!any_c) d.error(rule.mark, rw + " has no consequent; expected at least one output term");
@@ -291,10 +296,28 @@ bool validate(const FisSpec& fis, Diagnostics& d) {
 // ---------------------------------------------------------------------------------------------
 // Engine
 
-Engine::Engine(const FisSpec& fis, int resolution)
+namespace {
+// The x interval outside which a membership function is exactly 0 (validated parameters): lets
+// the sampled path skip samples where a term contributes an exact zero. Unbounded: +-inf.
+void mf_support(MfType t, const std::vector<double>& p, double& lo, double& hi) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  lo = -inf;
+  hi = inf;
+  switch (t) {
+    case MfType::Trimf: lo = p[0], hi = p[2]; break;
+    case MfType::Trapmf: lo = p[0], hi = p[3]; break;
+    case MfType::Smf: lo = std::min(p[0], 0.5 * (p[0] + p[1])); break;   // a >= b: a step at (a+b)/2
+    case MfType::Zmf: hi = std::max(p[1], 0.5 * (p[0] + p[1])); break;
+    case MfType::Pimf: lo = std::min(p[0], 0.5 * (p[0] + p[1])), hi = std::max(p[3], 0.5 * (p[2] + p[3])); break;
+    default: break;
+  }
+}
+}  // namespace
+
+Engine::Engine(const FisSpec& fis, int resolution, Mode mode)
     : type_(fis.type), and_(fis.and_method), or_(fis.or_method), imp_(fis.imp_method), agg_(fis.agg_method),
       defuzz_(fis.defuzz), n_in_(static_cast<int>(fis.inputs.size())), n_out_(static_cast<int>(fis.outputs.size())),
-      n_rules_(static_cast<int>(fis.rules.size())), resolution_(std::max(3, resolution)) {
+      n_rules_(static_cast<int>(fis.rules.size())), resolution_(std::max(3, resolution)), mode_(mode) {
   for (int i = 0; i < n_in_; ++i) {
     in_term_off_.push_back(static_cast<int>(in_type_.size()));
     for (const auto& t : fis.inputs[static_cast<std::size_t>(i)].terms) {
@@ -318,41 +341,70 @@ Engine::Engine(const FisSpec& fis, int resolution)
     rule_weight_.push_back(r.weight);
   }
   rule_begin_.push_back(static_cast<int>(clause_term_.size()));
+  // Pruning input: one that every rule ANDs with a positive clause. A rule's strength is then 0
+  // (exactly, for min and prod) unless its term of that input has a non-zero membership.
+  for (int i = 0; i < n_in_ && prune_input_ < 0; ++i) {
+    bool all = n_rules_ > 0;
+    for (const auto& r : fis.rules) all = all && !r.use_or && r.ante[static_cast<std::size_t>(i)] > 0;
+    if (all) prune_input_ = i;
+  }
+  if (prune_input_ >= 0) {
+    const auto ui = static_cast<std::size_t>(prune_input_);
+    for (std::size_t t = 0; t < fis.inputs[ui].terms.size(); ++t) {
+      term_rule_begin_.push_back(static_cast<int>(term_rules_.size()));
+      for (int r = 0; r < n_rules_; ++r)
+        if (fis.rules[static_cast<std::size_t>(r)].ante[ui] == static_cast<int>(t) + 1) term_rules_.push_back(r);
+    }
+    term_rule_begin_.push_back(static_cast<int>(term_rules_.size()));
+  }
   std::size_t max_terms = 0, max_cons = 0;
+  cons_of_rule_.assign(static_cast<std::size_t>(n_rules_) * static_cast<std::size_t>(n_out_), -1);
   for (int o = 0; o < n_out_; ++o) {
     const auto& v = fis.outputs[static_cast<std::size_t>(o)];
-    cons_begin_.push_back(static_cast<int>(cons_rule_.size()));
+    const int nt = static_cast<int>(v.terms.size());
+    bool has_not = false;
+    std::size_t ncons = 0;
     for (int r = 0; r < n_rules_; ++r) {
       const int k = fis.rules[static_cast<std::size_t>(r)].cons[static_cast<std::size_t>(o)];
-      if (k <= 0) continue;
-      cons_rule_.push_back(r);
-      cons_term_.push_back(k - 1);
+      if (k == 0) continue;
+      has_not = has_not || k < 0;
+      ++ncons;
+      // Local term index within the output; a NOT consequent names the negated copy.
+      cons_of_rule_[static_cast<std::size_t>(r) * static_cast<std::size_t>(n_out_) + static_cast<std::size_t>(o)] =
+          k > 0 ? k - 1 : nt + (-k) - 1;
     }
-    max_cons = std::max(max_cons, cons_rule_.size() - static_cast<std::size_t>(cons_begin_.back()));
+    max_cons = std::max(max_cons, ncons);
     out_term_off_.push_back(static_cast<int>(out_type_.size()));
-    bool pwl = agg_ != AggMethod::Probor;
-    for (const auto& t : v.terms) {
-      out_type_.push_back(t.type);
-      out_par_off_.push_back(static_cast<int>(out_par_.size()));
-      out_par_.insert(out_par_.end(), t.params.begin(), t.params.end());
-      pwl = pwl && mf_piecewise_linear(t.type);
-    }
-    max_terms = std::max(max_terms, v.terms.size());
+    bool pwl = agg_ != AggMethod::Probor && !has_not;
+    for (int copy = 0; copy < (has_not ? 2 : 1); ++copy)
+      for (const auto& t : v.terms) {
+        out_type_.push_back(t.type);
+        out_par_off_.push_back(static_cast<int>(out_par_.size()));
+        out_par_.insert(out_par_.end(), t.params.begin(), t.params.end());
+        out_neg_.push_back(copy == 1 ? 1 : 0);
+        double slo = 0, shi = 0;
+        mf_support(t.type, t.params, slo, shi);
+        if (copy == 1) slo = -std::numeric_limits<double>::infinity(), shi = std::numeric_limits<double>::infinity();
+        out_sup_lo_.push_back(slo);
+        out_sup_hi_.push_back(shi);
+        pwl = pwl && mf_piecewise_linear(t.type);
+      }
+    max_terms = std::max(max_terms, static_cast<std::size_t>(has_not ? 2 * nt : nt));
     out_lo_.push_back(v.lo);
     out_hi_.push_back(v.hi);
-    exact_.push_back(type_ == FisType::Mamdani && pwl ? 1 : 0);
+    exact_.push_back(mode_ == Mode::Exact && type_ == FisType::Mamdani && pwl ? 1 : 0);
   }
-  cons_begin_.push_back(static_cast<int>(cons_rule_.size()));
   out_term_off_.push_back(static_cast<int>(out_type_.size()));
   reduce_per_term_ = agg_ == AggMethod::Max || (agg_ == AggMethod::Sum && imp_ == ImpMethod::Prod);
-  max_imp_ = reduce_per_term_ ? max_terms : max_cons;
+  max_imp_ = std::max<std::size_t>(1, reduce_per_term_ ? max_terms : max_cons);
   const std::size_t m = max_imp_;
   const std::size_t exact_scratch = (6 * m + 2) + 2 * m + (m * (m - 1)) / 2 + 2;
   bool all_exact = true;
   for (auto e : exact_) all_exact = all_exact && e != 0;
   if (type_ == FisType::Sugeno) all_exact = true;  // no set to sample
   const std::size_t scratch = all_exact ? exact_scratch : std::max(exact_scratch, static_cast<std::size_t>(resolution_));
-  work_size_ = n_mu_ + static_cast<std::size_t>(n_rules_) + 2 * m + scratch;
+  // mu, fired weights, fired rule indices, lev, tid, scratch.
+  work_size_ = n_mu_ + 2 * static_cast<std::size_t>(n_rules_) + 2 * m + scratch;
 }
 
 std::vector<double> Engine::operator()(const std::vector<double>& in) const {
@@ -361,11 +413,16 @@ std::vector<double> Engine::operator()(const std::vector<double>& in) const {
   return out;
 }
 
+double Engine::out_mf(std::size_t t, double x) const {
+  const double m = mf_eval(out_type_[t], &out_par_[static_cast<std::size_t>(out_par_off_[t])], x);
+  return out_neg_[t] ? 1.0 - m : m;
+}
+
 double Engine::aggregate_at(const Implied& s, double x) const {
   double acc = 0.0;
   for (int k = 0; k < s.n; ++k) {
     const auto t = static_cast<std::size_t>(s.tid[k]);
-    const double mu = mf_eval(out_type_[t], &out_par_[static_cast<std::size_t>(out_par_off_[t])], x);
+    const double mu = out_mf(t, x);
     const double v = imp_ == ImpMethod::Min ? std::min(s.lev[k], mu) : s.lev[k] * mu;
     switch (agg_) {
       case AggMethod::Max: acc = std::max(acc, v); break;
@@ -375,6 +432,61 @@ double Engine::aggregate_at(const Implied& s, double x) const {
   }
   return acc;
 }
+
+// Exact mode, a zero-area set: the fired zero-width terms (trimf [c c c], trapmf [c c c c]) are
+// singletons; the result is their strength-weighted mean (mom/som/lom: over those at the highest
+// strength), the limit of ever narrower triangles of the same heights.
+bool Engine::singletons(int o, const Implied& s, double& y) const {
+  const double lo = out_lo_[static_cast<std::size_t>(o)], hi = out_hi_[static_cast<std::size_t>(o)];
+  double num = 0.0, den = 0.0, top = 0.0, tsum = 0.0, som = 0.0, som_abs = std::numeric_limits<double>::infinity();
+  double lom = 0.0, lom_abs = -1.0;
+  int tn = 0;
+  for (int k = 0; k < s.n; ++k) {
+    const auto t = static_cast<std::size_t>(s.tid[k]);
+    const double* p = &out_par_[static_cast<std::size_t>(out_par_off_[t])];
+    const int np = out_type_[t] == MfType::Trimf ? 3 : 4;
+    if (p[0] != p[np - 1] || p[0] < lo || p[0] > hi) continue;
+    const double L = s.lev[k], x = p[0];
+    num += L * x;
+    den += L;
+    if (L > top) top = L, tsum = 0.0, tn = 0, som_abs = std::numeric_limits<double>::infinity(), lom_abs = -1.0;
+    if (L == top) {
+      tsum += x;
+      ++tn;
+      if (std::abs(x) < som_abs) som_abs = std::abs(x), som = x;
+      if (std::abs(x) > lom_abs) lom_abs = std::abs(x), lom = x;
+    }
+  }
+  if (!(den > 0.0)) return false;
+  switch (defuzz_) {
+    case Defuzz::Mom: y = tsum / tn; break;
+    case Defuzz::Som: y = som; break;
+    case Defuzz::Lom: y = lom; break;
+    default: y = num / den; break;
+  }
+  return true;
+}
+
+namespace {
+// trimf / trapmf exactly as mf_eval computes them (same operations, same bits), without the
+// dispatch over every kind: the inner loop of the exact path.
+inline double pwl_mf(MfType t, const double* p, double x) {
+  if (t == MfType::Trimf) {
+    const double a = p[0], b = p[1], c = p[2];
+    if (x == b) return 1.0;
+    if (x <= a || x >= c) return 0.0;
+    if (x < b) return (x - a) / (b - a);
+    return (c - x) / (c - b);
+  }
+  const double a = p[0], b = p[1], c = p[2], d = p[3];
+  double y1 = 0.0, y2 = 0.0;
+  if (x >= b) y1 = 1.0;
+  else if (x >= a && a != b) y1 = (x - a) / (b - a);
+  if (x <= c) y2 = 1.0;
+  else if (x <= d && c != d) y2 = (d - x) / (d - c);
+  return std::min(y1, y2);
+}
+}  // namespace
 
 // Walks the aggregated set of output o from lo to hi as linear pieces emit(x0, x1, f0, f1). Valid
 // only for piecewise-linear terms with max or sum aggregation (exact_[o]).
@@ -399,7 +511,14 @@ void Engine::walk_pieces(int o, const Implied& s, double* scratch, F&& emit) con
       add(p[np - 1] - L * (p[np - 1] - p[np - 2]));
     }
   }
-  std::sort(bp, bp + nb);
+  // Insertion sort: a few dozen breakpoints, mostly in order already (terms are listed by
+  // position), where std::sort's setup costs more than the sorting.
+  for (int i = 1; i < nb; ++i) {
+    const double v = bp[i];
+    int j = i - 1;
+    for (; j >= 0 && bp[j] > v; --j) bp[j + 1] = bp[j];
+    bp[j + 1] = v;
+  }
   nb = static_cast<int>(std::unique(bp, bp + nb) - bp);
   double* la = bp + (6 * max_imp_ + 2);  // line values at the left end of an interval
   double* lb = la + max_imp_;            // ... and at the right end
@@ -415,7 +534,9 @@ void Engine::walk_pieces(int o, const Implied& s, double* scratch, F&& emit) con
     for (int k = 0; k < s.n; ++k) {
       const auto t = static_cast<std::size_t>(s.tid[k]);
       const double* p = &out_par_[static_cast<std::size_t>(out_par_off_[t])];
-      const double m1 = mf_eval(out_type_[t], p, q1), m3 = mf_eval(out_type_[t], p, q3);
+      // Outside the term's support both samples are 0 and the set is skipped below anyway.
+      if (xb <= out_sup_lo_[t] || xa >= out_sup_hi_[t]) continue;
+      const double m1 = pwl_mf(out_type_[t], p, q1), m3 = pwl_mf(out_type_[t], p, q3);
       const double v1 = imp_ == ImpMethod::Min ? std::min(s.lev[k], m1) : s.lev[k] * m1;
       const double v3 = imp_ == ImpMethod::Min ? std::min(s.lev[k], m3) : s.lev[k] * m3;
       if (v1 <= 0.0 && v3 <= 0.0) continue;
@@ -524,26 +645,66 @@ bool Engine::defuzz_exact(int o, const Implied& s, double* scratch, double& y) c
   }
 }
 
-// MATLAB's discrete defuzzification (defuzz.m) over `resolution_` samples of [lo, hi].
+// MATLAB's discrete defuzzification (defuzz.m) over `resolution_` samples of [lo, hi]. Each
+// implied set is accumulated only over the samples inside its support (outside it contributes an
+// exact 0 to max, sum and probor), and the sums run over the union of the supports: the same bits
+// as aggregating every term at every sample, at a fraction of the cost.
 bool Engine::defuzz_sampled(int o, const Implied& s, double* mu, double& y) const {
   const double lo = out_lo_[static_cast<std::size_t>(o)], hi = out_hi_[static_cast<std::size_t>(o)];
   const int n = resolution_;
   const double dx = (hi - lo) / (n - 1);
+  auto xs = [&](int j) { return j == n - 1 ? hi : lo + j * dx; };
+  // Sample index range [j0, j1] that may lie inside term t's support (one sample of margin for
+  // the rounding of lo + j dx); j0 > j1 when the support misses the range.
+  auto span_of = [&](std::size_t t, int& j0, int& j1) {
+    const double a = out_sup_lo_[t], b = out_sup_hi_[t];
+    j0 = 0;
+    j1 = n - 1;
+    if (a > hi || b < lo) {
+      j0 = 1, j1 = 0;
+      return;
+    }
+    if (a > lo) j0 = std::max(0, static_cast<int>(std::floor((a - lo) / dx)) - 1);
+    if (b < hi) j1 = std::min(n - 1, static_cast<int>(std::ceil((b - lo) / dx)) + 1);
+  };
+  int jlo = n, jhi = -1;
+  for (int k = 0; k < s.n; ++k) {
+    int j0 = 0, j1 = 0;
+    span_of(static_cast<std::size_t>(s.tid[k]), j0, j1);
+    if (j0 > j1) continue;
+    jlo = std::min(jlo, j0);
+    jhi = std::max(jhi, j1);
+  }
+  if (jlo > jhi) return false;
+  for (int j = jlo; j <= jhi; ++j) mu[j] = 0.0;
+  for (int k = 0; k < s.n; ++k) {
+    const auto t = static_cast<std::size_t>(s.tid[k]);
+    int j0 = 0, j1 = 0;
+    span_of(t, j0, j1);
+    const double L = s.lev[k];
+    for (int j = j0; j <= j1; ++j) {
+      const double m = out_mf(t, xs(j));
+      const double v = imp_ == ImpMethod::Min ? std::min(L, m) : L * m;
+      double& acc = mu[j];
+      switch (agg_) {
+        case AggMethod::Max: acc = std::max(acc, v); break;
+        case AggMethod::Sum: acc += v; break;
+        case AggMethod::Probor: acc = acc + v - acc * v; break;
+      }
+    }
+  }
   double total = 0.0, moment = 0.0, fmax = 0.0;
-  for (int j = 0; j < n; ++j) {
-    const double x = j == n - 1 ? hi : lo + j * dx;
-    mu[j] = aggregate_at(s, x);
+  for (int j = jlo; j <= jhi; ++j) {
     total += mu[j];
-    moment += x * mu[j];
+    moment += xs(j) * mu[j];
     fmax = std::max(fmax, mu[j]);
   }
   if (!(total > 0.0)) return false;
-  auto xs = [&](int j) { return j == n - 1 ? hi : lo + j * dx; };
   switch (defuzz_) {
     case Defuzz::Centroid: y = moment / total; return true;
     case Defuzz::Bisector: {
       double run = 0.0;
-      for (int j = 0; j < n; ++j) {
+      for (int j = jlo; j <= jhi; ++j) {
         run += mu[j];
         if (run >= 0.5 * total) {
           y = xs(j);
@@ -556,7 +717,7 @@ bool Engine::defuzz_sampled(int o, const Implied& s, double* mu, double& y) cons
     default: {
       double sum = 0.0, som = 0.0, som_abs = std::numeric_limits<double>::infinity(), lom = 0.0, lom_abs = -1.0;
       int cnt = 0;
-      for (int j = 0; j < n; ++j) {
+      for (int j = jlo; j <= jhi; ++j) {
         if (mu[j] != fmax) continue;
         const double x = xs(j);
         sum += x;
@@ -572,16 +733,19 @@ bool Engine::defuzz_sampled(int o, const Implied& s, double* mu, double& y) cons
 
 std::uint32_t Engine::evaluate(const double* in, double* out, std::span<double> work) const {
   double* mu = work.data();
-  double* w = mu + n_mu_;
-  double* lev = w + n_rules_;
+  double* fw = mu + n_mu_;       // strengths of the fired rules
+  double* fr = fw + n_rules_;    // their indices (ascending), stored as doubles
+  double* lev = fr + n_rules_;
   double* tid = lev + max_imp_;
   double* scratch = tid + max_imp_;
   // Fuzzify: membership of every input in every one of its terms.
   for (std::size_t t = 0; t < n_mu_; ++t)
     mu[t] = mf_eval(in_type_[t], &in_par_[static_cast<std::size_t>(in_par_off_[t])],
                     in[in_of_term_[t]]);
-  // Firing strengths.
-  for (int r = 0; r < n_rules_; ++r) {
+  // Firing strengths of the rules that can fire; rules with strength 0 contribute nothing
+  // (max(l, 0) = l, l + 0 = l, and the Sugeno sums skip them), so they are left out.
+  int nf = 0;
+  auto fire = [&](int r) {
     const bool use_or = rule_or_[static_cast<std::size_t>(r)] != 0;
     double acc = use_or ? 0.0 : 1.0;
     for (int c = rule_begin_[static_cast<std::size_t>(r)]; c < rule_begin_[static_cast<std::size_t>(r) + 1]; ++c) {
@@ -590,21 +754,48 @@ std::uint32_t Engine::evaluate(const double* in, double* out, std::span<double> 
       if (use_or) acc = or_ == OrMethod::Max ? std::max(acc, m) : acc + m - acc * m;
       else acc = and_ == AndMethod::Min ? std::min(acc, m) : acc * m;
     }
-    w[r] = rule_weight_[static_cast<std::size_t>(r)] * acc;
+    const double wr = rule_weight_[static_cast<std::size_t>(r)] * acc;
+    if (wr > 0.0) {
+      fw[nf] = wr;
+      fr[nf] = r;
+      ++nf;
+    }
+  };
+  if (prune_input_ >= 0) {
+    const int t0 = in_term_off_[static_cast<std::size_t>(prune_input_)];
+    const int nt = in_term_off_[static_cast<std::size_t>(prune_input_) + 1] - t0;
+    for (int t = 0; t < nt; ++t) {
+      if (!(mu[t0 + t] > 0.0)) continue;
+      for (int k = term_rule_begin_[static_cast<std::size_t>(t)]; k < term_rule_begin_[static_cast<std::size_t>(t) + 1]; ++k)
+        fire(term_rules_[static_cast<std::size_t>(k)]);
+    }
+    // Ascending rule order, so sums run in the order of a full evaluation (insertion sort: a
+    // handful of entries).
+    for (int i = 1; i < nf; ++i) {
+      const double r = fr[i], v = fw[i];
+      int j = i - 1;
+      for (; j >= 0 && fr[j] > r; --j) fr[j + 1] = fr[j], fw[j + 1] = fw[j];
+      fr[j + 1] = r;
+      fw[j + 1] = v;
+    }
+  } else {
+    for (int r = 0; r < n_rules_; ++r) fire(r);
   }
+  const auto uno = static_cast<std::size_t>(n_out_);
   std::uint32_t none = 0;
   for (int o = 0; o < n_out_; ++o) {
     const auto uo = static_cast<std::size_t>(o);
     const double mid = 0.5 * (out_lo_[uo] + out_hi_[uo]);
-    const int cb = cons_begin_[uo], ce = cons_begin_[uo + 1];
     double y = mid;
     bool fired = false;
+    auto cons_of = [&](int k) { return cons_of_rule_[static_cast<std::size_t>(fr[k]) * uno + uo]; };
     if (type_ == FisType::Sugeno) {
       double num = 0.0, den = 0.0;
-      for (int c = cb; c < ce; ++c) {
-        const double wr = w[cons_rule_[static_cast<std::size_t>(c)]];
-        if (wr <= 0.0) continue;
-        const auto t = static_cast<std::size_t>(out_term_off_[uo] + cons_term_[static_cast<std::size_t>(c)]);
+      for (int k = 0; k < nf; ++k) {
+        const int ct = cons_of(k);
+        if (ct < 0) continue;
+        const double wr = fw[k];
+        const auto t = static_cast<std::size_t>(out_term_off_[uo] + ct);
         num += wr * sugeno_value(out_type_[t], &out_par_[static_cast<std::size_t>(out_par_off_[t])], in, n_in_);
         den += wr;
       }
@@ -618,10 +809,11 @@ std::uint32_t Engine::evaluate(const double* in, double* out, std::span<double> 
         // max_r imp(w_r, mu_T) = imp(max_r w_r, mu_T) for min and prod; sum_r w_r mu_T = (sum w_r) mu_T.
         const int nt = out_term_off_[uo + 1] - out_term_off_[uo];
         for (int t = 0; t < nt; ++t) lev[t] = 0.0;
-        for (int c = cb; c < ce; ++c) {
-          const double wr = w[cons_rule_[static_cast<std::size_t>(c)]];
-          double& l = lev[cons_term_[static_cast<std::size_t>(c)]];
-          l = agg_ == AggMethod::Max ? std::max(l, wr) : l + wr;
+        for (int k = 0; k < nf; ++k) {
+          const int ct = cons_of(k);
+          if (ct < 0) continue;
+          double& l = lev[ct];
+          l = agg_ == AggMethod::Max ? std::max(l, fw[k]) : l + fw[k];
         }
         for (int t = 0; t < nt; ++t)
           if (lev[t] > 0.0) {
@@ -630,17 +822,18 @@ std::uint32_t Engine::evaluate(const double* in, double* out, std::span<double> 
             ++n;
           }
       } else {
-        for (int c = cb; c < ce; ++c) {
-          const double wr = w[cons_rule_[static_cast<std::size_t>(c)]];
-          if (wr <= 0.0) continue;
-          lev[n] = wr;
-          tid[n] = out_term_off_[uo] + cons_term_[static_cast<std::size_t>(c)];
+        for (int k = 0; k < nf; ++k) {
+          const int ct = cons_of(k);
+          if (ct < 0) continue;
+          lev[n] = fw[k];
+          tid[n] = out_term_off_[uo] + ct;
           ++n;
         }
       }
       if (n > 0) {
         const Implied s{lev, tid, n};
-        fired = exact_[uo] ? defuzz_exact(o, s, scratch, y) : defuzz_sampled(o, s, scratch, y);
+        if (exact_[uo]) fired = defuzz_exact(o, s, scratch, y) || singletons(o, s, y);
+        else fired = defuzz_sampled(o, s, scratch, y);
         if (!fired) y = mid;
       }
     }

@@ -60,6 +60,17 @@ std::string fmt(double v) {
   return std::string(b, r.ptr);
 }
 
+// The text before a '%' comment outside single quotes (MATLAB's comment character; files carry
+// comments after MF parameters too, and names may hold a '%').
+std::string strip_comment(const std::string& s) {
+  bool quoted = false;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    if (s[k] == '\'') quoted = !quoted;
+    else if (s[k] == '%' && !quoted) return s.substr(0, k);
+  }
+  return s;
+}
+
 std::string unquote(const std::string& s) {
   const std::string t = trim(s);
   if (t.size() >= 2 && t.front() == '\'' && t.back() == '\'') return t.substr(1, t.size() - 2);
@@ -200,6 +211,12 @@ bool parse_rule_text(const std::string& text, const FisSpec& fis, const SourceMa
     if (i + 3 > w.size()) return fail("incomplete consequent; expected '<output> is <term>'");
     const std::string var = w[i];
     if (w[i + 1] != "is") return fail("found '" + w[i + 1] + "' after '" + var + "'; expected 'is'");
+    bool neg = false;
+    if (w[i + 2] == "not") {  // a NOT consequent (MATLAB: negative index; fuzzylite: the 'not' hedge)
+      neg = true;
+      ++i;
+      if (i + 2 >= w.size()) return fail("expected a term after 'not'");
+    }
     const std::string term = w[i + 2];
     i += 3;
     const int vi = find_var(fis.outputs, var);
@@ -210,9 +227,8 @@ bool parse_rule_text(const std::string& text, const FisSpec& fis, const SourceMa
       const int ti = v.find_term(term);
       std::vector<std::string> tn;
       for (const auto& t : v.terms) tn.push_back(t.name);
-      if (term == "not") fail("NOT in a consequent is not supported");
-      else if (ti < 0) fail("output '" + var + "' has no term '" + term + "'; expected " + quoted_list(tn));
-      else r.cons[static_cast<std::size_t>(vi)] = ti + 1;
+      if (ti < 0) fail("output '" + var + "' has no term '" + term + "'; expected " + quoted_list(tn));
+      else r.cons[static_cast<std::size_t>(vi)] = neg ? -(ti + 1) : ti + 1;
     }
     if (i >= w.size()) break;
     if (w[i] == "and") {
@@ -242,10 +258,12 @@ std::string rule_text(const Rule& r, const FisSpec& fis) {
   s += " then";
   first = true;
   for (std::size_t o = 0; o < r.cons.size(); ++o) {
-    if (r.cons[o] <= 0) continue;
+    const int k = r.cons[o];
+    if (k == 0) continue;
     if (!first) s += " and";
     first = false;
-    s += " " + fis.outputs[o].name + " is " + fis.outputs[o].terms[static_cast<std::size_t>(r.cons[o] - 1)].name;
+    s += " " + fis.outputs[o].name + " is " + (k < 0 ? "not " : "") +
+         fis.outputs[o].terms[static_cast<std::size_t>(std::abs(k) - 1)].name;
   }
   if (r.weight != 1.0) s += " with " + fmt(r.weight);
   return s;
@@ -254,12 +272,14 @@ std::string rule_text(const Rule& r, const FisSpec& fis) {
 // ------------------------------------------------------------------------------------------------
 // MATLAB .fis
 
-bool read_fis_text(const std::string& text, const std::string& file_name, FisSpec& fis, Diagnostics& d) {
+bool read_fis_text(const std::string& text_in, const std::string& file_name, FisSpec& fis, Diagnostics& d) {
   fis = FisSpec{};
   const auto file = std::make_shared<const std::string>(file_name);
   fis.mark = at(file, 1);
   const std::size_t before = d.error_count();
-  std::istringstream is(text);
+  // A UTF-8 byte-order mark (editors on Windows write one; MATLAB reads past it).
+  const bool bom = text_in.size() >= 3 && text_in.compare(0, 3, "\xEF\xBB\xBF") == 0;
+  std::istringstream is(bom ? text_in.substr(3) : text_in);
   std::string line;
   int ln = 0;
   enum class Sec { None, System, Input, Output, Rules } sec = Sec::None;
@@ -273,9 +293,9 @@ bool read_fis_text(const std::string& text, const std::string& file_name, FisSpe
   std::vector<std::pair<std::string, SourceMark>> methods[5];  // and, or, imp, agg, defuzz
   while (std::getline(is, line)) {
     ++ln;
-    std::string t = trim(line);
-    if (t.empty() || t[0] == '%' || t[0] == '#') continue;
-    const SourceMark m = at(file, ln, static_cast<int>(line.find_first_not_of(" \t")) + 1);
+    std::string t = trim(strip_comment(line));
+    if (t.empty() || t[0] == '#') continue;
+    const SourceMark m = at(file, ln, static_cast<int>(line.find_first_not_of(" \t")) + 1 + (ln == 1 && bom ? 3 : 0));
     if (t.front() == '[') {
       if (t.back() != ']') {
         d.error(m, "section header '" + t + "' is not closed; expected [System], [InputN], [OutputN] or [Rules]");
@@ -329,9 +349,12 @@ bool read_fis_text(const std::string& text, const std::string& file_name, FisSpe
       else if (key == "ImpMethod") methods[2].emplace_back(unquote(val), m);
       else if (key == "AggMethod") methods[3].emplace_back(unquote(val), m);
       else if (key == "DefuzzMethod") methods[4].emplace_back(unquote(val), m), have_defuzz = true;
-      else
+      else if (key == "DisableStructuralChecks") {
+        // Newer MATLAB writes it (a flag of its fis objects, 0 or 1); it does not change evaluation.
+        if (val != "0" && val != "1") d.error(m, "DisableStructuralChecks = '" + val + "'; expected 0 or 1");
+      } else
         d.error(m, "unknown [System] key '" + key + "'; expected Name, Type, Version, NumInputs, NumOutputs, "
-                   "NumRules, AndMethod, OrMethod, ImpMethod, AggMethod or DefuzzMethod");
+                   "NumRules, AndMethod, OrMethod, ImpMethod, AggMethod, DefuzzMethod or DisableStructuralChecks");
     } else if ((sec == Sec::Input || sec == Sec::Output) && var) {
       auto& nmf = sec == Sec::Input ? declared_mfs_in.back() : declared_mfs_out.back();
       if (key == "Name") var->name = unquote(val);

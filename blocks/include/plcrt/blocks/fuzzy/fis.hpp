@@ -4,30 +4,43 @@
 // (Engine) that runs in a scan: flat arrays, one switch per membership evaluation, no virtual call
 // per rule, no allocation.
 //
-// Semantics (MATLAB evalfis, documented where we differ):
+// Semantics (MATLAB evalfis; docs/fuzzy.md has the full page):
 // - Firing strength of a rule: AND (min|prod) or OR (max|probor) over its clauses; a clause index
 //   of 0 is "don't care" and is skipped; a negative index is NOT (1 - mu). The rule weight
 //   multiplies the firing strength.
-// - Mamdani: implication min (clip) or prod (scale) of the consequent term by the strength;
-//   aggregation max, sum (unbounded, as MATLAB's 'sum') or probor over all rules; defuzzification
-//   centroid, bisector, mom, som, lom. MATLAB's som/lom pick the maximiser with the smallest /
-//   largest ABSOLUTE value (defuzz.m), not the leftmost/rightmost; we follow MATLAB.
-// - Exactness: when every term of an output is piecewise linear (trimf, trapmf) and aggregation is
-//   max or sum, the aggregated set is piecewise linear and centroid, bisector, mom, som, lom are
-//   computed analytically from its linear pieces (breakpoints: term vertices, clip points and the
-//   crossings of the clipped sets). MATLAB itself samples 101 points, so MATLAB's numbers differ
-//   from the exact ones by its sampling error. Otherwise (a smooth term, or probor aggregation)
-//   the set is sampled at `resolution` points and defuzzified with MATLAB's discrete formulas
-//   (centroid = sum(x mu)/sum(mu), the rest as defuzz.m); resolution 101 reproduces MATLAB; the
-//   centroid error of the default 1001 points is O(h^2), below 1e-5 of the range for the shapes
-//   tested (tests/fuzzy, against fuzzylite at resolution 100000).
+// - Mamdani: implication min (clip) or prod (scale) of the consequent term by the strength (a
+//   negative consequent index is NOT: the term 1 - mu, as MATLAB); aggregation max, sum
+//   (unbounded, as MATLAB's 'sum') or probor over all rules; defuzzification centroid, bisector,
+//   mom, som, lom. MATLAB's som/lom pick the maximiser with the smallest / largest ABSOLUTE value
+//   (defuzz.m), not the leftmost/rightmost; we follow MATLAB.
+// - Two ways to defuzzify (Mode):
+//   Matlab: the aggregated set is sampled at `resolution` points of the output range (101 =
+//     evalfis' NumSamplePoints default) and defuzzified with defuzz.m's discrete formulas
+//     (centroid = sum(x mu)/sum(mu), bisector = first sample where the running sum reaches half,
+//     mom/som/lom over the samples equal to the maximum). This is MATLAB's answer, to rounding,
+//     for every term kind; the default for a rule base read from a MATLAB .fis file. It is not an
+//     integral: its centroid is O(h) from the continuous one (the end samples carry full weight),
+//     measured 1.2e-3 of the range on a real file at 1001 points; a zero-width term (trimf
+//     [c c c]) counts where a sample hits it, and an isolated peak counts only if a sample hits it.
+//   Exact: the continuous definitions (centroid = integral x mu / integral mu, ...). When every
+//     term of an output is piecewise linear (trimf, trapmf), aggregation is max or sum and no
+//     consequent is negated, they are computed analytically from the linear pieces of the
+//     aggregated set (breakpoints: term vertices, clip points and the crossings of the clipped
+//     sets). Zero-width terms are singletons: when the aggregated set has no area, the result is
+//     the strength-weighted mean of the fired singletons (mom/som/lom: of those at the highest
+//     strength), the limit of ever narrower triangles. Other outputs are sampled as in Matlab
+//     mode at `resolution` points (an approximation; exact(o) says which outputs are analytic).
 // - Sugeno: constant or linear consequents z_r; output sum(w z)/sum(w) (wtaver) or sum(w z)
-//   (wtsum).
+//   (wtsum); the same in both modes.
 // - No rule fires (all strengths 0, or a zero-area aggregated set): the output is the midpoint of
 //   the output range, as MATLAB's evalfis does (it warns "No rules fired for Output k. Defuzzified
 //   output value set to its mean range value."); Engine::evaluate reports it in its return value.
 // - Inputs are not clamped to their ranges (MATLAB evaluates the MFs at the given value; it only
 //   warns). Blocks that want saturation (fuzzy.pid_gains) clamp before.
+// - Speed: only the rules that can fire are evaluated (when every rule is an AND with a positive
+//   clause on one input, the candidates are the rules of that input's terms with non-zero
+//   membership, a handful of 49 for a 7 x 7 table); sampled sets are accumulated over each term's
+//   support only. Both skip exact zeros, so results are the same bits as a full evaluation.
 #include <cstdint>
 #include <span>
 #include <string>
@@ -124,10 +137,15 @@ bool validate(const FisSpec& fis, Diagnostics& diag);
 // The compiled evaluator. Build from a validated spec (compile time); evaluate in the scan.
 class Engine {
  public:
+  enum class Mode : std::uint8_t { Exact, Matlab };
+  static constexpr int kMatlabSamples = 101;  // evalfis' NumSamplePoints default
   Engine() = default;
-  // `resolution`: sample count for the sampled defuzzification path (>= 3).
-  explicit Engine(const FisSpec& fis, int resolution = 1001);
+  // `resolution`: sample count of the sampled path (>= 3): every output in Matlab mode, the
+  // outputs without a closed form in Exact mode.
+  explicit Engine(const FisSpec& fis, int resolution = 1001, Mode mode = Mode::Exact);
 
+  Mode mode() const { return mode_; }
+  int resolution() const { return resolution_; }
   int inputs() const { return n_in_; }
   int outputs() const { return n_out_; }
   int rules() const { return n_rules_; }
@@ -152,6 +170,8 @@ class Engine {
   bool defuzz_exact(int o, const Implied& s, double* scratch, double& y) const;
   bool defuzz_sampled(int o, const Implied& s, double* scratch, double& y) const;
   double aggregate_at(const Implied& s, double x) const;
+  bool singletons(int o, const Implied& s, double& y) const;
+  double out_mf(std::size_t t, double x) const;
   template <class F>
   void walk_pieces(int o, const Implied& s, double* scratch, F&& emit) const;
 
@@ -172,16 +192,27 @@ class Engine {
   std::vector<int> rule_begin_, clause_term_;
   std::vector<std::uint8_t> clause_neg_, rule_or_;
   std::vector<double> rule_weight_;
-  // Consequents of output o: [cons_begin_[o], cons_begin_[o+1]) of (rule, term) pairs.
-  std::vector<int> cons_begin_, cons_rule_, cons_term_;
   // Output terms: term t of output o is out_term_off_[o] + t.
   std::vector<int> out_term_off_;
   std::vector<MfType> out_type_;
   std::vector<int> out_par_off_;
   std::vector<double> out_par_, out_lo_, out_hi_;
+  // Per flat output term: negated (a NOT consequent; output terms of an output with NOT
+  // consequents are doubled, the second half negated), and the x interval outside which the
+  // (non-negated) membership is exactly 0 (+-inf for unbounded support).
+  std::vector<std::uint8_t> out_neg_;
+  std::vector<double> out_sup_lo_, out_sup_hi_;
   std::vector<std::uint8_t> exact_;
+  // Rule pruning: when prune_input_ >= 0, every rule is an AND with a positive clause on that
+  // input; the rules of flat input term t are term_rules_[term_rule_begin_[t] .. [t+1]).
+  int prune_input_ = -1;
+  std::vector<int> term_rule_begin_, term_rules_;
+  // Consequents by rule: cons_of_rule_[r * n_out + o] = flat output term (of output o) or -1.
+  std::vector<int> cons_of_rule_;
+  Mode mode_ = Mode::Exact;
   bool reduce_per_term_ = true;  // implied sets collapse to one per term (max agg, or sum+prod)
   std::size_t work_size_ = 0, max_imp_ = 0, n_mu_ = 0;
+  std::size_t max_fired_ = 0;
 };
 
 }  // namespace plcrt::fuzzy
