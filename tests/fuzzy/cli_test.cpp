@@ -12,6 +12,8 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "plcrt/blocks/fuzzy/fis_io.hpp"
+#include "plcrt/blocks/fuzzy/pid_gains.hpp"
 
 namespace fs = std::filesystem;
 using plcrt::cli::run_cli;
@@ -47,11 +49,21 @@ TEST(FuzzyCli, EvalPrintsOneRowPerInputRow) {
   std::string line;
   std::getline(is, line);
   EXPECT_EQ(line, "command");
-  const double want[] = {2048, 2688, 1408};
+  // A .fis file gives MATLAB's answer: the centroid over evalfis' 101 samples of [0, 4096]. For
+  // the lone triangle [2048 2688 3328] that is sum(x tri(x)) / sum(tri(x)) over x = 40.96 j,
+  // computed here directly (the samples are not symmetric about 2688, so it is not 2688).
+  double num = 0, den = 0;
+  for (int j = 0; j <= 100; ++j) {
+    const double x = 40.96 * j, t = x <= 2048 || x >= 3328 ? 0.0 : x < 2688 ? (x - 2048) / 640 : (3328 - x) / 640;
+    num += x * t;
+    den += t;
+  }
+  const double want[] = {2048, num / den, 4096 - num / den};
   for (double w : want) {
     ASSERT_TRUE(std::getline(is, line));
-    EXPECT_NEAR(std::stod(line), w, 0.01) << line;  // S/Z output terms: sampled centroid (1001 points)
+    EXPECT_NEAR(std::stod(line), w, 1e-9) << line;
   }
+  EXPECT_GT(std::abs(want[1] - 2688), 0.01);  // the sampling is visible
   EXPECT_FALSE(std::getline(is, line));
   // No header in, no header out.
   ASSERT_EQ(cli({"fuzzy", "eval", kSeed002, "--input", write("in2.csv", "0,0\n")}, out, err), 0) << err;
@@ -65,15 +77,25 @@ TEST(FuzzyCli, EvalNoRuleFiresGivesMidRange) {
                                 "MF1='A':'trimf',[0 1 2]\n[Output1]\nName='y'\nRange=[2 6]\nNumMFs=1\n"
                                 "MF1='R':'trimf',[2 3 4]\n[Rules]\n1, 1 (1) : 1\n");
   std::string out, err;
-  ASSERT_EQ(cli({"fuzzy", "eval", fis, "--input", write("g.csv", "5\n1\n")}, out, err), 0) << err;
+  ASSERT_EQ(cli({"fuzzy", "eval", fis, "--input", write("g.csv", "5\n1\n"), "--defuzz-mode", "exact"}, out, err), 0)
+      << err;
   EXPECT_EQ(out, "4\n3\n");
+  // MATLAB mode (the default for a .fis): the same mid-range; the symmetric triangle's sampled
+  // centroid is 3 to rounding.
+  ASSERT_EQ(cli({"fuzzy", "eval", fis, "--input", write("g.csv", "5\n1\n")}, out, err), 0) << err;
+  EXPECT_EQ(out.substr(0, 2), "4\n");
+  EXPECT_NEAR(std::stod(out.substr(2)), 3.0, 1e-12);
 }
 
 TEST(FuzzyCli, EvalBadInputExits2WithLine) {
   std::string out, err;
   EXPECT_EQ(cli({"fuzzy", "eval", kSeed002, "--input", write("bad.csv", "0,0\n1\n")}, out, err), 2);
-  EXPECT_NE(err.find("bad.csv:2: error: found '1'; expected 2 numbers (inputs in file order: erropos, varerropos)"),
+  EXPECT_NE(err.find("bad.csv:2: error: found '1'; expected 2 finite numbers (inputs: erropos, varerropos)"),
             std::string::npos) << err;
+  EXPECT_EQ(cli({"fuzzy", "eval", kSeed002, "--input", write("nan.csv", "nan,0\n")}, out, err), 2);
+  EXPECT_NE(err.find("nan.csv:1: error: found 'nan,0'; expected 2 finite numbers"), std::string::npos) << err;
+  EXPECT_EQ(cli({"fuzzy", "eval", kSeed002, "--input", tmpdir().string()}, out, err), 2);
+  EXPECT_NE(err.find("is a directory; expected a CSV file"), std::string::npos) << err;
   EXPECT_EQ(cli({"fuzzy", "eval", write("bad.fis", "[System]\nType='mamdanni'\n"), "--input", write("x.csv", "0\n")},
                 out, err), 2);
   EXPECT_NE(err.find("bad.fis:2:1: error: unknown system type 'mamdanni'; expected 'mamdani' or 'sugeno'"),
@@ -127,9 +149,75 @@ TEST(FuzzyCli, ExportFllToFisEvaluatesTheSame) {
   EXPECT_EQ(first, "[System]");
   const std::string csv = write("tipper_in.csv", "1,2\n5,5\n9.5,0.5\n3,8\n");
   std::string a, b;
-  ASSERT_EQ(cli({"fuzzy", "eval", fll, "--input", csv}, a, err), 0) << err;
-  ASSERT_EQ(cli({"fuzzy", "eval", fis, "--input", csv}, b, err), 0) << err;
-  EXPECT_EQ(a, b);
+  // The same mode on both (auto would take the .fll exactly and the .fis as MATLAB does).
+  for (const char* mode : {"matlab", "exact"}) {
+    ASSERT_EQ(cli({"fuzzy", "eval", fll, "--input", csv, "--defuzz-mode", mode}, a, err), 0) << err;
+    ASSERT_EQ(cli({"fuzzy", "eval", fis, "--input", csv, "--defuzz-mode", mode}, b, err), 0) << err;
+    EXPECT_EQ(a, b) << mode;
+  }
   EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), 4);
   ASSERT_EQ(cli({"fuzzy", "export", "/nonexistent.fis"}, out, err), 2);
+}
+
+// A header names the inputs: columns are matched by name (any order, extra columns ignored);
+// a missing name is an error at the header line.
+TEST(FuzzyCli, EvalMatchesHeaderColumnsByName) {
+  std::string out, err, ref;
+  ASSERT_EQ(cli({"fuzzy", "eval", kSeed002, "--input", write("o.csv", "0.3,-0.2\n-0.7,0.5\n")}, ref, err), 0) << err;
+  ASSERT_EQ(cli({"fuzzy", "eval", kSeed002, "--input",
+                 write("h.csv", "time,varerropos,erropos\n1,-0.2,0.3\n2,0.5,-0.7\n")}, out, err), 0) << err;
+  EXPECT_EQ(out, "command\n" + ref);
+  EXPECT_EQ(cli({"fuzzy", "eval", kSeed002, "--input", write("m.csv", "erropos,dv\n0,0\n")}, out, err), 2);
+  EXPECT_NE(err.find("m.csv:1: error: header has no column 'varerropos'; expected the input names"), std::string::npos)
+      << err;
+}
+
+// evalfis warns about inputs outside their ranges and evaluates them as given: so does eval.
+TEST(FuzzyCli, EvalWarnsAboutInputsOutsideTheirRange) {
+  std::string out, err;
+  ASSERT_EQ(cli({"fuzzy", "eval", kSeed002, "--input", write("r.csv", "0,0\n1.5,0\n2,0\n")}, out, err), 0) << err;
+  EXPECT_NE(err.find("r.csv:2: warning: input 'erropos' outside its range [-1, 1] in 2 row(s); evaluated as given"),
+            std::string::npos) << err;
+  EXPECT_EQ(err.find("varerropos"), std::string::npos) << err;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 3);
+}
+
+// The rule tables of fuzzy.pid_gains export as a .fis (read back: the same system) and draw.
+TEST(FuzzyCli, PidGainsTablesExportAndDraw) {
+  std::string out, err;
+  ASSERT_EQ(cli({"fuzzy", "export", "fuzzy.pid_gains"}, out, err), 0) << err;
+  plcrt::fuzzy::FisSpec f;
+  plcrt::Diagnostics d;
+  ASSERT_TRUE(plcrt::fuzzy::read_fis_text(out, "pid.fis", f, d)) << d.str();
+  EXPECT_TRUE(f == plcrt::fuzzy::pid_gain_fis());
+  const std::string csv = (tmpdir() / "kp.csv").string();
+  ASSERT_EQ(cli({"fuzzy", "surface", "fuzzy.pid_gains", "-o", csv, "--points", "7", "--output", "1"}, out, err), 0) << err;
+  std::ifstream s(csv);
+  std::string line;
+  std::getline(s, line);
+  EXPECT_EQ(line, "e,de,dkp");
+  // On the 7 x 7 term peaks exactly one rule fires: the table cell's triangle centroid, k/3 for
+  // the output term with peak k/3 (the end terms are right triangles [-1, -2/3] and [2/3, 1] with
+  // the vertical side at the range edge: centroids -+8/9).
+  const auto& t = plcrt::fuzzy::dkp_table();
+  int n = 0;
+  while (std::getline(s, line)) {
+    const int i = n / 7, j = n % 7;
+    int k = 0;
+    while (std::string(plcrt::fuzzy::kPidTerms[static_cast<std::size_t>(k)]) != t[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]) ++k;
+    const double want = k == 0 ? -8.0 / 9.0 : k == 6 ? 8.0 / 9.0 : (k - 3) / 3.0;
+    EXPECT_NEAR(std::stod(line.substr(line.rfind(',') + 1)), want, 1e-12) << line;
+    ++n;
+  }
+  EXPECT_EQ(n, 49);
+}
+
+TEST(FuzzyCli, BenchWithoutFileTimesBothReferenceBases) {
+  std::string out, err;
+  ASSERT_EQ(cli({"fuzzy", "bench", "--seconds", "0.02"}, out, err), 0) << err;
+  EXPECT_TRUE(std::regex_search(out, std::regex("seed 000 dKp \\(49 rules, trimf; exact\\): [0-9.]+ ns/eval\n")))
+      << out;
+  EXPECT_TRUE(std::regex_search(out, std::regex("seed 002 position \\(49 rules, zmf/pimf/smf; matlab, 101 samples\\): "
+                                                "[0-9.]+ ns/eval\n")))
+      << out;
 }

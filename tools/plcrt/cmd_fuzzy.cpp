@@ -1,6 +1,7 @@
 // plcrt fuzzy eval | bench | surface: a thin layer over plcrt::fuzzy (blocks/fuzzy).
 #include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -15,6 +16,7 @@
 #include "cli.hpp"
 #include "plcrt/blocks/fuzzy/fis.hpp"
 #include "plcrt/blocks/fuzzy/fis_io.hpp"
+#include "plcrt/blocks/fuzzy/pid_gains.hpp"
 #include "plcrt/diagrams/yaml_reader.hpp"
 
 namespace plcrt::cli {
@@ -28,11 +30,18 @@ std::string fmt(double v) {
   return std::string(buf, r.ptr);
 }
 
-// .fis / .fll (by extension) or a YAML file holding the tree schema of fis_io.hpp.
+constexpr const char* kPidGains = "fuzzy.pid_gains";
+
+// .fis / .fll (by extension), a YAML file holding the tree schema of fis_io.hpp, or the name
+// 'fuzzy.pid_gains': the rule tables built into that block (seed 000 Tables 2-4).
 bool load(Env& env, const std::string& path, fuzzy::FisSpec& spec) {
   Diagnostics d;
   bool ok = false;
   const std::string ext = fs::path(path).extension().string();
+  if (path == kPidGains) {
+    spec = fuzzy::pid_gain_fis();
+    return true;
+  }
   if (ext == ".yaml" || ext == ".yml") {
     Node n;
     ok = read_yaml_file(path, n, d) && fuzzy::read_fis_tree(n, spec, d);
@@ -40,7 +49,8 @@ bool load(Env& env, const std::string& path, fuzzy::FisSpec& spec) {
     ok = fuzzy::read_rule_base_file(path, spec, d);
   } else {
     d.error(SourceMark{std::make_shared<const std::string>(path), 0, 0},
-            "unknown rule-base extension '" + ext + "'; expected .fis, .fll, .yaml or .yml");
+            "unknown rule-base extension '" + ext + "'; expected .fis, .fll, .yaml or .yml (or the name '" +
+                std::string(kPidGains) + "' for that block's rule tables)");
   }
   if (!ok) {
     env.err << d.str();
@@ -68,9 +78,35 @@ bool to_number(const std::string& s, double& v) {
   return end == s.c_str() + s.size();
 }
 
+// --defuzz-mode / --resolution -> the engine. auto: MATLAB's sampled answer for a .fis file (a
+// file from MATLAB must give evalfis' numbers), the exact integrals for plcrt's own rule bases.
+struct EngineChoice {
+  std::string mode = "auto";
+  int resolution = 0;
+};
+void add_engine_options(CLI::App* c, const std::shared_ptr<EngineChoice>& ch) {
+  c->add_option("--defuzz-mode", ch->mode,
+                "matlab (evalfis: the output range sampled), exact (continuous integrals), auto (matlab for a "
+                ".fis file, exact otherwise)")
+      ->check(CLI::IsMember({"auto", "matlab", "exact"}));
+  c->add_option("--resolution", ch->resolution, "samples of the output range (default 101 in matlab mode = evalfis, "
+                                                "1001 where exact mode samples)")
+      ->check(CLI::Range(3, 10000000));
+}
+fuzzy::Engine make_engine(const fuzzy::FisSpec& spec, const std::string& file, const EngineChoice& ch) {
+  const bool matlab = ch.mode == "matlab" || (ch.mode == "auto" && fs::path(file).extension() == ".fis");
+  const int res = ch.resolution != 0 ? ch.resolution : matlab ? fuzzy::Engine::kMatlabSamples : 1001;
+  return fuzzy::Engine(spec, res, matlab ? fuzzy::Engine::Mode::Matlab : fuzzy::Engine::Mode::Exact);
+}
+
 fs::path tools_dir() {
   if (const char* e = std::getenv("PLCRT_TOOLS_DIR")) return e;
-  return fs::path(__FILE__).parent_path().parent_path();  // tools/plcrt/cmd_fuzzy.cpp -> tools/
+  // tools/plcrt/cmd_fuzzy.cpp -> tools/. __FILE__ is relative to the build directory when the
+  // build used relative paths; from the source tree (where ctest runs) fall back to ./tools.
+  const fs::path p = fs::path(__FILE__).parent_path().parent_path();
+  std::error_code ec;
+  if (!fs::exists(p / "plot_surface.py", ec) && fs::exists("tools/plot_surface.py", ec)) return "tools";
+  return p;
 }
 
 }  // namespace
@@ -81,50 +117,103 @@ void add_fuzzy_commands(CLI::App& app, Env& env) {
 
   // eval
   {
-    auto* c = fz->add_subcommand("eval", "Evaluate a rule base on CSV rows (inputs in file order); prints CSV outputs "
-                                         "(MATLAB evalfis semantics; no rule fired = mid-range)");
+    auto* c = fz->add_subcommand("eval", "Evaluate a rule base on CSV rows; prints CSV outputs (MATLAB evalfis "
+                                         "semantics; no rule fired = mid-range)");
     auto file = std::make_shared<std::string>();
     auto input = std::make_shared<std::string>();
-    auto res = std::make_shared<int>(1001);
-    c->add_option("file", *file, "rule base (.fis, .fll, .yaml)")->required();
-    c->add_option("--input,-i", *input, "CSV, one evaluation per row, optional header")->required();
-    c->add_option("--resolution", *res, "samples for non-piecewise-linear outputs (101 = MATLAB)")->check(CLI::Range(3, 10000000));
-    c->callback([&env, file, input, res] {
+    auto ch = std::make_shared<EngineChoice>();
+    c->add_option("file", *file, "rule base (.fis, .fll, .yaml, or fuzzy.pid_gains)")->required();
+    c->add_option("--input,-i", *input,
+                  "CSV, one evaluation per row; a header row names the inputs (columns matched by name, extra "
+                  "columns ignored), without one the columns are the inputs in file order")
+        ->required();
+    add_engine_options(c, ch);
+    c->callback([&env, file, input, ch] {
       fuzzy::FisSpec spec;
       if (!load(env, *file, spec)) return;
+      std::error_code ec;
+      if (fs::is_directory(*input, ec)) {
+        env.err << "error: input '" << *input << "' is a directory; expected a CSV file\n";
+        env.exit_code = 2;
+        return;
+      }
       std::ifstream in(*input);
       if (!in) {
         env.err << "error: cannot open input '" << *input << "'\n";
         env.exit_code = 2;
         return;
       }
-      const fuzzy::Engine engine(spec, *res);
+      const fuzzy::Engine engine = make_engine(spec, *file, *ch);
       const std::size_t n = spec.inputs.size();
       std::vector<double> x(n), y(spec.outputs.size()), work(engine.work_size());
+      std::vector<std::size_t> col(n);  // CSV column of each input
+      for (std::size_t k = 0; k < n; ++k) col[k] = k;
+      std::size_t ncols = n;
       std::string line, out;
       int ln = 0, rows = 0, bad = 0;
-      bool header = false;
+      bool first = true;
+      // evalfis warns once per input that leaves its range (and evaluates anyway): so do we, with
+      // the first row and the count.
+      std::vector<int> outside(n, 0), first_outside(n, 0);
+      auto header_out = [&] {
+        for (std::size_t o = 0; o < spec.outputs.size(); ++o) out += (o ? "," : "") + spec.outputs[o].name;
+        out += "\n";
+      };
       while (std::getline(in, line)) {
         ++ln;
         if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
         const auto cells = split_csv(line);
-        bool numeric = true;
-        for (std::size_t k = 0; k < cells.size() && k < n; ++k) numeric = numeric && to_number(cells[k], x[k]);
-        if (!numeric && rows == 0 && !header) {  // header: names (not checked against the file)
-          header = true;
-          for (std::size_t o = 0; o < spec.outputs.size(); ++o) out += (o ? "," : "") + spec.outputs[o].name;
-          out += "\n";
-          continue;
+        if (first) {
+          first = false;
+          // A header: any cell that is not a number (a value like 'nan' in the first row is a
+          // number, refused below, not a name).
+          bool names = false;
+          for (const auto& cell : cells) {
+            double v = 0;
+            names = names || !to_number(cell, v);
+          }
+          if (names) {
+            ncols = cells.size();
+            bool ok = true;
+            for (std::size_t k = 0; k < n; ++k) {
+              const auto it = std::find(cells.begin(), cells.end(), spec.inputs[k].name);
+              if (it == cells.end()) {
+                env.err << *input << ":" << ln << ": error: header has no column '" << spec.inputs[k].name
+                        << "'; expected the input names of '" << *file << "': ";
+                for (std::size_t j = 0; j < n; ++j) env.err << (j ? ", " : "") << "'" << spec.inputs[j].name << "'";
+                env.err << " (found: " << line << ")\n";
+                ok = false;
+                continue;
+              }
+              if (std::find(it + 1, cells.end(), spec.inputs[k].name) != cells.end()) {
+                env.err << *input << ":" << ln << ": error: header names column '" << spec.inputs[k].name
+                        << "' twice\n";
+                ok = false;
+              }
+              col[k] = static_cast<std::size_t>(it - cells.begin());
+            }
+            if (!ok) {
+              env.exit_code = 2;
+              return;
+            }
+            header_out();
+            continue;
+          }
         }
-        if (cells.size() != n || !numeric) {
-          env.err << *input << ":" << ln << ": error: found '" << line << "'; expected " << n
-                  << " numbers (inputs in file order: ";
+        bool numeric = cells.size() == ncols;
+        for (std::size_t k = 0; k < n && numeric; ++k) numeric = to_number(cells[col[k]], x[k]) && std::isfinite(x[k]);
+        if (!numeric) {
+          env.err << *input << ":" << ln << ": error: found '" << line << "'; expected " << ncols
+                  << " finite numbers (inputs: ";
           for (std::size_t k = 0; k < n; ++k) env.err << (k ? ", " : "") << spec.inputs[k].name;
           env.err << ")\n";
           ++bad;
           continue;
         }
         ++rows;
+        for (std::size_t k = 0; k < n; ++k)
+          if (x[k] < spec.inputs[k].lo || x[k] > spec.inputs[k].hi)
+            if (outside[k]++ == 0) first_outside[k] = ln;
         engine.evaluate(x.data(), y.data(), work);
         for (std::size_t o = 0; o < y.size(); ++o) out += (o ? "," : "") + fmt(y[o]);
         out += "\n";
@@ -133,6 +222,11 @@ void add_fuzzy_commands(CLI::App& app, Env& env) {
         env.exit_code = 2;
         return;
       }
+      for (std::size_t k = 0; k < n; ++k)
+        if (outside[k])
+          env.err << *input << ":" << first_outside[k] << ": warning: input '" << spec.inputs[k].name
+                  << "' outside its range [" << fmt(spec.inputs[k].lo) << ", " << fmt(spec.inputs[k].hi) << "] in "
+                  << outside[k] << " row(s); evaluated as given (not clamped), as evalfis does\n";
       env.out << out;
       env.exit_code = 0;
     });
@@ -140,39 +234,67 @@ void add_fuzzy_commands(CLI::App& app, Env& env) {
 
   // bench
   {
-    auto* c = fz->add_subcommand("bench", "Time one evaluation of a rule base: prints 'N ns/eval'");
+    auto* c = fz->add_subcommand("bench", "Time one evaluation of a rule base: prints 'N ns/eval'; without a file, "
+                                          "the two reference bases (seed 000 dKp, seed 002 position controller)");
     auto file = std::make_shared<std::string>();
     auto seconds = std::make_shared<double>(0.3);
-    c->add_option("file", *file, "rule base (.fis, .fll, .yaml)")->required();
+    auto ch = std::make_shared<EngineChoice>();
+    c->add_option("file", *file, "rule base (.fis, .fll, .yaml, or fuzzy.pid_gains)");
     c->add_option("--seconds", *seconds, "measuring time")->check(CLI::Range(0.001, 60.0));
-    c->callback([&env, file, seconds] {
-      fuzzy::FisSpec spec;
-      if (!load(env, *file, spec)) return;
-      const fuzzy::Engine engine(spec);
-      const std::size_t n = spec.inputs.size();
+    add_engine_options(c, ch);
+    c->callback([&env, file, seconds, ch] {
       // 1024 random input vectors over the input ranges (seeded), cycled.
-      std::mt19937 rng(1);
-      std::vector<double> xs(1024 * n), y(spec.outputs.size()), work(engine.work_size());
-      for (std::size_t k = 0; k < 1024; ++k)
-        for (std::size_t i = 0; i < n; ++i)
-          xs[k * n + i] = std::uniform_real_distribution<double>(spec.inputs[i].lo, spec.inputs[i].hi)(rng);
-      using clk = std::chrono::steady_clock;
-      double sink = 0.0;
-      long long evals = 0;
-      const auto t0 = clk::now();
-      auto t1 = t0;
-      do {
-        for (std::size_t k = 0; k < 1024; ++k) {
-          engine.evaluate(&xs[k * n], y.data(), work);
-          sink += y[0];
-        }
-        evals += 1024;
-        t1 = clk::now();
-      } while (std::chrono::duration<double>(t1 - t0).count() < *seconds);
-      const double ns = std::chrono::duration<double, std::nano>(t1 - t0).count() / static_cast<double>(evals);
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%.1f ns/eval", ns);
-      env.out << buf << (std::isfinite(sink) ? "" : " ") << "\n";
+      auto time_one = [&](const fuzzy::FisSpec& spec, const fuzzy::Engine& engine) {
+        const std::size_t n = spec.inputs.size();
+        std::mt19937 rng(1);
+        std::vector<double> xs(1024 * n), y(spec.outputs.size()), work(engine.work_size());
+        for (std::size_t k = 0; k < 1024; ++k)
+          for (std::size_t i = 0; i < n; ++i)
+            xs[k * n + i] = std::uniform_real_distribution<double>(spec.inputs[i].lo, spec.inputs[i].hi)(rng);
+        using clk = std::chrono::steady_clock;
+        double sink = 0.0;
+        long long evals = 0;
+        const auto t0 = clk::now();
+        auto t1 = t0;
+        do {
+          for (std::size_t k = 0; k < 1024; ++k) {
+            engine.evaluate(&xs[k * n], y.data(), work);
+            sink += y[0];
+          }
+          evals += 1024;
+          t1 = clk::now();
+        } while (std::chrono::duration<double>(t1 - t0).count() < *seconds);
+        const double ns = std::chrono::duration<double, std::nano>(t1 - t0).count() / static_cast<double>(evals);
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.1f ns/eval", std::isfinite(sink) ? ns : ns);
+        return std::string(buf);
+      };
+      if (!file->empty()) {
+        fuzzy::FisSpec spec;
+        if (!load(env, *file, spec)) return;
+        env.out << time_one(spec, make_engine(spec, *file, *ch)) << "\n";
+        env.exit_code = 0;
+        return;
+      }
+      // The reference bases of the Performance section: seed 000's dKp table alone (one output)
+      // and seed 002's position controller, each in the mode its diagrams use.
+      fuzzy::FisSpec dkp = fuzzy::pid_gain_fis();
+      dkp.outputs.resize(1);
+      for (auto& r : dkp.rules) r.cons.resize(1);
+      std::string seed002 = (tools_dir().parent_path() / "diagrams/examples/fuzzy/seed002_position.fis").string();
+      std::error_code ec;
+      if (!fs::exists(seed002, ec)) seed002 = "diagrams/examples/fuzzy/seed002_position.fis";  // from the source tree
+      fuzzy::FisSpec pos;
+      if (!load(env, seed002, pos)) return;
+      const auto e1 = make_engine(dkp, "", *ch);
+      const auto e2 = make_engine(pos, seed002, *ch);
+      auto mode = [](const fuzzy::Engine& e) {
+        return e.mode() == fuzzy::Engine::Mode::Matlab ? "matlab, " + std::to_string(e.resolution()) + " samples"
+                                                       : std::string(e.exact(0) ? "exact" : "exact mode, sampled at " +
+                                                                                                 std::to_string(e.resolution()));
+      };
+      env.out << "seed 000 dKp (49 rules, trimf; " << mode(e1) << "): " << time_one(dkp, e1) << "\n";
+      env.out << "seed 002 position (49 rules, zmf/pimf/smf; " << mode(e2) << "): " << time_one(pos, e2) << "\n";
       env.exit_code = 0;
     });
   }
@@ -182,7 +304,7 @@ void add_fuzzy_commands(CLI::App& app, Env& env) {
     auto* c = fz->add_subcommand("export", "Write a rule base (.fis, .fll, .yaml) as a MATLAB .fis file");
     auto file = std::make_shared<std::string>();
     auto outp = std::make_shared<std::string>();
-    c->add_option("file", *file, "rule base (.fis, .fll, .yaml)")->required();
+    c->add_option("file", *file, "rule base (.fis, .fll, .yaml, or fuzzy.pid_gains for that block's tables)")->required();
     c->add_option("-o,--output-file", *outp, "out.fis (default: stdout)");
     c->callback([&env, file, outp] {
       fuzzy::FisSpec spec;
@@ -218,11 +340,13 @@ void add_fuzzy_commands(CLI::App& app, Env& env) {
     auto outp = std::make_shared<std::string>();
     auto points = std::make_shared<int>(41);
     auto output = std::make_shared<int>(1);
-    c->add_option("file", *file, "rule base (.fis, .fll, .yaml) with two inputs")->required();
+    auto ch = std::make_shared<EngineChoice>();
+    c->add_option("file", *file, "rule base (.fis, .fll, .yaml, or fuzzy.pid_gains) with two inputs")->required();
+    add_engine_options(c, ch);
     c->add_option("-o,--output-file", *outp, "out.csv or out.png (PNG via python3 + matplotlib)")->required();
     c->add_option("--points", *points, "grid points per axis")->check(CLI::Range(2, 2001));
     c->add_option("--output", *output, "which output (1-based)")->check(CLI::Range(1, 32));
-    c->callback([&env, file, outp, points, output] {
+    c->callback([&env, file, outp, points, output, ch] {
       fuzzy::FisSpec spec;
       if (!load(env, *file, spec)) return;
       if (spec.inputs.size() != 2) {
@@ -242,7 +366,7 @@ void add_fuzzy_commands(CLI::App& app, Env& env) {
         env.exit_code = 2;
         return;
       }
-      const fuzzy::Engine engine(spec);
+      const fuzzy::Engine engine = make_engine(spec, *file, *ch);
       const auto& a = spec.inputs[0];
       const auto& b = spec.inputs[1];
       const auto& o = spec.outputs[static_cast<std::size_t>(*output - 1)];
