@@ -682,15 +682,31 @@ bool Engine::defuzz_sampled(int o, const Implied& s, double* mu, double& y) cons
     int j0 = 0, j1 = 0;
     span_of(t, j0, j1);
     const double L = s.lev[k];
-    for (int j = j0; j <= j1; ++j) {
-      const double m = out_mf(t, xs(j));
-      const double v = imp_ == ImpMethod::Min ? std::min(L, m) : L * m;
-      double& acc = mu[j];
-      switch (agg_) {
-        case AggMethod::Max: acc = std::max(acc, v); break;
-        case AggMethod::Sum: acc += v; break;
-        case AggMethod::Probor: acc = acc + v - acc * v; break;
+    const MfType ty = out_type_[t];
+    const double* p = &out_par_[static_cast<std::size_t>(out_par_off_[t])];
+    const bool neg = out_neg_[t] != 0;
+    // The kind is dispatched once per set, not per sample; each branch computes what mf_eval
+    // computes (same operations, same bits).
+    auto accumulate = [&](auto mf) {
+      for (int j = j0; j <= j1; ++j) {
+        double m = mf(xs(j));
+        if (neg) m = 1.0 - m;
+        const double v = imp_ == ImpMethod::Min ? std::min(L, m) : L * m;
+        double& acc = mu[j];
+        switch (agg_) {
+          case AggMethod::Max: acc = std::max(acc, v); break;
+          case AggMethod::Sum: acc += v; break;
+          case AggMethod::Probor: acc = acc + v - acc * v; break;
+        }
       }
+    };
+    switch (ty) {
+      case MfType::Trimf:
+      case MfType::Trapmf: accumulate([&](double x) { return pwl_mf(ty, p, x); }); break;
+      case MfType::Smf: accumulate([&](double x) { return smf(p[0], p[1], x); }); break;
+      case MfType::Zmf: accumulate([&](double x) { return zmf(p[0], p[1], x); }); break;
+      case MfType::Pimf: accumulate([&](double x) { return smf(p[0], p[1], x) * zmf(p[2], p[3], x); }); break;
+      default: accumulate([&](double x) { return mf_eval(ty, p, x); }); break;
     }
   }
   double total = 0.0, moment = 0.0, fmax = 0.0;

@@ -20,7 +20,7 @@
 //     mom/som/lom over the samples equal to the maximum). This is MATLAB's answer, to rounding,
 //     for every term kind; the default for a rule base read from a MATLAB .fis file. It is not an
 //     integral: its centroid is O(h) from the continuous one (the end samples carry full weight),
-//     measured 1.2e-3 of the range on a real file at 1001 points; a zero-width term (trimf
+//     measured up to 3.3e-4 of the range at 1001 points on real files; a zero-width term (trimf
 //     [c c c]) counts where a sample hits it, and an isolated peak counts only if a sample hits it.
 //   Exact: the continuous definitions (centroid = integral x mu / integral mu, ...). When every
 //     term of an output is piecewise linear (trimf, trapmf), aggregation is max or sum and no
