@@ -318,11 +318,11 @@ PreflightCheck check_mlockall(const PreflightOptions& opt, const Trial& t) {
     c.advice = "Memory is not locked, so a page fault can stall a scan; lock it with --lock-memory.";
   } else if (t.granted) {
     c.value = "granted";
-    c.advice = "mlockall(MCL_CURRENT | MCL_FUTURE) is granted; nothing to do.";
+    c.advice = "Locking memory with mlockall(MCL_CURRENT | MCL_FUTURE) is granted; nothing to do.";
   } else {
     c.status = CheckStatus::Fail;
     c.value = "refused (" + error_text(t.error) + ")";
-    c.advice = "mlockall is refused (" + error_text(t.error) + "), so page faults can stall a scan; set " +
+    c.advice = "Locking memory with mlockall is refused (" + error_text(t.error) + "), so page faults can stall a scan; set " +
                "LimitMEMLOCK=infinity in the systemd unit, raise RLIMIT_MEMLOCK, or grant CAP_IPC_LOCK.";
   }
   return c;

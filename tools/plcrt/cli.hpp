@@ -28,5 +28,6 @@ void add_fuzzy_commands(CLI::App& app, Env& env);   // fuzzy eval|bench|surface
 void add_nn_commands(CLI::App& app, Env& env);      // nn train
 void add_lqr_commands(CLI::App& app, Env& env);     // lqr
 void add_kin_commands(CLI::App& app, Env& env);     // kin ik|fk|jacobian|workspace
+void add_preflight_commands(CLI::App& app, Env& env);  // preflight
 
 }  // namespace plcrt::cli
