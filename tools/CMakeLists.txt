@@ -7,6 +7,6 @@ target_include_directories(plcrt_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/plcrt)
 target_compile_definitions(plcrt_cli PRIVATE PLCRT_SOURCE_DIR_FOR_DOCS="${PROJECT_SOURCE_DIR}")
 target_link_libraries(plcrt_cli PUBLIC plcrt_runtime plcrt_blocks plcrt_diagrams plcrt_io
                       CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog
-                      PRIVATE plcrt_options)
+                      PRIVATE plcrt_options PkgConfig::SYSTEMD)
 add_executable(plcrt plcrt/main.cpp)
 target_link_libraries(plcrt PRIVATE plcrt_cli plcrt_options)
