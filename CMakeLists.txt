@@ -45,6 +45,9 @@ find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 find_package(LAPACK REQUIRED)
+# sd_notify(3) for `plcrt run` under systemd (Type=notify, WatchdogSec); Debian libsystemd-dev.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 
 add_subdirectory(runtime)
 add_subdirectory(blocks)
@@ -77,3 +80,47 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/plcrtConfigVersion.
                                  COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/plcrtConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/plcrtConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/plcrt)
+
+# Data and documentation under share/plcrt: the diagrams (examples, seeds, emulator; their
+# tables and data files keep their relative paths), the README and docs/.
+install(DIRECTORY diagrams/examples diagrams/seeds diagrams/emulator DESTINATION ${CMAKE_INSTALL_DATADIR}/plcrt/diagrams)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/plcrt/doc)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/plcrt/doc)
+# The systemd unit, one instance per station: systemctl enable --now plcrt@NAME runs
+# /etc/plcrt/NAME.station.yaml. It goes to lib/systemd/system under the prefix (/usr in the
+# .deb). Its ExecStart names the installed binary, so it is configured at install time, when
+# the prefix is known (`cmake --install --prefix P` and cpack's /usr differ from the build's).
+set(PLCRT_SYSTEMD_UNIT_DIR "lib/systemd/system" CACHE STRING "Where the systemd unit goes, relative to the prefix")
+install(CODE "set(PLCRT_UNIT_IN \"${PROJECT_SOURCE_DIR}/packaging/systemd/plcrt@.service.in\")
+              set(PLCRT_UNIT_DIR \"${PLCRT_SYSTEMD_UNIT_DIR}\")
+              set(PLCRT_BINDIR_REL \"${CMAKE_INSTALL_BINDIR}\")")
+install(CODE [[
+  # Written straight to its destination (no shared file in the build tree), so that two
+  # installs with different prefixes may run at the same time.
+  file(READ "${PLCRT_UNIT_IN}" unit)
+  string(REPLACE "@PLCRT_BINDIR@" "${CMAKE_INSTALL_PREFIX}/${PLCRT_BINDIR_REL}" unit "${unit}")
+  set(dest "$ENV{DESTDIR}${CMAKE_INSTALL_PREFIX}/${PLCRT_UNIT_DIR}/plcrt@.service")
+  message(STATUS "Installing: ${dest}")
+  file(WRITE "${dest}" "${unit}")
+  list(APPEND CMAKE_INSTALL_MANIFEST_FILES "${dest}")
+]])
+
+# A Debian package: `cpack -G DEB` in the build tree makes plcrt_<version>_<arch>.deb. Installed
+# under /usr; the library dependencies are what dpkg-shlibdeps finds in the binary.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME plcrt)
+set(CPACK_PACKAGE_VENDOR plcrt)
+set(CPACK_PACKAGE_CONTACT "plcrt maintainers <plcrt@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "PLC-style scan-cycle runtime for block diagrams")
+set(CPACK_PACKAGE_DESCRIPTION "Block diagrams in YAML compiled and run by a deterministic scan-cycle executor, on a virtual clock (simulation, diagram tests) or on the real-time clock, with a systemd unit per station.")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+# Stage with DESTDIR and the real prefix (not a staging path as the prefix), so that the unit's
+# ExecStart says /usr/bin/plcrt.
+set(CPACK_SET_DESTDIR ON)
+set(CPACK_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION misc)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "graphviz, python3-matplotlib")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "rt-tests, linux-image-rt-amd64")
+include(CPack)

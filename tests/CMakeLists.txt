@@ -74,6 +74,11 @@ set_tests_properties(nnpc:weights_reproduce PROPERTIES LABELS diagram TIMEOUT 12
 add_test(NAME install:find_package COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_install.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(install:find_package PROPERTIES LABELS install TIMEOUT 600)
 
+# The .deb: built with cpack, its file list and Depends checked, its systemd unit verified, the
+# packaged binary run on an emulator diagram (tools/check_deb.sh; 77 = a tool is missing).
+add_test(NAME install:deb COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_deb.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(install:deb PROPERTIES LABELS install TIMEOUT 900 SKIP_RETURN_CODE 77)
+
 if(PLCRT_SOAK)
   # Long runs, only with -DPLCRT_SOAK=ON: 200,000 mutated diagrams.
   add_test(NAME soak:fuzz_diagrams COMMAND plcrt_test_diagrams --gtest_filter=Fuzz.*)

@@ -9,6 +9,9 @@ PKGS=(
   libfuzzylite-dev fuzzylite
   libslicot-dev liblapack-dev libblas-dev gfortran
   graphviz python3 python3-numpy python3-matplotlib python3-scipy
+  # sd_notify for plcrt run under systemd; the .deb test (dpkg-shlibdeps, systemd-analyze);
+  # cyclictest for tools/bench_latency.sh
+  libsystemd-dev dpkg-dev systemd rt-tests
 )
 SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi
