@@ -78,14 +78,6 @@ bool not_negative(const Node* n, double v, Diagnostics& diag, const std::string&
   return true;
 }
 
-bool non_negative(const Node* n, double& out, Diagnostics& diag, const std::string& what) {
-  if (!number(n, out, diag, what)) return false;
-  if (out < 0) {
-    diag.error(n->mark(), what + " is negative (" + n->text() + "); expected a number >= 0");
-    return false;
-  }
-  return true;
-}
 
 // min <= max of a band assertion.
 void check_band(const Node& a, const AssertionSpec& as, Diagnostics& diag, const std::string& what) {
