@@ -8,3 +8,7 @@ foreach(src ${PLCRT_BENCHES})
   target_link_libraries(bench_${name} PRIVATE plcrt_runtime plcrt_blocks plcrt_diagrams plcrt_io
                         benchmark::benchmark plcrt_options)
 endforeach()
+# fuzzylite only where it is the comparison (bench_fuzzy).
+if(TARGET bench_fuzzy)
+  target_link_libraries(bench_fuzzy PRIVATE fuzzylite)
+endif()

@@ -1,5 +1,11 @@
 # plcrt_diagrams: YAML text -> DiagramSpec (includes, sub-diagrams, units), test cases, schema.
-file(GLOB PLCRT_DIAGRAMS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# Explicit sources: a new file is added here on purpose, not picked up by a glob.
+set(PLCRT_DIAGRAMS_SOURCES
+    src/loader.cpp
+    src/station.cpp
+    src/testcase.cpp
+    src/yaml_reader.cpp
+)
 add_library(plcrt_diagrams STATIC ${PLCRT_DIAGRAMS_SOURCES})
 add_library(plcrt::diagrams ALIAS plcrt_diagrams)
 set_target_properties(plcrt_diagrams PROPERTIES EXPORT_NAME diagrams)

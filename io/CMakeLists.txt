@@ -1,9 +1,21 @@
 # plcrt_io: I/O modules (DAQ cards, valves, sensors, the plant emulator). Every C API is wrapped
 # here, once.
-file(GLOB_RECURSE PLCRT_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# Explicit sources: a new file is added here on purpose, not picked up by a glob.
+set(PLCRT_IO_SOURCES
+    src/emulator_cylinder.cpp
+    src/io_framework.cpp
+    src/module_base.cpp
+    src/ni_cards.cpp
+    src/plants/angle_manipulator.cpp
+    src/plants/ldr_mechanics.cpp
+    src/plants/muscle_platform.cpp
+    src/plants/ph_ldr.cpp
+    src/plants/plant_util.cpp
+    src/plants/register.cpp
+)
 add_library(plcrt_io STATIC ${PLCRT_IO_SOURCES})
 add_library(plcrt::io ALIAS plcrt_io)
 set_target_properties(plcrt_io PROPERTIES EXPORT_NAME io)
 target_include_directories(plcrt_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(plcrt_io PUBLIC plcrt_runtime plcrt_blocks Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:plcrt_options>)
+target_link_libraries(plcrt_io PUBLIC plcrt_runtime Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:plcrt_options>)

@@ -1,6 +1,26 @@
 # plcrt_runtime: the block contract, registry, compiler and executor. Knows nothing of YAML,
 # DDS or CAN.
-file(GLOB PLCRT_RUNTIME_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# Explicit sources: a new file is added here on purpose, not picked up by a glob.
+set(PLCRT_RUNTIME_SOURCES
+    src/block.cpp
+    src/clock.cpp
+    src/compiler.cpp
+    src/diagnostics.cpp
+    src/executor.cpp
+    src/io_host.cpp
+    src/node.cpp
+    src/observer.cpp
+    src/param.cpp
+    src/preflight.cpp
+    src/probe.cpp
+    src/registry.cpp
+    src/scan_loop.cpp
+    src/sim.cpp
+    src/stats.cpp
+    src/tuning.cpp
+    src/units.cpp
+    src/watchdog.cpp
+)
 add_library(plcrt_runtime STATIC ${PLCRT_RUNTIME_SOURCES})
 add_library(plcrt::runtime ALIAS plcrt_runtime)
 set_target_properties(plcrt_runtime PROPERTIES EXPORT_NAME runtime)

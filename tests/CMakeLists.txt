@@ -53,6 +53,9 @@ foreach(child ${children})
   endif()
 endforeach()
 
+# fuzzylite is the oracle of the fuzzy tests only (the block library does not use it).
+target_link_libraries(plcrt_test_fuzzy PRIVATE fuzzylite)
+
 # Every diagram must pass `plcrt check`, and every diagram test file (*.test.yaml) runs through
 # `plcrt test`, so the examples in the repository cannot rot. Files under a tables/ or rules/
 # folder are fragments included by diagrams, not diagrams.

@@ -9,7 +9,7 @@ build=$(cd "${1:?build dir}" && pwd)
 src=$(cd "$(dirname "$0")/.." && pwd)
 # How long the installed binary runs the emulator diagram: one variable, the argument as
 # `plcrt run` takes it.
-RUN_DURATION=(--duration 2)
+RUN_DURATION=(--duration "2 s")
 RUN_DIAGRAM=share/plcrt/diagrams/seeds/ph_ldr_star.yaml
 
 tmp=$(mktemp -d)

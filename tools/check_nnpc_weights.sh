@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Reruns tools/train_nnpc.sh into a scratch directory and checks that it reproduces the NNPC
 # weights committed under diagrams/seeds/data/ (so the shipped networks are what the script
-# makes, not hand-edited). Numbers are compared to 1e-9 relative (the LM training is
-# deterministic; the tolerance only absorbs a different libm in the last bits).
+# makes, not hand-edited). Numbers are compared to 1e-6 relative: the LM training is
+# deterministic on one machine, but 300 epochs amplify the last bits of a different CPU's libm
+# and BLAS kernels (measured: the commit that shipped these weights, rebuilt on another 2-core
+# machine, retrains them up to 4.8e-8 off); a hand edit or a changed training is far larger.
 # Usage: check_nnpc_weights.sh PLCRT SRC_DIR
 set -euo pipefail
 PLCRT=$(realpath "$1")
@@ -24,7 +26,7 @@ for i in (1, 2, 3):
     for k, (x, y) in enumerate(zip(a, b)):
         nx, ny = num.findall(x), num.findall(y)
         if num.sub("#", x) != num.sub("#", y) or len(nx) != len(ny) or any(
-                abs(float(u) - float(v)) > 1e-9 * max(1.0, abs(float(u))) for u, v in zip(nx, ny)):
+                abs(float(u) - float(v)) > 1e-6 * max(1.0, abs(float(u))) for u, v in zip(nx, ny)):
             print(f"nnpc_axis{i}.yaml line {k + 1}: committed {x.strip()!r}, retrained {y.strip()!r}"); bad += 1; break
 sys.exit(1 if bad else 0)
 PY

@@ -200,13 +200,24 @@ bool apply_station_io(const StationSpec& st, DiagramSpec& spec, Diagnostics& dia
       diag.error(type->mark(), "'io." + b.module + ".type': expected a module type name");
       continue;
     }
+    // The same type: the station's parameters override the diagram's one by one (a rig's
+    // temperature, a card's serial number). Another type (the emulator replaced by a CANopen
+    // node): the diagram's parameters belonged to the old type and are all replaced.
+    const bool same_type = m->type == type->text();
     m->type = type->text();
     m->type_mark = type->mark();
     m->mark = b.mark;
-    m->params.clear();
+    if (!same_type) m->params.clear();
     for (const auto& e : b.spec.entries()) {
       if (e.key == "type") continue;
-      m->params.push_back({e.key, e.key_mark, e.value});
+      bool replaced = false;
+      for (auto& old : m->params) {
+        if (old.key == e.key) {
+          old = {e.key, e.key_mark, e.value};
+          replaced = true;
+        }
+      }
+      if (!replaced) m->params.push_back({e.key, e.key_mark, e.value});
     }
     m->base_dir = fs::path(st.path).parent_path().string();
   }

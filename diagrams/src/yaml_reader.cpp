@@ -1,6 +1,7 @@
 #include "plcrt/diagrams/yaml_reader.hpp"
 
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
@@ -18,6 +19,21 @@ namespace plcrt {
 namespace fs = std::filesystem;
 
 namespace {
+
+// Parses a document without building it (to count documents) and remembers where it began.
+class NullEvents final : public YAML::EventHandler {
+ public:
+  YAML::Mark start;
+  void OnDocumentStart(const YAML::Mark& m) override { start = m; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
 
 // Index of the first byte that is not well-formed UTF-8 or is a NUL, or npos. Well-formed as
 // in the Unicode Standard, Table 3-7: no overlong forms (C0, C1, E0 80..9F, F0 80..8F), no
@@ -257,19 +273,23 @@ struct Converter {
       return false;
     }
     try {
-      std::vector<YAML::Node> docs = YAML::LoadAll(text);
-      if (docs.size() > 1) {
-        // yaml-cpp would hand back the first and drop the rest without a word.
-        c.diag.error(c.mark(docs[1].Mark()), "a second YAML document starts here; a plcrt file holds exactly one "
-                                                 "(remove the '---' or '...' line, or split the file)");
-        return false;
-      }
-      if (docs.empty()) {
+      // At most two documents are parsed: YAML::LoadAll keeps going through every document of
+      // a mutated file (measured: minutes on the fuzz corpus); two are enough to know that a
+      // second one exists, which yaml-cpp's Load would drop without a word.
+      std::stringstream in(text);
+      YAML::Parser parser(in);
+      NullEvents first, second;
+      if (!parser.HandleNextDocument(first)) {
         out = Node();
         out.set_mark(SourceMark{c.file, 1, 1});
         return true;
       }
-      return c.convert(docs[0], out, depth);
+      if (parser.HandleNextDocument(second)) {
+        c.diag.error(c.mark(second.start), "a second YAML document starts here; a plcrt file holds exactly one "
+                                               "(remove the '---' or '...' line, or split the file)");
+        return false;
+      }
+      return c.convert(YAML::Load(text), out, depth);
     } catch (const YAML::DeepRecursion& e) {
       c.diag.error(c.mark(e.mark), "nesting too deep for the YAML parser; refusing to read it");
     } catch (const YAML::ParserException& e) {

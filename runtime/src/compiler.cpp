@@ -354,7 +354,7 @@ bool CompilePhases::wiring(CompileState& st) {
   Diagram* d = st.d.get();
   Diagnostics& diag = st.diag;
   const DiagramSpec& spec = st.spec;
-  (void)spec;
+  std::vector<std::string> all_names;  // for "did you mean", filled on the first unknown source
   // Signals, one per output port (arena offsets are assigned after ordering).
   for (std::size_t b = 0; b < d->blocks_.size(); ++b) {
     auto& cb = d->blocks_[b];
@@ -365,9 +365,9 @@ bool CompilePhases::wiring(CompileState& st) {
       // values were written in (`final: 300 mm` -> m), so plots and `inspect` can show it.
       std::string unit = o.unit;
       if (unit.empty() && cb.block->outputs().size() == 1 && cb.module < 0) {
-        if (const BlockType* bt = reg_.find(cb.type))
+        if (const BlockType* bt = cb.type_info)
           for (const auto& ps : bt->params)
-            for (const auto& e : built_from[b]->params)
+            for (const auto& e : st.built_from[b]->params)
               if (ps.unit == kSignalUnit && e.key == ps.name) {
                 if (unit.empty() && e.value.is_scalar()) unit = quantity_si_unit(e.value.text());
                 for (const auto& it : e.value.items())
@@ -419,10 +419,14 @@ bool CompilePhases::wiring(CompileState& st) {
       // Resolve the source.
       auto it = st.index.find(is.source.block);
       if (it == st.index.end()) {
-        std::vector<std::string> names;
-        for (const auto& x : spec.blocks) names.push_back(x.name);
-        for (const auto& x : spec.modules) names.push_back(x.name);
-        std::string sug = closest_match(is.source.block, names);
+        // The candidate names, built once per compile: rebuilt per unknown source, thousands of
+        // typos in a large file made this loop quadratic.
+        if (all_names.empty()) {
+          all_names.reserve(spec.blocks.size() + spec.modules.size());
+          for (const auto& x : spec.blocks) all_names.push_back(x.name);
+          for (const auto& x : spec.modules) all_names.push_back(x.name);
+        }
+        std::string sug = closest_match(is.source.block, all_names);
         diag.error(is.source.mark, "input '" + ins[static_cast<std::size_t>(port)].name + "' of block '" + cb.name +
                                        "' refers to unknown block '" + is.source.block + "'" +
                                        (sug.empty() ? "" : "; did you mean '" + sug + "'?"));

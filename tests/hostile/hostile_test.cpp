@@ -307,7 +307,7 @@ TEST(Silent, ASecondYamlDocumentIsRefused) {
   plcrt::Node n;
   plcrt::Diagnostics d;
   EXPECT_FALSE(plcrt::read_yaml_text("a: 1\n---\nb: 2\n", "two.yaml", n, d));
-  EXPECT_NE(d.str().find("two.yaml:3:1: error: a second YAML document"), std::string::npos) << d.str();
+  EXPECT_NE(d.str().find("two.yaml:2:1: error: a second YAML document"), std::string::npos) << d.str();
   plcrt::Diagnostics d2;
   EXPECT_TRUE(plcrt::read_yaml_text("---\na: 1\n", "one.yaml", n, d2)) << d2.str();
 }

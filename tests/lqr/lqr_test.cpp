@@ -421,11 +421,11 @@ TEST(LqrCli, TextOutputAndExitCodes) {
   EXPECT_EQ(cli({"lqr", "--A", d + "A.csv", "--B", b3, "--Q", d + "Q.csv", "--R", d + "R.csv"}, out, err), 2);
   EXPECT_EQ(err, b3 + ": error: B is 3x1; expected 2 x m with m >= 1 (as many rows as A)\n");
   EXPECT_EQ(cli({"lqr", "--A", junk, "--B", d + "B.csv", "--Q", d + "Q.csv", "--R", d + "R.csv"}, out, err), 2);
-  EXPECT_EQ(err, junk + ":2:3: error: expected a finite number, found 'x4'\n");
+  EXPECT_EQ(err, junk + ":2:3: error: CSV column 2: found 'x4'; expected a finite number\n");
   EXPECT_EQ(cli({"lqr", "--A", ragged, "--B", d + "B.csv", "--Q", d + "Q.csv", "--R", d + "R.csv"}, out, err), 2);
   EXPECT_EQ(err, ragged + ":2:1: error: row has 1 values; expected 2 like the first row (line 1)\n");
   const std::string missing = (tmp / "nope.csv").string();
   EXPECT_EQ(cli({"lqr", "--A", missing, "--B", d + "B.csv", "--Q", d + "Q.csv", "--R", d + "R.csv"}, out, err), 2);
-  EXPECT_EQ(err, missing + ": error: cannot read the file (No such file or directory); expected a CSV matrix\n");
+  EXPECT_EQ(err, missing + ": error: cannot open '" + missing + "': no such file\n");
   fs::remove_all(tmp);
 }

@@ -175,7 +175,7 @@ TEST(NnTrainCli, MalformedCsvExitsTwoWithFileAndLine) {
   const std::string out = (dir / "w.yaml").string();
   Cli r = cli({"nn", "train", data + "bad_number.csv", "--layers", "3,4,1", "-o", out});
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("bad_number.csv:4:4: error: column 2: found '0.0x1'; expected a finite number"),
+  EXPECT_NE(r.err.find("bad_number.csv:4:4: error: CSV column 2: found '0.0x1'; expected a finite number"),
             std::string::npos)
       << r.err;
   r = cli({"nn", "train", data + "bad_columns.csv", "--layers", "3,4,1", "-o", out});

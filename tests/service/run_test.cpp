@@ -215,10 +215,17 @@ blocks:
   r: {type: signal.ramp, slope: 1}
   heavy: {type: debug.load, work: 2000000, from: 50 ms, until: 150 ms, in: r.y}
 )");
-  Proc p = run({"run", d.string(), "--duration", "400 ms"});
+  const auto stats = tmpdir() / "heavy_log.stats.json";
+  Proc p = run({"run", d.string(), "--duration", "400 ms", "--stats-json", stats.string()});
   EXPECT_EQ(p.code, 0) << p.stderr_text;
   EXPECT_NE(p.stderr_text.find("overrun"), std::string::npos) << p.stderr_text;
-  EXPECT_NE(p.stderr_text.find("'heavy' ran longest"), std::string::npos) << p.stderr_text;
+  EXPECT_NE(p.stderr_text.find("ran longest"), std::string::npos) << p.stderr_text;
+  // The loaded block is the one charged with the overruns (a machine under load may add one
+  // where another block was preempted, never most of them).
+  const auto j = nlohmann::json::parse(slurp(stats));
+  int heavy = 0, others = 0;
+  for (const auto& b : j["blocks"]) (b["name"] == "heavy" ? heavy : others) += b["longest_in_overrun"].get<int>();
+  EXPECT_GT(heavy, others) << j.dump();
 }
 
 TEST(Run, WatchdogDrivesSafeOutputsWhenAScanHangs) {
@@ -311,4 +318,19 @@ TEST(Run, RequireRtRefusesToStartWhenSchedFifoIsRefused) {
   // Without --require-rt a refusal is a whole-sentence warning and the run goes on.
   Proc q = run({"run", d.string(), "--duration", "100 ms", "--priority", "10"});
   EXPECT_EQ(q.code, 0) << q.stderr_text;
+}
+
+TEST(Run, TheShippedStationChecksAndRuns) {
+  const std::string st = std::string(PLCRT_SOURCE_DIR) + "/diagrams/stations/ph_ldr_star.station.yaml";
+  Proc c = run({"check", st});
+  EXPECT_EQ(c.code, 0) << c.stderr_text;
+  EXPECT_NE(c.stdout_text.find("ok (station 'ph_ldr_star'"), std::string::npos) << c.stdout_text;
+  const auto stats = tmpdir() / "station.stats.json";
+  Proc p = run({"run", st, "--duration", "300 ms", "--stats-json", stats.string()});
+  EXPECT_EQ(p.code, 0) << p.stderr_text;
+  const auto j = nlohmann::json::parse(slurp(stats));
+  EXPECT_FALSE(j["diagram"].get<std::string>().empty());
+  bool robot = false;
+  for (const auto& m : j["modules"]) robot = robot || m["name"] == "robot";
+  EXPECT_TRUE(robot) << j.dump();
 }

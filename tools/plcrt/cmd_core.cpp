@@ -17,6 +17,7 @@
 
 #include "common.hpp"
 #include "output.hpp"
+#include "plcrt/diagrams/station.hpp"
 #include "plcrt/diagrams/testcase.hpp"
 #include "plcrt/diagrams/yaml_reader.hpp"
 #include "plcrt/runtime/executor.hpp"
@@ -200,8 +201,8 @@ int do_sim(Env& env, const SimOpts& o) {
         for (const auto& x : cols) have = have || x.first == c;
         if (have) continue;
         int sig = -1, elem = -1;
-        std::string err;
-        if (!d->resolve_signal(c, sig, elem, err)) continue;
+        std::string why;
+        if (!d->resolve_signal(c, sig, elem, why)) continue;
         const auto& si = d->signals()[static_cast<std::size_t>(sig)];
         cols.emplace_back(c, si.offset + std::max(elem, 0));
       }
@@ -374,12 +375,31 @@ std::string xml_escape(const std::string& s) {
 void add_core_commands(CLI::App& app, Env& env) {
   // check
   {
-    auto* c = app.add_subcommand("check", "Check diagrams (parse and compile) and test files (*.test.yaml: every case compiled, every signal resolved); report every problem (exit 0 valid, 2 otherwise)");
+    auto* c = app.add_subcommand("check", "Check diagrams (parse and compile), station files (*.station.yaml) and test files (*.test.yaml: every case compiled, every signal resolved); report every problem (exit 0 valid, 2 otherwise)");
     auto files = std::make_shared<std::vector<std::string>>();
     c->add_option("files", *files, "diagram or test files")->required();
     c->callback([&env, files] {
       int worst = 0;
       for (const auto& f : *files) {
+        if (is_station_file(f)) {
+          // A station file: its diagram with the station's bindings and overrides, compiled
+          // (modules built to learn their channels, no device opened).
+          Diagnostics sd;
+          StationSpec st;
+          DiagramDoc doc;
+          std::unique_ptr<Diagram> d;
+          if (load_station(f, st, sd) && load_diagram(st.diagram, env.registry, doc, sd) && apply_station_io(st, doc.spec, sd) &&
+              apply_overrides(doc.spec, st.sets, sd))
+            d = build_diagram(doc, env.registry, &standard_io(), sd);
+          print_diagnostics(env, sd);
+          if (!d || sd.has_errors()) {
+            env.err << f << ": " << sd.error_count() << " error" << (sd.error_count() == 1 ? "" : "s") << "\n";
+            worst = 2;
+            continue;
+          }
+          env.out << f << ": ok (station '" << st.name << "', " << st.diagram << ": " << summary_counts(*d) << ")\n";
+          continue;
+        }
         if (f.size() > 10 && f.compare(f.size() - 10, 10, ".test.yaml") == 0) {
           // A test file: load it, then compile its diagram once per case with the case's
           // overrides and bind every stimulus and assertion, running a single scan (a dry run:

@@ -28,9 +28,11 @@
 
 #include "common.hpp"
 #include "output.hpp"
+#include "service_notify.hpp"
 #include "plcrt/diagrams/station.hpp"
 #include "plcrt/runtime/io_host.hpp"
 #include "plcrt/runtime/observer.hpp"
+#include "plcrt/runtime/preflight.hpp"
 #include "plcrt/runtime/scan_loop.hpp"
 #include "plcrt/runtime/units.hpp"
 #include "plcrt/runtime/watchdog.hpp"
@@ -64,9 +66,9 @@ struct RunOpts {
 // gets plain "warning: ..." lines.
 struct Log {
   std::ostream& err;
-  bool journal = std::getenv("JOURNAL_STREAM") != nullptr;
+  bool journal = ServiceNotify::is_journal_stream(STDERR_FILENO);
   void line(int level, const char* tag, const std::string& msg) {
-    if (journal) err << "<" << level << ">";
+    if (journal) err << ServiceNotify::journal_prefix(level);
     err << tag << msg << "\n" << std::flush;
   }
   void error(const std::string& m) { line(3, "error: ", m); }
@@ -305,9 +307,21 @@ int do_run(Env& env, RunOpts o) {
   std::vector<std::pair<std::string, int>> cols;
   if (!o.trace.empty() && !trace_columns(env, *d, doc, o.signals, cols)) return env.exit_code = 2;
 
+  // 5. What this machine gives a real-time scan (before memory is locked or priority raised:
+  // the checks try both and undo them). Whole-sentence warnings; --require-rt refuses on a
+  // failed required check.
   std::vector<std::string> warnings;
-  // 5. Memory locked before the threads start, so their stacks are locked too.
+  const RtReadiness rt = check_rt_readiness(o.priority, o.lock);
+  for (const auto& w : rt.warnings) warnings.push_back(w);
+  if (o.require_rt && !rt.required_ok) {
+    for (const auto& w : warnings) log.warning(w);
+    log.error("--require-rt: refusing to start, a required real-time check failed (plcrt preflight says which).");
+    return env.exit_code = 2;
+  }
+  // Memory locked before the threads start, so their stacks are locked too.
+  bool setup_failed = false;  // what --require-rt refuses: a refused lock, priority or pin
   if (o.lock && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    setup_failed = true;
     warnings.push_back(std::string("mlockall was refused (") + std::strerror(errno) +
                        "): page faults can delay scans; raise RLIMIT_MEMLOCK (systemd: LimitMEMLOCK=infinity) or run as root.");
   }
@@ -385,9 +399,12 @@ int do_run(Env& env, RunOpts o) {
     if (!stop.load()) result = run_scan_loop(ex, clock, lopt, &stats, &hooks, stop, &heartbeat);
     scan_done.store(true, std::memory_order_release);
   });
-  for (auto& w : setup_future.get()) warnings.push_back(w);
+  for (auto& w : setup_future.get()) {
+    warnings.push_back(w);
+    setup_failed = true;
+  }
   for (const auto& w : warnings) log.warning(w);
-  if (o.require_rt && !warnings.empty()) {
+  if (o.require_rt && setup_failed) {
     log.error("--require-rt: refusing to start, the real-time setup above failed.");
     stop.store(true);
     scan_thread.join();
@@ -423,6 +440,14 @@ int do_run(Env& env, RunOpts o) {
   const auto t0 = std::chrono::steady_clock::now();
   heartbeat.store(clock.now_ns());
   go.store(true, std::memory_order_release);
+  // Under systemd (Type=notify): ready now, then a watchdog ping at half the unit's WatchdogSec
+  // for as long as scans complete; a stuck scan or a tripped watchdog stops the pings, so
+  // systemd restarts the unit.
+  ServiceNotify::ready();
+  ServiceNotify::status("running " + diagram_path);
+  const auto sd_interval = ServiceNotify::watchdog_interval();
+  const std::int64_t sd_ping_ns = sd_interval ? static_cast<std::int64_t>(sd_interval->count()) * 500 : 0;
+  std::int64_t sd_next = clock.now_ns();
 
   std::vector<FaultRecord> faults;
   std::string stop_reason = duration > 0 ? "the duration ran out" : "";
@@ -432,6 +457,19 @@ int do_run(Env& env, RunOpts o) {
                                                             std::chrono::duration<double>(stats_every > 0 ? stats_every : 1e9));
   Observer* observers[1] = {&csv};
   bool watchdog_reported = false;
+  // Overruns are reported from here, at most once a second, naming the block that ran longest
+  // in the last one; what is left is reported at the end.
+  auto report_overruns = [&] {
+    const auto recent = stats.recent_overruns();
+    std::string who;
+    if (!recent.empty() && recent.back().block >= 0)
+      who = "; in the last, block '" + d->blocks()[static_cast<std::size_t>(recent.back().block)].name + "' ran longest (" +
+            us(static_cast<double>(recent.back().block_ns)) + " us of " + us(static_cast<double>(recent.back().scan_ns)) + " us)";
+    log.warning(std::to_string(stats.overruns() - overruns_logged) + " overrun" + (stats.overruns() - overruns_logged == 1 ? "" : "s") +
+                " since the last report (" + std::to_string(stats.overruns()) + " in all)" + who + ".");
+    overruns_logged = stats.overruns();
+    last_overrun_log = std::chrono::steady_clock::now();
+  };
   auto write_stats = [&](bool final) {
     if (o.stats_json.empty()) return;
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -481,17 +519,8 @@ int do_run(Env& env, RunOpts o) {
       log.error(r.message);
       faults.push_back(r);
     }
-    if (stats.overruns() > overruns_logged && std::chrono::steady_clock::now() - last_overrun_log > std::chrono::seconds(1)) {
-      const auto recent = stats.recent_overruns();
-      std::string who;
-      if (!recent.empty() && recent.back().block >= 0)
-        who = "; in the last, block '" + d->blocks()[static_cast<std::size_t>(recent.back().block)].name + "' ran longest (" +
-              us(static_cast<double>(recent.back().block_ns)) + " us of " + us(static_cast<double>(recent.back().scan_ns)) + " us)";
-      log.warning(std::to_string(stats.overruns() - overruns_logged) + " overrun" + (stats.overruns() - overruns_logged == 1 ? "" : "s") +
-                  " since the last report (" + std::to_string(stats.overruns()) + " in all)" + who + ".");
-      overruns_logged = stats.overruns();
-      last_overrun_log = std::chrono::steady_clock::now();
-    }
+    if (stats.overruns() > overruns_logged && std::chrono::steady_clock::now() - last_overrun_log > std::chrono::seconds(1))
+      report_overruns();
     if (wd && wd->tripped() && !watchdog_reported) {
       watchdog_reported = true;
       const std::string m = "watchdog: no scan completed for " + us(static_cast<double>(wd_silent.load())) + " us (limit " +
@@ -512,12 +541,19 @@ int do_run(Env& env, RunOpts o) {
         std::_Exit(1);
       }
     }
+    if (sd_ping_ns > 0 && clock.now_ns() >= sd_next) {
+      const bool alive = clock.now_ns() - heartbeat.load(std::memory_order_acquire) < sd_ping_ns && !(wd && wd->tripped());
+      if (alive) ServiceNotify::watchdog();
+      sd_next += sd_ping_ns;
+    }
     if (stats_every > 0 && std::chrono::steady_clock::now() >= next_stats) {
       write_stats(false);
       next_stats += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(stats_every));
     }
   }
+  ServiceNotify::stopping();
   scan_thread.join();
+  if (stats.overruns() > overruns_logged) report_overruns();
   if (wd) wd->stop();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // 8. Safe values, then deactivate: on every way out.
