@@ -220,12 +220,16 @@ blocks:
   EXPECT_EQ(p.code, 0) << p.stderr_text;
   EXPECT_NE(p.stderr_text.find("overrun"), std::string::npos) << p.stderr_text;
   EXPECT_NE(p.stderr_text.find("ran longest"), std::string::npos) << p.stderr_text;
-  // The loaded block is the one charged with the overruns (a machine under load may add one
-  // where another block was preempted, never most of them).
+  // Every overrun whose scan itself outlasted the period is charged to the loaded block (on a
+  // loaded machine a late wake-up can also overrun, with a short scan: those name whatever ran).
   const auto j = nlohmann::json::parse(slurp(stats));
-  int heavy = 0, others = 0;
-  for (const auto& b : j["blocks"]) (b["name"] == "heavy" ? heavy : others) += b["longest_in_overrun"].get<int>();
-  EXPECT_GT(heavy, others) << j.dump();
+  int long_scans = 0;
+  for (const auto& r : j["recent_overruns"]) {
+    if (r["scan_ns"].get<std::int64_t>() <= j["period_ns"].get<std::int64_t>()) continue;
+    ++long_scans;
+    EXPECT_EQ(r["longest_block"], "heavy") << r.dump();
+  }
+  EXPECT_GT(long_scans, 0) << j.dump();
 }
 
 TEST(Run, WatchdogDrivesSafeOutputsWhenAScanHangs) {
