@@ -40,13 +40,16 @@ LoopResult run_scan_loop(Executor& ex, Clock& clock, const LoopOptions& opt, Sca
     if (opt.stop_on_fault && r != ScanResult::Ok) break;
     deadline += period;
     if (done > deadline) {
-      // Overrun: the next deadline has passed already. Find the block that ran longest.
+      // Overrun: the next deadline has passed already. If the scan itself outlasted the period,
+      // charge it to the block that ran longest; if it fit, the wake-up was late and no block
+      // is to blame.
       ++consecutive;
       OverrunRecord rec;
       rec.tick = ex.tick() - 1;
       rec.scan_ns = done - woke;
       rec.late_ns = done - deadline;
-      const auto bn = ex.block_ns();
+      rec.wake_ns = woke - (deadline - period);
+      const auto bn = rec.scan_ns > period ? ex.block_ns() : std::span<const std::int64_t>{};
       for (std::size_t b = 0; b < bn.size(); ++b) {
         if (bn[b] > rec.block_ns) {
           rec.block_ns = bn[b];

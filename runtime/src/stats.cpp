@@ -81,6 +81,7 @@ void ScanStats::add_overrun(const OverrunRecord& r, std::uint64_t consecutive) {
   s.tick.store(r.tick, std::memory_order_relaxed);
   s.scan_ns.store(r.scan_ns, std::memory_order_relaxed);
   s.late_ns.store(r.late_ns, std::memory_order_relaxed);
+  s.wake_ns.store(r.wake_ns, std::memory_order_relaxed);
   s.block.store(r.block, std::memory_order_relaxed);
   s.block_ns.store(r.block_ns, std::memory_order_relaxed);
   overruns_.store(n + 1, std::memory_order_release);  // the slot is whole before it counts
@@ -125,7 +126,8 @@ std::vector<OverrunRecord> ScanStats::recent_overruns() const {
   for (std::uint64_t i = first; i < n; ++i) {
     const OverrunSlot& s = overrun_log_[i % kOverrunLog];
     out.push_back({s.tick.load(std::memory_order_relaxed), s.scan_ns.load(std::memory_order_relaxed),
-                   s.late_ns.load(std::memory_order_relaxed), s.block.load(std::memory_order_relaxed),
+                   s.late_ns.load(std::memory_order_relaxed), s.wake_ns.load(std::memory_order_relaxed),
+                   s.block.load(std::memory_order_relaxed),
                    s.block_ns.load(std::memory_order_relaxed)});
   }
   const std::uint64_t n2 = overruns_.load(std::memory_order_acquire);

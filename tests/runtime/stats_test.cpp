@@ -62,7 +62,7 @@ TEST(Histogram, EmptyAndNegative) {
 
 TEST(ScanStats, OverrunLogKeepsTheNewestInOrderAndCountsTheLongestBlock) {
   ScanStats st(3, 0);
-  for (int i = 0; i < 100; ++i) st.add_overrun({i, 1000 + i, 10, i % 3, 500}, 1);
+  for (int i = 0; i < 100; ++i) st.add_overrun({.tick = i, .scan_ns = 1000 + i, .late_ns = 10, .wake_ns = 0, .block = i % 3, .block_ns = 500}, 1);
   const auto rec = st.recent_overruns();
   ASSERT_EQ(rec.size(), ScanStats::kOverrunLog - 1);
   EXPECT_EQ(rec.front().tick, 100 - static_cast<std::int64_t>(ScanStats::kOverrunLog - 1));

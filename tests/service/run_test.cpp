@@ -202,9 +202,21 @@ blocks:
   EXPECT_EQ(j["faults"].back()["source"], "overrun");
   ASSERT_FALSE(j["recent_overruns"].empty());
   EXPECT_EQ(j["recent_overruns"].back()["longest_block"], "heavy");
+  // On a loaded machine a late wake-up before t = 50 ms can overrun too, with a scan that fit:
+  // that one is charged to nobody. Every overrun whose scan outlasted the period is heavy's.
+  int long_scans = 0;
+  for (const auto& r : j["recent_overruns"]) {
+    if (r["scan_ns"].get<std::int64_t>() > j["period_ns"].get<std::int64_t>()) {
+      ++long_scans;
+      EXPECT_EQ(r["longest_block"], "heavy") << r.dump();
+    } else {
+      EXPECT_TRUE(r["longest_block"].is_null()) << r.dump();
+    }
+  }
+  EXPECT_GE(long_scans, 1);
   for (const auto& b : j["blocks"])
     if (b["name"] == "heavy") {
-      EXPECT_GE(b["longest_in_overrun"].get<int>(), 3);
+      EXPECT_EQ(b["longest_in_overrun"].get<int>(), long_scans);
     }
 }
 
@@ -219,13 +231,20 @@ blocks:
   Proc p = run({"run", d.string(), "--duration", "400 ms", "--stats-json", stats.string()});
   EXPECT_EQ(p.code, 0) << p.stderr_text;
   EXPECT_NE(p.stderr_text.find("overrun"), std::string::npos) << p.stderr_text;
-  EXPECT_NE(p.stderr_text.find("ran longest"), std::string::npos) << p.stderr_text;
+  // The report names who the last overrun is charged to: a block, or the scheduler when only
+  // the wake-up was late (which on a loaded machine it may be).
+  EXPECT_TRUE(p.stderr_text.find("ran longest") != std::string::npos ||
+              p.stderr_text.find("scheduling, not the diagram") != std::string::npos)
+      << p.stderr_text;
   // Every overrun whose scan itself outlasted the period is charged to the loaded block (on a
   // loaded machine a late wake-up can also overrun, with a short scan: those name whatever ran).
   const auto j = nlohmann::json::parse(slurp(stats));
   int long_scans = 0;
   for (const auto& r : j["recent_overruns"]) {
-    if (r["scan_ns"].get<std::int64_t>() <= j["period_ns"].get<std::int64_t>()) continue;
+    if (r["scan_ns"].get<std::int64_t>() <= j["period_ns"].get<std::int64_t>()) {
+      EXPECT_TRUE(r["longest_block"].is_null()) << r.dump();
+      continue;
+    }
     ++long_scans;
     EXPECT_EQ(r["longest_block"], "heavy") << r.dump();
   }

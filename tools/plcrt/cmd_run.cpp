@@ -206,7 +206,7 @@ ojson stats_json(const Diagram& d, const ScanStats& st, const std::vector<FaultR
   j["modules"] = mods;
   ojson ov = ojson::array();
   for (const auto& r : st.recent_overruns()) {
-    ojson e{{"tick", r.tick}, {"scan_ns", r.scan_ns}, {"late_ns", r.late_ns}};
+    ojson e{{"tick", r.tick}, {"scan_ns", r.scan_ns}, {"late_ns", r.late_ns}, {"wake_ns", r.wake_ns}};
     e["longest_block"] = r.block >= 0 ? ojson(d.blocks()[static_cast<std::size_t>(r.block)].name) : ojson(nullptr);
     e["longest_block_ns"] = r.block_ns;
     ov.push_back(e);
@@ -459,12 +459,19 @@ int do_run(Env& env, RunOpts o) {
   bool watchdog_reported = false;
   // Overruns are reported from here, at most once a second, naming the block that ran longest
   // in the last one; what is left is reported at the end.
+  // Who an overrun is charged to: the block that ran longest when the scan outlasted the period,
+  // the scheduler when the scan fit and only the wake-up was late.
+  auto blame = [&](const OverrunRecord& r) -> std::string {
+    if (r.block >= 0)
+      return "block '" + d->blocks()[static_cast<std::size_t>(r.block)].name + "' ran longest (" + us(static_cast<double>(r.block_ns)) +
+             " us of " + us(static_cast<double>(r.scan_ns)) + " us)";
+    return "the scan fit in the period (" + us(static_cast<double>(r.scan_ns)) + " us) but woke " + us(static_cast<double>(r.wake_ns)) +
+           " us late: scheduling, not the diagram";
+  };
   auto report_overruns = [&] {
     const auto recent = stats.recent_overruns();
     std::string who;
-    if (!recent.empty() && recent.back().block >= 0)
-      who = "; in the last, block '" + d->blocks()[static_cast<std::size_t>(recent.back().block)].name + "' ran longest (" +
-            us(static_cast<double>(recent.back().block_ns)) + " us of " + us(static_cast<double>(recent.back().scan_ns)) + " us)";
+    if (!recent.empty()) who = "; in the last, " + blame(recent.back());
     log.warning(std::to_string(stats.overruns() - overruns_logged) + " overrun" + (stats.overruns() - overruns_logged == 1 ? "" : "s") +
                 " since the last report (" + std::to_string(stats.overruns()) + " in all)" + who + ".");
     overruns_logged = stats.overruns();
@@ -579,10 +586,7 @@ int do_run(Env& env, RunOpts o) {
   }
   int code = 0;
   if (result.overrun_fault) {
-    std::string who = result.last_overrun.block >= 0
-                          ? "; block '" + d->blocks()[static_cast<std::size_t>(result.last_overrun.block)].name + "' ran longest (" +
-                                us(static_cast<double>(result.last_overrun.block_ns)) + " us)"
-                          : "";
+    const std::string who = "; " + blame(result.last_overrun);
     const std::string m = std::to_string(o.fault_after) + " overruns in a row (policy fault): the last scan took " +
                           us(static_cast<double>(result.last_overrun.scan_ns)) + " us of a " + us(static_cast<double>(period_ns)) +
                           " us period" + who + "; outputs driven to their safe values";

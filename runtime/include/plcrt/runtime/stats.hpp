@@ -49,7 +49,10 @@ struct OverrunRecord {
   std::int64_t tick = 0;
   std::int64_t scan_ns = 0;
   std::int64_t late_ns = 0;   // how far past the next deadline the scan ended
-  int block = -1;             // the block that ran longest in that scan (-1: not profiled)
+  std::int64_t wake_ns = 0;   // how far past its own deadline the scan woke
+  // The block that ran longest in that scan, or -1: not profiled, or the scan itself fit in the
+  // period (the overrun came from a late wake-up, which is the scheduler's and not a block's).
+  int block = -1;
   std::int64_t block_ns = 0;
 };
 
@@ -96,7 +99,7 @@ class ScanStats {
   std::unique_ptr<Acc[]> block_, module_;
   std::atomic<std::uint64_t> scans_{0}, overruns_{0}, scans_skipped_{0}, max_consecutive_{0};
   struct OverrunSlot {
-    std::atomic<std::int64_t> tick{0}, scan_ns{0}, late_ns{0}, block_ns{0};
+    std::atomic<std::int64_t> tick{0}, scan_ns{0}, late_ns{0}, wake_ns{0}, block_ns{0};
     std::atomic<int> block{-1};
   };
   std::unique_ptr<OverrunSlot[]> overrun_log_;
