@@ -3,6 +3,7 @@
 # Explicit sources: a new file is added here on purpose, not picked up by a glob.
 set(PLCRT_RUNTIME_SOURCES
     src/block.cpp
+    src/changeover.cpp
     src/clock.cpp
     src/compiler.cpp
     src/diagnostics.cpp
@@ -13,6 +14,7 @@ set(PLCRT_RUNTIME_SOURCES
     src/param.cpp
     src/preflight.cpp
     src/probe.cpp
+    src/retain.cpp
     src/registry.cpp
     src/scan_loop.cpp
     src/sim.cpp

@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 
 const std::vector<std::string>& diagram_top_keys() {
   static const std::vector<std::string> k = {"plcrt", "name", "doc", "period", "duration", "tasks",
-                                             "subsystems", "blocks", "io", "metrics", "plots"};
+                                             "subsystems", "blocks", "io", "metrics", "plots", "retain"};
   return k;
 }
 const std::vector<std::string>& block_reserved_keys() {
@@ -161,6 +161,7 @@ class Loader {
     if (const Node* n = root.find("io")) read_io(*n);
     if (const Node* n = root.find("metrics")) read_metrics(*n);
     if (const Node* n = root.find("plots")) read_plots(*n);
+    if (const Node* n = root.find("retain")) read_retain(*n);
     resolve_aliases();
     for (const auto& [k, v] : aliases_) out_.aliases[k] = v.str();
     return diag_.error_count() == before;
@@ -540,6 +541,25 @@ class Loader {
   }
 
   // plots: {panel: [signal, ...]} or {panel: {signals: [...], unit: mm, doc: ...}}
+  // `retain:` a block path, a pattern, `all`, or a list of them (resolved by the compiler).
+  void read_retain(const Node& n) {
+    const std::string shape = "a list of block paths or patterns, like [ax1/pid, 'ax*/rls'], or 'all'";
+    if (n.is_scalar()) {
+      if (n.text().empty()) diag_.error(n.mark(), "'retain' must be " + shape + ", found an empty value");
+      else out_.spec.retain.push_back({n.text(), n.mark()});
+      return;
+    }
+    if (!n.is_list()) {
+      diag_.error(n.mark(), "'retain' must be " + shape + ", found a " + n.kind_name());
+      return;
+    }
+    for (const auto& it : n.items()) {
+      if (!it.is_scalar() || it.text().empty())
+        diag_.error(it.mark(), "'retain' entries are block paths or patterns (text), found a " + std::string(it.kind_name()));
+      else out_.spec.retain.push_back({it.text(), it.mark()});
+    }
+  }
+
   void read_plots(const Node& n) {
     const std::string shape = "a mapping of panel name -> list of signals, like {position: [ref.y, cyl.position]}";
     if (!n.is_map()) {

@@ -11,7 +11,7 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::vector<std::string>& station_keys() {
-  static const std::vector<std::string> k{"station", "doc", "diagram", "set", "io", "realtime", "stats", "trace"};
+  static const std::vector<std::string> k{"station", "doc", "diagram", "set", "io", "realtime", "stats", "trace", "retain"};
   return k;
 }
 const std::vector<std::string>& realtime_keys() {
@@ -154,6 +154,23 @@ bool load_station(const std::string& path, StationSpec& out, Diagnostics& diag) 
           diag.error(x->mark(), "'stats.every': expected a positive duration up to a year");
         else
           out.stats_every = every;
+      }
+    }
+  }
+  if (const Node* n = root.find("retain")) {
+    if (!n->is_map()) {
+      diag.error(n->mark(), "'retain': expected a mapping with 'file:' and optional 'period:'");
+    } else {
+      check_keys(*n, {"file", "period"}, "'retain'", diag);
+      std::string f;
+      if (const Node* x = n->find("file"); x && read_text(*x, "'retain.file'", f, diag)) out.retain_file = resolve(base, f);
+      else if (!x) diag.error(n->mark(), "'retain' needs 'file:', the path of the retain file (e.g. /var/lib/plcrt/NAME.retain)");
+      double period = 0;
+      if (const Node* x = n->find("period"); x && read_quantity(*x, "s", period, diag, "'retain.period'")) {
+        if (!(period >= 0.001) || period > 86400.0)
+          diag.error(x->mark(), "'retain.period': expected a duration from 1 ms to a day, found " + x->text());
+        else
+          out.retain_period = period;
       }
     }
   }

@@ -1,5 +1,7 @@
 #include "plcrt/runtime/block.hpp"
 
+#include <stdexcept>
+
 #include <algorithm>
 #include <cmath>
 
@@ -55,6 +57,24 @@ int Block::add_output(std::string name, int size, std::string unit, std::string 
 void Block::set_feedthrough(int out, std::vector<int> ins) { feed_[out] = std::move(ins); }
 void Block::set_no_feedthrough() {
   for (std::size_t o = 0; o < outputs_.size(); ++o) feed_[static_cast<int>(o)] = {};
+}
+
+void Block::declare_state(const std::vector<StateVar>& reals, const std::vector<StateVar>& words) {
+  state_elements_.clear();
+  int off[2] = {0, 0};
+  auto add = [&](const StateVar& v, bool word) {
+    if (v.name.empty()) throw std::logic_error("declare_state: an element without a name");
+    if (v.size < 0) throw std::logic_error("declare_state: element '" + v.name + "' has a negative size");
+    for (const auto& e : state_elements_)
+      if (e.name == v.name) throw std::logic_error("declare_state: element '" + v.name + "' declared twice");
+    if (v.size == 0) return;
+    state_elements_.push_back({v.name, v.size, word, off[word]});
+    off[word] += v.size;
+  };
+  for (const auto& v : reals) add(v, false);
+  for (const auto& v : words) add(v, true);
+  state_reals_ = off[0];
+  state_words_ = off[1];
 }
 
 bool all_finite(std::span<const double> v) {

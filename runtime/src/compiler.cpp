@@ -1,3 +1,5 @@
+#include <fnmatch.h>
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -132,6 +134,7 @@ std::unique_ptr<Diagram> Compiler::compile(const DiagramSpec& spec, Diagnostics&
   if (!CompilePhases::ground_truth(st)) return nullptr;
   if (!CompilePhases::order(st)) return nullptr;
   if (!CompilePhases::layout(st)) return nullptr;
+  if (!CompilePhases::retain(st)) return nullptr;
   return std::move(st.d);
 }
 
@@ -668,6 +671,58 @@ bool CompilePhases::layout(CompileState& st) {
   d->state_words_ = static_cast<int>(xw);
   d->work_reals_ = static_cast<int>(wk);
   return true;
+}
+
+// Retain: every `retain:` entry names blocks with state. A pattern is fnmatch(3) with
+// FNM_PATHNAME over block paths; `all` is every block with state. A path written out (no
+// wildcard) must exist and have state; a pattern must match at least one block with state
+// (a pattern that matches nothing is a typo, never silently an empty retain set).
+bool CompilePhases::retain(CompileState& st) {
+  Diagram* d = st.d.get();
+  Diagnostics& diag = st.diag;
+  const std::size_t before = diag.error_count();
+  std::vector<unsigned char> keep(d->blocks_.size(), 0);
+  auto has_state = [](const CompiledBlock& cb) { return cb.module < 0 && (cb.block->state_reals() + cb.block->state_words()) > 0; };
+  std::vector<std::string> stateful;  // for the messages: at most a dozen names
+  std::size_t n_stateful = 0;
+  for (const auto& cb : d->blocks_)
+    if (has_state(cb) && n_stateful++ < 12) stateful.push_back(cb.name);
+  if (n_stateful > 12) stateful.push_back("... (" + std::to_string(n_stateful - 12) + " more)");
+  for (const auto& r : st.spec.retain) {
+    if (r.pattern == "all") {
+      for (std::size_t b = 0; b < d->blocks_.size(); ++b) keep[b] = keep[b] || has_state(d->blocks_[b]);
+      continue;
+    }
+    const bool wildcard = r.pattern.find_first_of("*?[") != std::string::npos;
+    if (!wildcard) {
+      const int b = d->find_block(r.pattern);
+      if (b < 0) {
+        const std::string sug = closest_match(r.pattern, stateful);
+        diag.error(r.mark, "retain: no block '" + r.pattern + "'" + (sug.empty() ? "" : "; did you mean '" + sug + "'?") +
+                               (stateful.empty() ? " (no block of this diagram has state)" : ""));
+      } else if (!has_state(d->blocks_[static_cast<std::size_t>(b)])) {
+        const auto& cb = d->blocks_[static_cast<std::size_t>(b)];
+        diag.error(r.mark, "retain: block '" + r.pattern + "' (" + cb.type + ") has no state to retain" +
+                               (stateful.empty() ? "" : "; blocks with state: " + quoted_list(stateful, " and ")));
+      } else {
+        keep[static_cast<std::size_t>(b)] = 1;
+      }
+      continue;
+    }
+    int matched = 0;
+    for (std::size_t b = 0; b < d->blocks_.size(); ++b) {
+      if (!has_state(d->blocks_[b]) || fnmatch(r.pattern.c_str(), d->blocks_[b].name.c_str(), FNM_PATHNAME) != 0) continue;
+      keep[b] = 1;
+      ++matched;
+    }
+    if (matched == 0)
+      diag.error(r.mark, "retain: pattern '" + r.pattern + "' matches no block with state" +
+                             (stateful.empty() ? " (no block of this diagram has state)" : "; blocks with state: " + quoted_list(stateful, " and ")) +
+                             " ('*' does not cross '/')");
+  }
+  for (std::size_t b = 0; b < keep.size(); ++b)
+    if (keep[b]) d->retained_.push_back(static_cast<int>(b));
+  return diag.error_count() == before;
 }
 
 }  // namespace plcrt

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "plcrt/runtime/changeover.hpp"
 #include "plcrt/runtime/clock.hpp"
 #include "plcrt/runtime/io_host.hpp"
 
@@ -24,7 +25,13 @@ Executor::Executor(const Diagram& d, IoHost& host) : Executor(d, host.bind(d)) {
 
 Executor::Executor(const Diagram& d) : Executor(d, std::vector<IoModule*>{}) {}
 
-Executor::Executor(const Diagram& d, std::vector<IoModule*> modules) : d_(d), modules_(std::move(modules)) {
+Executor::Executor(const Diagram& d, IoHost& host, KeepModules k) : Executor(d, host.bind(d), k) {}
+
+Executor::Executor(const Diagram& d, std::vector<IoModule*> modules) : Executor(d, std::move(modules), KeepModules{}) {
+  reset();
+}
+
+Executor::Executor(const Diagram& d, std::vector<IoModule*> modules, KeepModules) : d_(d), modules_(std::move(modules)) {
   if (modules_.size() != d.modules().size())
     throw std::invalid_argument("diagram '" + d.name() + "' declares " + std::to_string(d.modules().size()) +
                                 " I/O modules but " + std::to_string(modules_.size()) + " were given (attach an IoHost)");
@@ -104,11 +111,15 @@ void Executor::build() {
       }
     }
   }
-  reset();
+  init_state();
 }
 
 void Executor::reset() {
   for (auto* m : modules_) m->reset();
+  init_state();
+}
+
+void Executor::init_state() {
   std::fill(arena_.begin(), arena_.end(), 0.0);
   for (std::size_t b = 0; b < d_.blocks().size(); ++b) {
     const auto& cb = d_.blocks()[b];
@@ -216,6 +227,23 @@ void Executor::apply_swaps() {
 }
 
 std::int64_t Executor::period_ns() const { return std::llround(d_.base_period() * 1e9); }
+
+void Executor::adopt(const Executor& old, const StateDiff& diff) noexcept {
+  for (const auto& c : diff.reals) std::copy_n(old.xs_.begin() + c.from, c.n, xs_.begin() + c.to);
+  for (const auto& c : diff.words) std::copy_n(old.xw_.begin() + c.from, c.n, xw_.begin() + c.to);
+  for (const auto& c : diff.signals) {
+    std::copy_n(old.arena_.begin() + c.from, c.n, arena_.begin() + c.to);
+    std::copy_n(old.forced_.begin() + c.from, c.n, forced_.begin() + c.to);
+    std::copy_n(old.force_value_.begin() + c.from, c.n, force_value_.begin() + c.to);
+  }
+  for (std::size_t b = 0; b < slots_.size(); ++b) {
+    int n = 0;
+    for (int e = 0; e < slots_[b].out_size; ++e) n += forced_[static_cast<std::size_t>(slots_[b].out_offset + e)] ? 1 : 0;
+    forced_count_[b] = n;
+  }
+  for (const auto& [from, to] : diff.tasks) last_run_[static_cast<std::size_t>(to)] = old.last_run_[static_cast<std::size_t>(from)];
+  k_ = old.k_;
+}
 
 void Executor::skip(std::int64_t ticks) {
   if (ticks > 0) k_ += ticks;

@@ -1,6 +1,8 @@
 #include "plcrt/runtime/observer.hpp"
 
+#include <algorithm>
 #include <bit>
+#include <limits>
 
 namespace plcrt {
 
@@ -8,7 +10,7 @@ SnapshotRing::SnapshotRing(std::vector<int> offsets, std::size_t capacity, int d
     : offsets_(std::move(offsets)), decimate_(decimate < 1 ? 1 : decimate), record_(offsets_.size() + 2),
       q_(record_ * (capacity < 2 ? 2 : capacity) + 1), staging_(record_), out_(record_) {}
 
-void SnapshotRing::push(const Executor& ex) {
+void SnapshotRing::push(const Executor& ex, std::span<const int> offsets) {
   if (++phase_ < decimate_) return;
   phase_ = 0;
   // Whole records only: with one producer the space seen here can only grow until we push.
@@ -20,7 +22,9 @@ void SnapshotRing::push(const Executor& ex) {
   const std::int64_t k = ex.tick() - 1;  // the scan that just ran
   staging_[0] = std::bit_cast<double>(k);
   staging_[1] = static_cast<double>(k) * ex.diagram().base_period();
-  for (std::size_t i = 0; i < offsets_.size(); ++i) staging_[i + 2] = arena[static_cast<std::size_t>(offsets_[i])];
+  const std::size_t n = std::min(offsets.size(), offsets_.size());
+  for (std::size_t i = 0; i < n; ++i)
+    staging_[i + 2] = offsets[i] >= 0 ? arena[static_cast<std::size_t>(offsets[i])] : std::numeric_limits<double>::quiet_NaN();
   q_.push(staging_.data(), record_);
   pushed_.store(pushed_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
 }

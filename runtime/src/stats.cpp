@@ -72,7 +72,7 @@ std::int64_t Histogram::percentile(double q) const {
 }
 
 ScanStats::ScanStats(std::size_t blocks, std::size_t modules)
-    : nb_(blocks), nm_(modules), block_(new Acc[blocks + 1]), module_(new Acc[modules + 1]),
+    : own_(std::make_unique<Profile>(blocks, modules)), profile_(own_.get()),
       overrun_log_(new OverrunSlot[kOverrunLog]) {}
 
 void ScanStats::add_overrun(const OverrunRecord& r, std::uint64_t consecutive) {
@@ -84,9 +84,11 @@ void ScanStats::add_overrun(const OverrunRecord& r, std::uint64_t consecutive) {
   s.wake_ns.store(r.wake_ns, std::memory_order_relaxed);
   s.block.store(r.block, std::memory_order_relaxed);
   s.block_ns.store(r.block_ns, std::memory_order_relaxed);
+  s.epoch.store(epoch_.load(std::memory_order_relaxed), std::memory_order_relaxed);
   overruns_.store(n + 1, std::memory_order_release);  // the slot is whole before it counts
   if (consecutive > max_consecutive_.load(std::memory_order_relaxed)) max_consecutive_.store(consecutive, std::memory_order_relaxed);
-  if (r.block >= 0 && static_cast<std::size_t>(r.block) < nb_) bump(block_[static_cast<std::size_t>(r.block)].longest);
+  Profile* p = profile_.load(std::memory_order_relaxed);
+  if (r.block >= 0 && static_cast<std::size_t>(r.block) < p->nb) bump(p->block[static_cast<std::size_t>(r.block)].longest);
 }
 
 void ScanStats::add_profile(std::span<const std::int64_t> block_ns, std::span<const std::int64_t> module_ns) {
@@ -95,11 +97,12 @@ void ScanStats::add_profile(std::span<const std::int64_t> block_ns, std::span<co
     a.sum.store(a.sum.load(std::memory_order_relaxed) + v, std::memory_order_relaxed);
     if (v > a.max.load(std::memory_order_relaxed)) a.max.store(v, std::memory_order_relaxed);
   };
-  const std::size_t nb = std::min(nb_, block_ns.size());
+  Profile* p = profile_.load(std::memory_order_relaxed);
+  const std::size_t nb = std::min(p->nb, block_ns.size());
   for (std::size_t b = 0; b < nb; ++b)
-    if (block_ns[b] > 0) acc(block_[b], block_ns[b]);
-  const std::size_t nm = std::min(nm_, module_ns.size());
-  for (std::size_t m = 0; m < nm; ++m) acc(module_[m], module_ns[m]);
+    if (block_ns[b] > 0) acc(p->block[b], block_ns[b]);
+  const std::size_t nm = std::min(p->nm, module_ns.size());
+  for (std::size_t m = 0; m < nm; ++m) acc(p->module[m], module_ns[m]);
 }
 
 namespace {
@@ -114,8 +117,22 @@ ScanStats::Cost cost_of(const A& a) {
 }
 }  // namespace
 
-ScanStats::Cost ScanStats::block_cost(std::size_t b) const { return cost_of(block_[b]); }
-ScanStats::Cost ScanStats::module_cost(std::size_t m) const { return cost_of(module_[m]); }
+// Out of range (a caller that still holds the diagram from before an online change): no cost.
+ScanStats::Cost ScanStats::block_cost(std::size_t b) const {
+  const Profile* p = profile_.load(std::memory_order_acquire);
+  return b < p->nb ? cost_of(p->block[b]) : Cost{};
+}
+ScanStats::Cost ScanStats::module_cost(std::size_t m) const {
+  const Profile* p = profile_.load(std::memory_order_acquire);
+  return m < p->nm ? cost_of(p->module[m]) : Cost{};
+}
+
+void ScanStats::swap_profile(std::unique_ptr<Profile>& p) noexcept {
+  if (!p) return;
+  own_.swap(p);
+  profile_.store(own_.get(), std::memory_order_release);
+  epoch_.store(epoch_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
+}
 
 std::vector<OverrunRecord> ScanStats::recent_overruns() const {
   // The writer fills slot n % kOverrunLog, then publishes n + 1: the newest kOverrunLog - 1
@@ -128,7 +145,7 @@ std::vector<OverrunRecord> ScanStats::recent_overruns() const {
     out.push_back({s.tick.load(std::memory_order_relaxed), s.scan_ns.load(std::memory_order_relaxed),
                    s.late_ns.load(std::memory_order_relaxed), s.wake_ns.load(std::memory_order_relaxed),
                    s.block.load(std::memory_order_relaxed),
-                   s.block_ns.load(std::memory_order_relaxed)});
+                   s.block_ns.load(std::memory_order_relaxed), s.epoch.load(std::memory_order_relaxed)});
   }
   const std::uint64_t n2 = overruns_.load(std::memory_order_acquire);
   // Slots rewritten meanwhile belong to records first .. n2 - kOverrunLog: drop those.

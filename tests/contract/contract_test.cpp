@@ -11,7 +11,11 @@
 #include "alloc_counter.hpp"
 #include "harness.hpp"
 #include "plcrt/io/standard.hpp"
+#include "plcrt/runtime/changeover.hpp"
+#include "plcrt/runtime/clock.hpp"
 #include "plcrt/runtime/executor.hpp"
+#include "plcrt/runtime/retain.hpp"
+#include "plcrt/runtime/scan_loop.hpp"
 #include "plcrt/runtime/tuning.hpp"
 
 using namespace plcrt;
@@ -350,4 +354,81 @@ TEST(Contract, StructuralParametersAreRefusedWhileRunning) {
   EXPECT_FALSE(r.accepted);
   EXPECT_EQ(stager.pending(), 0u);
   (void)reg;
+}
+
+// An online change and a retain capture on the scan thread: the swap (state, signals and forces
+// copied by Executor::adopt, the profile swapped), a rollback, and the capture allocate nothing.
+TEST(Contract, OnlineChangeAndRetainCaptureDoNotAllocateOnTheScanThread) {
+  const char* a_text = R"(
+period: 1 ms
+retain: [i, pid]
+blocks:
+  t: {type: signal.ramp, slope: 1}
+  i: {type: discrete.integrator, gain: 1, method: forward_euler, in: t.y}
+  pid: {type: control.pid, kp: 1, ki: 1, in: {r: t.y, y: i.y}}
+)";
+  const std::string b_text = std::string(a_text) + "  late: {type: signal.step, time: 60 ms, initial: 0, final: 1e308}\n"
+                                                   "  boom: {type: math.gain, k: 1e10, in: late.y}\n";
+  Diagnostics diag;
+  auto a = plcrt::testing::compile_yaml(a_text, diag);
+  auto b = plcrt::testing::compile_yaml(b_text, diag);
+  ASSERT_TRUE(a && b) << diag.str();
+  Executor ea(*a), eb(*b), ec(*b);
+  const StateDiff d = diff_diagrams(*a, *b);
+  const RetainPlan plan(*a);
+  RetainCapture cap(plan);
+  struct Hooks final : ScanHooks {
+    std::atomic<Changeover*>* slot = nullptr;
+    Changeover* c = nullptr;
+    RetainCapture* cap = nullptr;
+    void after_scan(Executor& ex, std::int64_t, ScanResult) override {
+      if (ex.tick() == 20 && c->status.load() == Changeover::Pending) slot->store(c);
+      if (ex.tick() == 10) cap->request();
+      cap->capture(ex);
+    }
+  };
+  std::atomic<Changeover*> slot{nullptr};
+  Changeover commit, rollback;
+  commit.next = &eb;
+  commit.diff = &d;
+  commit.watch_scans = 10;
+  commit.profile = std::make_unique<ScanStats::Profile>(b->blocks().size(), 0);
+  Hooks h;
+  h.slot = &slot;
+  h.c = &commit;
+  h.cap = &cap;
+  commit.hooks = &h;
+  ScanStats stats(a->blocks().size(), 0);
+  FakeClock clock;
+  LoopOptions opt;
+  opt.max_scans = 100;
+  std::atomic<bool> stop{false};
+  long long allocs = 0;
+  LoopResult r;
+  {
+    plcrt::testing::CountAllocations count;
+    r = run_scan_loop(ea, clock, opt, &stats, &h, stop, nullptr, &slot);
+    allocs = count.count();
+  }
+  EXPECT_EQ(allocs, 0) << "heap allocations in 100 scans with a swap and a capture";
+  EXPECT_EQ(commit.status.load(), Changeover::Committed);
+  EXPECT_TRUE(cap.ready());
+  // eb faults at t = 60 ms: as a change from a fresh copy of a it is rolled back, allocation-free.
+  Executor ea2(*a);
+  const StateDiff d2 = diff_diagrams(*a, *b);
+  rollback.next = &ec;
+  rollback.diff = &d2;
+  rollback.watch_scans = 1000;
+  rollback.profile = std::make_unique<ScanStats::Profile>(b->blocks().size(), 0);
+  rollback.hooks = &h;
+  h.c = &rollback;
+  opt.max_scans = 200;
+  {
+    plcrt::testing::CountAllocations count;
+    r = run_scan_loop(ea2, clock, opt, &stats, &h, stop, nullptr, &slot);
+    allocs = count.count();
+  }
+  EXPECT_EQ(allocs, 0) << "heap allocations in 200 scans with a swap and a rollback";
+  EXPECT_EQ(rollback.status.load(), Changeover::RolledBack);
+  EXPECT_EQ(r.current, &ea2);
 }

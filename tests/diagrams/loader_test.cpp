@@ -54,7 +54,7 @@ TEST(Loader, UnknownAndDuplicateKeys) {
             "d.yaml:5:1: error: duplicate key 'period' (first at d.yaml:4:1); every key may appear once in a mapping\n");
   EXPECT_EQ(text_errors("blocks:\n  a: {type: math.constant, value: 1}\nblcks: {}\n"),
             "d.yaml:3:1: error: unknown key 'blcks' in the diagram; did you mean 'blocks'? (expected 'plcrt', 'name', 'doc', "
-            "'period', 'duration', 'tasks', 'subsystems', 'blocks', 'io', 'metrics' or 'plots')\n");
+            "'period', 'duration', 'tasks', 'subsystems', 'blocks', 'io', 'metrics', 'plots' or 'retain')\n");
 }
 
 TEST(Loader, MissingBlocksAndWrongShapes) {

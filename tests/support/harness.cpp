@@ -1,9 +1,16 @@
 #include "harness.hpp"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
+#include <sstream>
 #include <stdexcept>
 
 #include "plcrt/blocks/standard.hpp"
+#include "cli.hpp"
+#include "common.hpp"
+#include "plcrt/diagrams/yaml_reader.hpp"
+#include "plcrt/diagrams/loader.hpp"
 
 namespace plcrt::testing {
 
@@ -133,6 +140,27 @@ void io_write(IoModule& m, const ScanInfo& si, std::vector<std::vector<double>>&
     std::copy(buf[c].begin(), buf[c].end(), img.begin());
   }
   m.write(si);
+}
+
+std::unique_ptr<Diagram> compile_yaml(const std::string& yaml, Diagnostics& diag, const std::string& name) {
+  Node root;
+  DiagramDoc doc;
+  if (!read_yaml_text(yaml, name, root, diag)) return nullptr;
+  if (!load_diagram_node(root, name, standard_registry(), doc, diag)) return nullptr;
+  return build_diagram(doc, standard_registry(), &plcrt::cli::standard_io(), diag);
+}
+
+std::unique_ptr<Diagram> compile_yaml(const std::string& yaml) {
+  Diagnostics diag;
+  auto d = compile_yaml(yaml, diag);
+  if (!d) ADD_FAILURE() << diag.str();
+  return d;
+}
+
+CliRun cli(const std::vector<std::string>& args) {
+  std::ostringstream out, err;
+  const int code = plcrt::cli::run_cli(args, out, err);
+  return {code, out.str(), err.str()};
 }
 
 Rig::Rig(const Diagram& d) {

@@ -26,6 +26,20 @@ const Registry& standard_registry();
 void io_read(IoModule& m, const ScanInfo& si, std::vector<std::vector<double>>& buf);
 void io_write(IoModule& m, const ScanInfo& si, std::vector<std::vector<double>>& buf);
 
+// A diagram compiled from YAML text against the standard blocks and I/O modules; nullptr with the
+// diagnostics in `diag` when it does not compile.
+std::unique_ptr<Diagram> compile_yaml(const std::string& yaml, Diagnostics& diag, const std::string& name = "d.yaml");
+// The same for a diagram that must compile: a failure of the calling test (with the
+// diagnostics) when it does not.
+std::unique_ptr<Diagram> compile_yaml(const std::string& yaml);
+
+// The command line in-process (run_cli), its exit code and outputs.
+struct CliRun {
+  int code = 0;
+  std::string out, err;
+};
+CliRun cli(const std::vector<std::string>& args);
+
 struct Rig {
   explicit Rig(const Diagram& d);
   IoHost host;

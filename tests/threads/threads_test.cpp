@@ -8,6 +8,7 @@
 #include <atomic>
 #include <thread>
 
+#include "plcrt/runtime/changeover.hpp"
 #include "plcrt/runtime/observer.hpp"
 #include "plcrt/runtime/registry.hpp"
 #include "plcrt/runtime/scan_loop.hpp"
@@ -57,8 +58,8 @@ const Registry& registry() {
   return r;
 }
 
-// r: t.ramp; g: t.gain k = 2, in r.y; base period 1 ms.
-std::unique_ptr<Diagram> ramp_diagram() {
+// r: t.ramp; g: t.gain k, in r.y; base period 1 ms.
+std::unique_ptr<Diagram> ramp_diagram(const char* k = "2") {
   auto file = std::make_shared<const std::string>("<threads>");
   SourceMark m{file, 1, 1};
   DiagramSpec s;
@@ -72,7 +73,7 @@ std::unique_ptr<Diagram> ramp_diagram() {
   g.name = "g";
   g.type = "t.gain";
   g.mark = m;
-  g.params.push_back({"k", m, Node::scalar("2", m)});
+  g.params.push_back({"k", m, Node::scalar(k, m)});
   g.inputs.push_back({"u", -1, PortRef{"r", "y", m}});
   s.blocks = {r, g};
   Diagnostics diag;
@@ -203,4 +204,56 @@ TEST(Threaded, WatchdogThreadTripsWhenScansStop) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   wd.stop();
   EXPECT_EQ(trips.load(), 1);
+}
+
+// An online change handed over by another thread while the scan thread runs: taken at a
+// boundary, watched, committed; the statistics are read all along while their profile is swapped.
+TEST(Threaded, OnlineChangePostedWhileScanningIsTakenAtABoundaryAndCommitted) {
+  auto a = ramp_diagram("2");
+  auto b = ramp_diagram("3");
+  Executor ea(*a), eb(*b);
+  const StateDiff diff = diff_diagrams(*a, *b);
+  const auto& gb = b->signals()[static_cast<std::size_t>(signal_of(*b, "g.y"))];
+  SnapshotRing ring({gb.offset}, 1 << 16);
+  RingHooks hooks_b(ring);
+  Changeover c;
+  c.next = &eb;
+  c.diff = &diff;
+  c.hooks = &hooks_b;
+  c.watch_scans = 500;
+  c.profile = std::make_unique<ScanStats::Profile>(b->blocks().size(), 0);
+  std::atomic<Changeover*> slot{nullptr};
+  MonotonicClock mono;
+  ea.set_profile_clock(&mono);
+  eb.set_profile_clock(&mono);
+  ScanStats st(a->blocks().size(), 0);
+  VirtualClock clock;
+  LoopOptions o;
+  o.period_ns = 1000000;
+  o.max_scans = 100000;
+  o.start_now = true;
+  std::atomic<bool> stop{false}, done{false};
+  std::thread service([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    slot.store(&c, std::memory_order_release);
+    while (!done.load(std::memory_order_acquire)) {
+      (void)st.block_cost(1);
+      (void)st.blocks();
+      (void)c.status.load(std::memory_order_acquire);
+    }
+  });
+  const LoopResult r = run_scan_loop(ea, clock, o, &st, nullptr, stop, nullptr, &slot);
+  done.store(true, std::memory_order_release);
+  service.join();
+  ASSERT_EQ(c.status.load(), Changeover::Committed);
+  EXPECT_EQ(r.current, &eb);
+  EXPECT_EQ(c.end_tick - c.swap_tick, 500);
+  // Every scan after the swap ran the new gain, at the tick the old one would have had.
+  Collect col;
+  Observer* obs[] = {&col};
+  ring.drain(obs);
+  ASSERT_EQ(col.ticks.size() + ring.dropped(), static_cast<std::size_t>(100000 - c.swap_tick));  // a full ring drops
+  EXPECT_EQ(col.ticks.front(), c.swap_tick);
+  for (std::size_t i = 0; i < col.ticks.size(); ++i)
+    ASSERT_DOUBLE_EQ(col.values[i], 3.0 * static_cast<double>(col.ticks[i]) * 1e-3) << i;
 }

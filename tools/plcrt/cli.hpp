@@ -30,5 +30,6 @@ void add_nn_commands(CLI::App& app, Env& env);      // nn train
 void add_lqr_commands(CLI::App& app, Env& env);     // lqr
 void add_kin_commands(CLI::App& app, Env& env);     // kin ik|fk|jacobian|workspace
 void add_preflight_commands(CLI::App& app, Env& env);  // preflight
+void add_retain_commands(CLI::App& app, Env& env);     // retain show
 
 }  // namespace plcrt::cli

@@ -25,6 +25,7 @@
 #include "plcrt/runtime/clock.hpp"
 #include "plcrt/runtime/io_host.hpp"
 #include "plcrt/runtime/stats.hpp"
+#include "plcrt/runtime/changeover.hpp"
 #include "plcrt/runtime/sim.hpp"
 #include "plcrt/runtime/units.hpp"
 
@@ -126,6 +127,7 @@ struct SimOpts {
   std::vector<std::string> sets;
   bool quiet = false;
   bool profile = false;
+  std::vector<std::string> changes;  // --change-at T:FILE
 };
 
 // `sim --profile`: every block's and module's cost per scan, most expensive first.
@@ -213,6 +215,32 @@ int do_sim(Env& env, const SimOpts& o) {
     print_diagnostics(env, diag);
     return env.exit_code = 2;
   }
+  // --change-at T:FILE, in time order: each is an online change at scan T / period.
+  struct Change {
+    std::int64_t at = 0;
+    std::string file;
+  };
+  std::vector<Change> changes;
+  for (const auto& c : o.changes) {
+    const auto colon = c.find(':');
+    Change ch;
+    if (colon == std::string::npos || colon == 0 || colon + 1 == c.size()) {
+      env.err << "error: --change-at '" << c << "': expected TIME:FILE, like '2 s:new.yaml'\n";
+      return env.exit_code = 2;
+    }
+    if (!parse_run_length("--change-at", c.substr(0, colon), d->base_period(), ch.at, err)) {
+      env.err << "error: " << err << "\n";
+      return env.exit_code = 2;
+    }
+    ch.file = c.substr(colon + 1);
+    if (ch.at >= n) {
+      env.err << "error: --change-at '" << c << "' is at or after the end of the run (" << fmt(static_cast<double>(n) * d->base_period())
+              << " s)\n";
+      return env.exit_code = 2;
+    }
+    changes.push_back(ch);
+  }
+  std::stable_sort(changes.begin(), changes.end(), [](const Change& a, const Change& b) { return a.at < b.at; });
   std::string trace_path = o.trace;
   // --plot without --trace: the trace is a temporary file next to the plot, removed afterwards
   // (also when a signal ends the run).
@@ -232,7 +260,12 @@ int do_sim(Env& env, const SimOpts& o) {
     for (const auto& c : cols) trace << "," << c.first;
     trace << "\n";
   }
-  auto arena = ex.arena();
+  Executor* cur = &ex;
+  const Diagram* cur_d = d.get();
+  // What an online change leaves behind stays alive to the end of the run (the trace and the
+  // probes were bound to it until the change).
+  std::vector<std::unique_ptr<Diagram>> diagrams;
+  std::vector<std::unique_ptr<Executor>> executors;
   const bool progress = env.err_is_tty && !o.quiet && n >= 200000;
   std::int64_t next_progress = n / 50;
   auto t0 = std::chrono::steady_clock::now();
@@ -241,10 +274,12 @@ int do_sim(Env& env, const SimOpts& o) {
   ScanStats prof(d->blocks().size(), d->modules().size());
   if (o.profile) ex.set_profile_clock(&prof_clock);
   std::int64_t prof_last = prof_clock.now_ns();
-  SimResult r = run_virtual(ex, n, {}, [&](double t) {
+  auto observe = [&](double t) {
+    const Executor& running = *cur;
+    const auto arena = running.arena();
     if (o.profile) {
       prof.add_scan();
-      prof.add_profile(ex.block_ns(), ex.module_ns());
+      prof.add_profile(running.block_ns(), running.module_ns());
       const std::int64_t now = prof_clock.now_ns();
       prof.scan_ns.record(now - prof_last);
       prof_last = now;
@@ -254,18 +289,79 @@ int do_sim(Env& env, const SimOpts& o) {
       line = fmt(t);
       for (const auto& c : cols) {
         line += ',';
-        line += fmt(arena[static_cast<std::size_t>(c.second)]);
+        line += c.second >= 0 ? fmt(arena[static_cast<std::size_t>(c.second)]) : std::string("nan");
       }
       line += '\n';
       trace << line;
     }
-    if (progress && ex.tick() >= next_progress) {
-      const int pct = static_cast<int>(100 * ex.tick() / n);
+    if (progress && running.tick() >= next_progress) {
+      const int pct = static_cast<int>(100 * running.tick() / n);
       env.err << "\r[" << std::string(static_cast<std::size_t>(pct / 4), '#') << std::string(static_cast<std::size_t>(25 - pct / 4), ' ')
               << "] " << pct << "% t=" << fmt(t) << " s" << std::flush;
       next_progress += n / 50;
     }
-  });
+  };
+  SimResult r;
+  for (const auto& ch : changes) {
+    SimResult seg = run_virtual(*cur, ch.at - cur->tick(), {}, observe);
+    r.scans += seg.scans;
+    r.t_end = seg.t_end;
+    if (seg.faulted) {
+      r.faulted = true;
+      r.fault = seg.fault;
+      break;
+    }
+    // The online change: the new diagram compiled, its added modules brought up, the state
+    // carried at the scan boundary, exactly as `plcrt run` does it on SIGHUP.
+    DiagramDoc ndoc;
+    auto nd = load_and_compile(env, ch.file, {}, ndoc);
+    if (!nd) return 2;
+    PreparedChange pc;
+    Diagnostics cd;
+    if (!prepare_change(*cur_d, *nd, host, pc, cd)) {
+      print_diagnostics(env, cd);
+      return env.exit_code = 2;
+    }
+    pc.ex->adopt(*cur, pc.diff);
+    if (!o.quiet)
+      env.out << "t = " << fmt(static_cast<double>(ch.at) * d->base_period()) << " s: online change to " << ch.file << ": "
+              << summarize(pc.diff) << "\n";
+    for (const auto& why : pc.diff.reasons) env.out << "  re-initialised " << why << "\n";
+    // The trace keeps its columns (a signal the new diagram lacks reads nan) and the metrics
+    // their accumulated values, bound to the new diagram's signals of the same names.
+    for (auto& c : cols) {
+      int sig = -1, elem = -1;
+      std::string why;
+      c.second = -1;
+      if (nd->resolve_signal(c.first, sig, elem, why)) {
+        const auto& si = nd->signals()[static_cast<std::size_t>(sig)];
+        if (elem >= 0 || si.size == 1) c.second = si.offset + std::max(elem, 0);
+      }
+    }
+    Diagnostics md;
+    for (std::size_t i = 0; i < probes.size(); ++i) probes[i].bind(*nd, doc.metrics[i], md);
+    if (md.has_errors()) {
+      env.err << "error: --change-at " << ch.file << ": the metrics of " << o.file << " need signals the new diagram lacks\n";
+      print_diagnostics(env, md);
+      return env.exit_code = 2;
+    }
+    if (o.profile) {
+      auto fresh = std::make_unique<ScanStats::Profile>(nd->blocks().size(), nd->modules().size());
+      prof.swap_profile(fresh);
+      pc.ex->set_profile_clock(&prof_clock);
+    }
+    cur = pc.ex.get();
+    cur_d = nd.get();
+    executors.push_back(std::move(pc.ex));
+    diagrams.push_back(std::move(nd));
+  }
+  if (!r.faulted) {
+    SimResult seg = run_virtual(*cur, n - cur->tick(), {}, observe);
+    r.scans += seg.scans;
+    r.t_end = seg.t_end;
+    r.faulted = seg.faulted;
+    r.fault = seg.fault;
+  }
   if (progress) env.err << "\r" << std::string(60, ' ') << "\r";
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (want_trace && !trace_file.commit(err)) {
@@ -304,7 +400,7 @@ int do_sim(Env& env, const SimOpts& o) {
     // JSON writes it, null, not as the inf or nan it is held in.
     for (auto& p : probes) env.out << "  " << p.spec().name << " = " << (std::isfinite(p.value()) ? fmt(p.value()) : "null") << "\n";
   }
-  if (o.profile) print_profile(env, *d, prof);
+  if (o.profile) print_profile(env, *cur_d, prof);
   if (!o.plot.empty()) {
     // Figures beyond the first are written next to it (out-2.png, ...): remove those of an
     // earlier run first, so that what is there afterwards is this run's.
@@ -656,7 +752,12 @@ void add_core_commands(CLI::App& app, Env& env) {
           outs[cb.block->outputs()[i].name] = {{"size", cb.block->outputs()[i].size},
                                                {"unit", d->signals()[static_cast<std::size_t>(cb.output_signal[i])].unit}};
         e["outputs"] = outs;
-        e["state"] = {{"reals", cb.block->state_reals()}, {"words", cb.block->state_words()}};
+        ojson elems = ojson::array();
+        for (const auto& el : cb.block->state_elements())
+          elems.push_back({{"name", el.name}, {"size", el.size}, {"kind", el.word ? "words" : "reals"}});
+        bool retained = false;
+        for (int r : d->retained()) retained = retained || d->blocks()[static_cast<std::size_t>(r)].name == cb.name;
+        e["state"] = {{"reals", cb.block->state_reals()}, {"words", cb.block->state_words()}, {"elements", elems}, {"retained", retained}};
         order.push_back(e);
       }
       j["blocks"] = order;
@@ -703,6 +804,13 @@ void add_core_commands(CLI::App& app, Env& env) {
                   << (v["tunable"].get<bool>() ? "  (tunable)" : "") << "\n";
         }
         for (const auto& [k, v] : e["derived"].items()) env.out << "    derived " << k << " = " << text(v) << "\n";
+        if (!e["state"]["elements"].empty()) {
+          // The names a retain file and an online change match the state by.
+          env.out << "    state";
+          for (const auto& el : e["state"]["elements"])
+            env.out << " " << el["name"].get<std::string>() << "[" << el["size"].get<int>() << "]" << (el["kind"] == "words" ? "(words)" : "");
+          env.out << (e["state"]["retained"].get<bool>() ? "  (retained)" : "") << "\n";
+        }
       }
     });
   }
@@ -719,6 +827,8 @@ void add_core_commands(CLI::App& app, Env& env) {
     c->add_option("--plot", o->plot, "plot the traced signals to a PNG (matplotlib)");
     c->add_flag("-q,--quiet", o->quiet, "print nothing on success");
     c->add_flag("--profile", o->profile, "print each block's and module's cost per scan, most expensive first");
+    c->add_option("--change-at", o->changes,
+                  "online change at TIME to FILE, e.g. '2 s:new.yaml' (repeatable): state carried as plcrt run does on SIGHUP");
     c->callback([&env, o] { do_sim(env, *o); });
   }
   // test

@@ -6,6 +6,7 @@
 //   service thread  this one: signals (sigtimedwait, every async signal blocked in all
 //                   threads), the snapshot ring drained into the trace, fault events and
 //                   overruns logged (rate-limited), statistics written every --stats-every,
+//                   retained state saved every retain period, online changes prepared (SIGHUP),
 //                   the summary and a last safe write at the end.
 // Between the scan thread and this one only lock-free single-producer/single-consumer rings
 // and single-writer atomics (runtime/observer.hpp, stats.hpp).
@@ -30,9 +31,11 @@
 #include "output.hpp"
 #include "service_notify.hpp"
 #include "plcrt/diagrams/station.hpp"
+#include "plcrt/runtime/changeover.hpp"
 #include "plcrt/runtime/io_host.hpp"
 #include "plcrt/runtime/observer.hpp"
 #include "plcrt/runtime/preflight.hpp"
+#include "plcrt/runtime/retain.hpp"
 #include "plcrt/runtime/scan_loop.hpp"
 #include "plcrt/runtime/units.hpp"
 #include "plcrt/runtime/watchdog.hpp"
@@ -57,6 +60,8 @@ struct RunOpts {
   int decimate = 1;
   bool require_rt = false;
   bool no_profile = false;
+  std::string retain, retain_period;  // retain file and how often it is saved
+  int rollback_scans = 1000;          // an online change that faults within this many scans is rolled back
   // Which options the command line gave (they override the station file).
   bool has_priority = false, has_cpu = false, has_lock = false, has_policy = false, has_fault_after = false,
        has_watchdog = false, has_require_rt = false;
@@ -126,24 +131,49 @@ std::string signal_name(int s) {
   return "signal " + std::to_string(s);
 }
 
-// Scan-thread hooks: snapshots for the trace, fault events for the log. No allocation.
+// A fault event for the log, tagged with the generation (the diagram) its block index belongs to.
+struct FaultEvent {
+  Fault fault;
+  int generation = 0;
+};
+using FaultQueue = boost::lockfree::spsc_queue<FaultEvent, boost::lockfree::capacity<64>>;
+
+// Scan-thread hooks of one generation: snapshots for the trace (its columns at this diagram's
+// offsets), the retain capture, fault events for the log. No allocation.
 class RunHooks final : public ScanHooks {
  public:
-  explicit RunHooks(SnapshotRing* ring) : ring_(ring) {}
+  RunHooks(SnapshotRing* ring, std::vector<int> offsets, RetainCapture* capture, FaultQueue& faults, int generation)
+      : ring_(ring), offsets_(std::move(offsets)), capture_(capture), faults_(faults), generation_(generation) {}
   void after_scan(Executor& ex, std::int64_t, ScanResult) override {
-    if (ring_) ring_->push(ex);
+    if (ring_) ring_->push(ex, offsets_);
+    if (capture_) capture_->capture(ex);
     if (ex.fault().active && !latched_) {
       latched_ = true;
-      faults.push(ex.fault());
+      faults_.push({ex.fault(), generation_});
     } else if (!ex.fault().active) {
       latched_ = false;
     }
   }
-  boost::lockfree::spsc_queue<Fault, boost::lockfree::capacity<64>> faults;
 
  private:
   SnapshotRing* ring_;
+  std::vector<int> offsets_;
+  RetainCapture* capture_;
+  FaultQueue& faults_;
+  int generation_;
   bool latched_ = false;
+};
+
+// One diagram as it runs: the first, or one an online change brought. Members in dependency
+// order (the executor runs the diagram; the hooks feed the capture).
+struct Generation {
+  int id = 0;
+  DiagramDoc doc;
+  std::unique_ptr<Diagram> d;
+  std::unique_ptr<Executor> ex;
+  std::unique_ptr<RetainPlan> plan;
+  std::unique_ptr<RetainCapture> capture;
+  std::unique_ptr<RunHooks> hooks;
 };
 
 class CsvTrace final : public Observer {
@@ -175,8 +205,27 @@ struct FaultRecord {
   std::string source, message;
 };
 
+// What retain did in this run (the `retain` object of the statistics).
+struct RetainStatus {
+  bool enabled = false;
+  std::string file;
+  bool restored = false;
+  std::uint64_t generation = 0;  // restored from; then the last saved
+  std::string source;
+  std::vector<std::string> dropped, cold_started;
+  std::uint64_t saves = 0, save_errors = 0;
+  std::string last_error;
+};
+
+// What online changes did (the `online_changes` list of the statistics).
+struct ChangeRecord {
+  double t = 0;
+  std::string file, outcome, summary, message;
+};
+
 ojson stats_json(const Diagram& d, const ScanStats& st, const std::vector<FaultRecord>& faults, const RunOpts& o,
-                 std::int64_t period_ns, double wall_s, const std::vector<std::string>& warnings, std::uint64_t dropped) {
+                 std::int64_t period_ns, double wall_s, const std::vector<std::string>& warnings, std::uint64_t dropped,
+                 const RetainStatus& rs, const std::vector<ChangeRecord>& changes) {
   ojson j;
   j["diagram"] = d.name();
   j["period_ns"] = period_ns;
@@ -207,7 +256,10 @@ ojson stats_json(const Diagram& d, const ScanStats& st, const std::vector<FaultR
   ojson ov = ojson::array();
   for (const auto& r : st.recent_overruns()) {
     ojson e{{"tick", r.tick}, {"scan_ns", r.scan_ns}, {"late_ns", r.late_ns}, {"wake_ns", r.wake_ns}};
-    e["longest_block"] = r.block >= 0 ? ojson(d.blocks()[static_cast<std::size_t>(r.block)].name) : ojson(nullptr);
+    // A record from before an online change indexes the old diagram: its name is not known here.
+    e["longest_block"] = r.block >= 0 && r.epoch == st.epoch() && static_cast<std::size_t>(r.block) < d.blocks().size()
+                             ? ojson(d.blocks()[static_cast<std::size_t>(r.block)].name)
+                             : ojson(nullptr);
     e["longest_block_ns"] = r.block_ns;
     ov.push_back(e);
   }
@@ -216,6 +268,14 @@ ojson stats_json(const Diagram& d, const ScanStats& st, const std::vector<FaultR
   for (const auto& f : faults) fl.push_back({{"t", f.t}, {"source", f.source}, {"message", f.message}});
   j["faults"] = fl;
   j["trace_dropped"] = dropped;
+  if (rs.enabled)
+    j["retain"] = {{"file", rs.file},         {"restored", rs.restored}, {"generation", rs.generation},
+                   {"source", rs.source},     {"dropped", rs.dropped},   {"cold_started", rs.cold_started},
+                   {"saves", rs.saves},       {"save_errors", rs.save_errors}, {"last_error", rs.last_error}};
+  ojson ch = ojson::array();
+  for (const auto& c : changes)
+    ch.push_back({{"t", c.t}, {"file", c.file}, {"outcome", c.outcome}, {"summary", c.summary}, {"message", c.message}});
+  j["online_changes"] = ch;
   j["warnings"] = warnings;
   return j;
 }
@@ -244,6 +304,8 @@ int do_run(Env& env, RunOpts o) {
     if (!o.has_watchdog && st.realtime.watchdog_periods) o.watchdog = *st.realtime.watchdog_periods;
     if (!o.has_require_rt && st.realtime.require_rt) o.require_rt = *st.realtime.require_rt;
     if (o.stats_json.empty() && st.stats_file) o.stats_json = *st.stats_file;
+    if (o.retain.empty() && st.retain_file) o.retain = *st.retain_file;
+    if (o.retain_period.empty() && st.retain_period) o.retain_period = fmt_num(*st.retain_period) + " s";
     if (o.stats_every.empty() && st.stats_every) o.stats_every = fmt_num(*st.stats_every) + " s";
     if (o.trace.empty() && st.trace_file) {
       o.trace = *st.trace_file;
@@ -270,34 +332,51 @@ int do_run(Env& env, RunOpts o) {
   double duration = -1, stats_every = -1;
   if (!o.duration.empty() && !read_duration(o.duration, "--duration", duration)) return env.exit_code = 2;
   if (!o.stats_every.empty() && !read_duration(o.stats_every, "--stats-every", stats_every)) return env.exit_code = 2;
+  double retain_period = 1.0;
+  if (!o.retain_period.empty() && !read_duration(o.retain_period, "--retain-period", retain_period)) return env.exit_code = 2;
+  if (!o.retain_period.empty() && o.retain.empty()) {
+    env.err << "error: --retain-period needs --retain FILE (or retain.file in the station)\n";
+    return env.exit_code = 2;
+  }
   if (!o.stats_every.empty() && o.stats_json.empty()) {
     env.err << "error: --stats-every needs --stats-json FILE (or stats.file in the station)\n";
     return env.exit_code = 2;
   }
-  // 3. The diagram, with the station's bindings and overrides, then the command line's.
-  DiagramDoc doc;
-  std::unique_ptr<Diagram> d;
-  {
-    Diagnostics diag;
-    if (load_diagram(diagram_path, env.registry, doc, diag)) {
-      if (station) apply_station_io(st, doc.spec, diag);
-      std::vector<std::pair<std::string, Node>> ov = station ? st.sets : std::vector<std::pair<std::string, Node>>{};
+  // 3. The diagram, with the station's bindings and overrides, then the command line's. The same
+  // steps again on SIGHUP (an online change): the station file is read again too.
+  auto compile = [&](DiagramDoc& doc, Diagnostics& diag) -> std::unique_ptr<Diagram> {
+    StationSpec now = st;
+    if (station && !load_station(o.file, now, diag)) return nullptr;
+    const std::string path = station ? now.diagram : o.file;
+    std::unique_ptr<Diagram> out;
+    if (load_diagram(path, env.registry, doc, diag)) {
+      if (station) apply_station_io(now, doc.spec, diag);
+      std::vector<std::pair<std::string, Node>> ov = station ? now.sets : std::vector<std::pair<std::string, Node>>{};
       auto file = std::make_shared<const std::string>("--set");
       int i = 0;
       for (const auto& s : o.sets) {
         std::pair<std::string, Node> x;
         if (parse_override(s, SourceMark{file, 1, ++i}, x, diag)) ov.push_back(std::move(x));
       }
-      if (!diag.has_errors() && apply_overrides(doc.spec, ov, diag)) d = build_diagram(doc, env.registry, &standard_io(), diag);
+      if (!diag.has_errors() && apply_overrides(doc.spec, ov, diag)) out = build_diagram(doc, env.registry, &standard_io(), diag);
     } else if (station && diag.items().empty()) {
-      diag.error(st.diagram_mark, "cannot load the diagram '" + diagram_path + "'");
+      diag.error(now.diagram_mark, "cannot load the diagram '" + path + "'");
     }
+    if (diag.has_errors()) out.reset();
+    return out;
+  };
+  auto gen0 = std::make_unique<Generation>();
+  {
+    Diagnostics diag;
+    gen0->d = compile(gen0->doc, diag);
     print_diagnostics(env, diag);
-    if (!d || diag.has_errors()) {
+    if (!gen0->d) {
       env.err << diagram_path << ": " << diag.error_count() << " error" << (diag.error_count() == 1 ? "" : "s") << "\n";
       return env.exit_code = 2;
     }
   }
+  const Diagram* d = gen0->d.get();
+  DiagramDoc& doc = gen0->doc;
   const std::int64_t period_ns = std::llround(d->base_period() * 1e9);
   if (o.cpu >= 0 && o.cpu >= static_cast<int>(std::thread::hardware_concurrency())) {
     env.err << "error: --cpu " << o.cpu << ": this machine has CPUs 0.." << std::thread::hardware_concurrency() - 1 << "\n";
@@ -335,19 +414,55 @@ int do_run(Env& env, RunOpts o) {
       return env.exit_code = 2;
     }
   }
-  Executor ex(*d, host);
+  gen0->ex = std::make_unique<Executor>(*d, host);
   MonotonicClock clock;
-  if (!o.no_profile) ex.set_profile_clock(&clock);
+  if (!o.no_profile) gen0->ex->set_profile_clock(&clock);
   ScanStats stats(d->blocks().size(), d->modules().size());
   std::unique_ptr<SnapshotRing> ring;
+  std::vector<int> offs0;
   if (!cols.empty()) {
-    std::vector<int> offs;
-    for (const auto& c : cols) offs.push_back(c.second);
+    for (const auto& c : cols) offs0.push_back(c.second);
     // Two seconds of snapshots at the decimated rate: room for a slow disk.
     const auto cap = static_cast<std::size_t>(std::clamp<double>(2.0 / (d->base_period() * o.decimate), 64, 1 << 16));
-    ring = std::make_unique<SnapshotRing>(offs, cap, o.decimate);
+    ring = std::make_unique<SnapshotRing>(offs0, cap, o.decimate);
   }
-  RunHooks hooks(ring.get());
+  FaultQueue fault_queue;
+  // 6b. Retained state: restored before the first scan, from the newest valid generation.
+  RetainStatus rs;
+  rs.enabled = !o.retain.empty();
+  rs.file = o.retain;
+  gen0->plan = std::make_unique<RetainPlan>(*d);
+  if (!rs.enabled && !d->retained().empty())
+    warnings.push_back("The diagram retains " + std::to_string(d->retained().size()) +
+                       " blocks but no retain file is set (--retain FILE, or retain.file in the station): their state is lost at exit.");
+  if (rs.enabled) {
+    make_parent(o.retain);
+    if (gen0->plan->empty())
+      warnings.push_back("--retain " + o.retain + ": the diagram has no retain: section, so the file holds no state.");
+    const RetainLoad rl = load_retain(o.retain);
+    for (const auto& p : rl.problems) log.warning("retain: " + p + (rl.image ? "; using the other generation" : ""));
+    if (rl.image) {
+      const RetainReport rep = apply_retain(*gen0->plan, *rl.image, *gen0->ex);
+      rs.restored = true;
+      rs.generation = rl.image->generation;
+      rs.source = rl.source;
+      rs.dropped = rep.dropped;
+      rs.cold_started = rep.cold_started;
+      for (const auto& m : rep.messages) log.warning(m);
+      log.info("retain: restored generation " + std::to_string(rl.image->generation) + " from " + rl.source + " (" +
+               std::to_string(rep.restored_blocks.size()) + " blocks, saved after tick " + std::to_string(rl.image->tick) + ")");
+    } else if (!rl.problems.empty()) {
+      log.error("retain: no valid generation of " + o.retain + " (both are corrupt or unreadable): COLD START, every retained block "
+                "starts from its initial state. The bad files are kept as they are until the first save replaces them.");
+    } else {
+      log.info("retain: no retain file yet at " + o.retain + ": cold start");
+    }
+  }
+  gen0->capture = std::make_unique<RetainCapture>(*gen0->plan);
+  gen0->hooks = std::make_unique<RunHooks>(ring.get(), offs0, rs.enabled ? gen0->capture.get() : nullptr, fault_queue, 0);
+  Generation* cur = gen0.get();
+  std::vector<std::unique_ptr<Generation>> gens;
+  gens.push_back(std::move(gen0));
 
   LoopOptions lopt;
   lopt.period_ns = period_ns;
@@ -364,6 +479,8 @@ int do_run(Env& env, RunOpts o) {
   g_crash_host.store(&host);
 
   std::atomic<bool> stop{false}, go{false};
+  std::atomic<Changeover*> change_slot{nullptr};
+  StateDiff next_diff;
   std::atomic<std::int64_t> heartbeat{clock.now_ns()};
   std::atomic<bool> scan_done{false};
   LoopResult result;
@@ -396,7 +513,7 @@ int do_run(Env& env, RunOpts o) {
     }
     setup_promise.set_value(w);
     while (!go.load(std::memory_order_acquire) && !stop.load(std::memory_order_acquire)) std::this_thread::yield();
-    if (!stop.load()) result = run_scan_loop(ex, clock, lopt, &stats, &hooks, stop, &heartbeat);
+    if (!stop.load()) result = run_scan_loop(*cur->ex, clock, lopt, &stats, cur->hooks.get(), stop, &heartbeat, &change_slot);
     scan_done.store(true, std::memory_order_release);
   });
   for (auto& w : setup_future.get()) {
@@ -450,6 +567,10 @@ int do_run(Env& env, RunOpts o) {
   std::int64_t sd_next = clock.now_ns();
 
   std::vector<FaultRecord> faults;
+  Changeover* in_flight = nullptr;
+  std::unique_ptr<Changeover> change;
+  std::unique_ptr<Generation> next_gen;
+  std::vector<ChangeRecord> changes;
   std::string stop_reason = duration > 0 ? "the duration ran out" : "";
   std::uint64_t overruns_logged = 0;
   auto last_overrun_log = std::chrono::steady_clock::now() - std::chrono::seconds(10);
@@ -462,6 +583,7 @@ int do_run(Env& env, RunOpts o) {
   // Who an overrun is charged to: the block that ran longest when the scan outlasted the period,
   // the scheduler when the scan fit and only the wake-up was late.
   auto blame = [&](const OverrunRecord& r) -> std::string {
+    if (r.block >= 0 && r.epoch != stats.epoch()) return "a block of the diagram before the online change ran longest";
     if (r.block >= 0)
       return "block '" + d->blocks()[static_cast<std::size_t>(r.block)].name + "' ran longest (" + us(static_cast<double>(r.block_ns)) +
              " us of " + us(static_cast<double>(r.scan_ns)) + " us)";
@@ -480,13 +602,193 @@ int do_run(Env& env, RunOpts o) {
   auto write_stats = [&](bool final) {
     if (o.stats_json.empty()) return;
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ojson j = stats_json(*d, stats, faults, o, period_ns, wall, warnings, ring ? ring->dropped() : 0);
+    ojson j = stats_json(*d, stats, faults, o, period_ns, wall, warnings, ring ? ring->dropped() : 0, rs, changes);
     j["final"] = final;
     Env quiet{Registry{}, env.out, env.err};
     if (!write_file(quiet, o.stats_json, j.dump(2) + "\n")) log.error("cannot write the statistics to '" + o.stats_json + "'.");
   };
+  // Fault events: resolved against the generation (diagram) that raised them.
+  auto gen_of = [&](int id) -> Generation* {
+    for (auto& g : gens)
+      if (g->id == id) return g.get();
+    return nullptr;
+  };
+  auto fault_text = [&](const Generation& g, const Fault& f, FaultRecord& r) {
+    r.t = static_cast<double>(f.tick) * g.d->base_period();
+    if (f.module >= 0) {
+      r.source = g.d->modules()[static_cast<std::size_t>(f.module)].name;
+      r.message = "I/O module '" + r.source + "' faulted the diagram at t = " + fmt_num(r.t) + " s: " +
+                  g.ex->modules()[static_cast<std::size_t>(f.module)]->fault_reason();
+    } else {
+      const auto& cb = g.d->blocks()[static_cast<std::size_t>(f.block)];
+      r.source = cb.name;
+      r.message = "block '" + cb.name + "' (" + cb.type + ") faulted at t = " + fmt_num(r.t) + " s: " + block_status_name(f.status);
+    }
+  };
+  auto pop_faults = [&] {
+    FaultEvent e;
+    while (fault_queue.pop(e)) {
+      Generation* g = e.generation == (next_gen ? next_gen->id : -1) ? next_gen.get() : gen_of(e.generation);
+      if (!g) continue;
+      FaultRecord r;
+      fault_text(*g, e.fault, r);
+      if (in_flight && g == next_gen.get()) {
+        // The new diagram faulted in its window: poll_change() reports the rollback.
+        log.warning("online change: " + r.message);
+        continue;
+      }
+      r.message += "; outputs driven to their safe values until restart";
+      log.error(r.message);
+      faults.push_back(r);
+    }
+  };
+  // Retained state: a capture asked for every retain period, written when the scan thread has
+  // copied it. Not while an online change is in flight (the capture belongs to one diagram).
+  auto next_retain = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                            std::chrono::duration<double>(retain_period));
+  bool disk_error_reported = false;
+  auto save_now = [&](const RetainImage& img) {
+    std::string err;
+    if (save_retain(o.retain, img, err)) {
+      ++rs.saves;
+      rs.generation = img.generation;
+      if (disk_error_reported) log.info("retain: saving works again (generation " + std::to_string(img.generation) + ")");
+      disk_error_reported = false;
+    } else {
+      ++rs.save_errors;
+      rs.last_error = err;
+      // Once per run of failures: a full disk must not flood the log at the retain rate.
+      if (!disk_error_reported)
+        log.error("retain: " + err + "; the run goes on, " + o.retain + " keeps generation " + std::to_string(rs.generation) +
+                  (rs.generation == 0 ? " (none saved yet)" : ""));
+      disk_error_reported = true;
+    }
+  };
+  auto poll_retain = [&] {
+    if (!rs.enabled || cur->plan->empty() || in_flight) return;
+    if (cur->capture->ready()) save_now(cur->capture->take(rs.generation + 1));
+    if (std::chrono::steady_clock::now() >= next_retain) {
+      if (!cur->capture->pending()) cur->capture->request();
+      const auto step = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(retain_period));
+      next_retain += step;
+      if (next_retain < std::chrono::steady_clock::now()) next_retain = std::chrono::steady_clock::now() + step;  // no backlog
+    }
+  };
+  // Online change (SIGHUP): compile here, prepare the new executor and its modules, hand it to
+  // the scan thread, which swaps it in at the next scan boundary and watches it.
+  auto start_change = [&] {
+    if (in_flight) {
+      log.warning("SIGHUP: an online change is still in progress; this one is ignored.");
+      return;
+    }
+    const std::string src = station ? o.file + " -> " + st.diagram : o.file;
+    auto g = std::make_unique<Generation>();
+    g->id = static_cast<int>(gens.size()) + static_cast<int>(changes.size()) + 1;
+    Diagnostics diag;
+    g->d = compile(g->doc, diag);
+    PreparedChange pc;
+    if (g->d) {
+      if (!prepare_change(*cur->d, *g->d, host, pc, diag)) g->d.reset();
+    }
+    if (!g->d) {
+      std::string msg = diag.str();
+      while (!msg.empty() && msg.back() == '\n') msg.pop_back();
+      log.error("SIGHUP: the new diagram was not taken, the running one goes on unchanged:\n" + msg);
+      changes.push_back({static_cast<double>(cur->ex->tick()) * d->base_period(), src, "refused", "", msg});
+      return;
+    }
+    g->ex = std::move(pc.ex);
+    if (!o.no_profile) g->ex->set_profile_clock(&clock);
+    std::vector<int> offs;
+    for (const auto& c : cols) {
+      int sig = -1, elem = -1;
+      std::string why;
+      int off = -1;
+      if (g->d->resolve_signal(c.first, sig, elem, why)) {
+        const auto& si = g->d->signals()[static_cast<std::size_t>(sig)];
+        if (elem >= 0 || si.size == 1) off = si.offset + std::max(elem, 0);
+      }
+      offs.push_back(off);
+    }
+    g->plan = std::make_unique<RetainPlan>(*g->d);
+    g->capture = std::make_unique<RetainCapture>(*g->plan);
+    g->hooks = std::make_unique<RunHooks>(ring.get(), offs, rs.enabled ? g->capture.get() : nullptr, fault_queue, g->id);
+    change = std::make_unique<Changeover>();
+    change->next = g->ex.get();
+    change->hooks = g->hooks.get();
+    change->profile = std::make_unique<ScanStats::Profile>(g->d->blocks().size(), g->d->modules().size());
+    change->watch_scans = o.rollback_scans;
+    next_diff = std::move(pc.diff);
+    change->diff = &next_diff;
+    next_gen = std::move(g);
+    in_flight = change.get();
+    log.info("SIGHUP: online change prepared (" + summarize(next_diff) + "); swapping at the next scan boundary, rolled back if it "
+             "faults within " + std::to_string(o.rollback_scans) + " scans");
+    for (const auto& why : next_diff.reasons) log.info("  re-initialised " + why);
+    change_slot.store(in_flight, std::memory_order_release);
+  };
+  auto poll_change = [&] {
+    if (!in_flight) return;
+    const int status = in_flight->status.load(std::memory_order_acquire);
+    if (status == Changeover::Pending || status == Changeover::Watching) {
+      if (status == Changeover::Pending && scan_done.load(std::memory_order_acquire)) {
+        // The loop ended before it took the change: nothing was swapped.
+        change_slot.store(nullptr);
+        log.warning("online change: the run stopped before the swap; the change was not made.");
+        next_gen.reset();
+        change.reset();
+        in_flight = nullptr;
+      }
+      return;
+    }
+    ChangeRecord rec;
+    rec.t = static_cast<double>(in_flight->swap_tick) * d->base_period();
+    rec.file = station ? st.diagram : o.file;
+    rec.summary = summarize(next_diff);
+    ScanInfo si;
+    si.k = cur->ex->tick();
+    if (status == Changeover::Committed) {
+      pop_faults();  // the old diagram's last events, resolved while it is still here
+      rec.outcome = "committed";
+      rec.message = "online change committed at t = " + fmt_num(rec.t) + " s: " + rec.summary;
+      log.info(rec.message);
+      // The old generation goes, off the scan thread; modules only it declared are stopped.
+      const int old_id = cur->id;
+      gens.push_back(std::move(next_gen));
+      cur = gens.back().get();
+      d = cur->d.get();
+      host.drop_unused(*d, si);
+      gens.erase(std::remove_if(gens.begin(), gens.end(), [&](const auto& g) { return g->id == old_id; }), gens.end());
+      cur = gens.back().get();
+      d = cur->d.get();
+    } else {
+      FaultRecord r;
+      if (status == Changeover::RolledBack && next_gen->ex->fault().active) fault_text(*next_gen, next_gen->ex->fault(), r);
+      rec.outcome = status == Changeover::RolledBack ? "rolled back" : "refused";
+      rec.message = status == Changeover::RolledBack
+                        ? "online change rolled back: the new diagram faulted " +
+                              std::to_string(in_flight->end_tick - in_flight->swap_tick) + " scans after the swap (" + r.message +
+                              "); the previous diagram resumed with the state it had at the swap"
+                        : "online change refused at the swap: the running diagram is faulted";
+      log.error(rec.message);
+      pop_faults();
+      next_gen.reset();
+      host.drop_unused(*d, si);
+    }
+    changes.push_back(rec);
+    change.reset();
+    in_flight = nullptr;
+  };
   while (!scan_done.load(std::memory_order_acquire)) {
-    timespec wait{0, 20 * 1000 * 1000};
+    // 20 ms between looks at the rings, shorter when a retain save is due sooner (a retain
+    // period below 20 ms is kept) or a capture is waiting to be written.
+    std::int64_t wait_ns = 20 * 1000 * 1000;
+    if (rs.enabled && !cur->plan->empty()) {
+      const auto until = std::chrono::duration_cast<std::chrono::nanoseconds>(next_retain - std::chrono::steady_clock::now()).count();
+      wait_ns = std::clamp<std::int64_t>(until, 500 * 1000, wait_ns);
+      if (cur->capture->pending()) wait_ns = 500 * 1000;
+    }
+    timespec wait{0, static_cast<long>(wait_ns)};
     siginfo_t info{};
     const int sig = sigtimedwait(&sigs, &info, &wait);
     if (sig > 0) {
@@ -500,32 +802,15 @@ int do_run(Env& env, RunOpts o) {
                  us(static_cast<double>(stats.scan_ns.percentile(0.99))) + " us");
         write_stats(false);
       } else if (sig == SIGHUP) {
-        log.warning("SIGHUP: reloading the diagram while running (online change) is not available in this version; "
-                    "the diagram keeps running unchanged.");
+        start_change();
       } else if (sig != SIGCHLD && sig != SIGWINCH && sig != SIGURG) {
         log.warning(signal_name(sig) + " received and ignored; stop plcrt with SIGTERM or SIGINT.");
       }
     }
     if (ring) ring->drain(observers);
-    Fault f;
-    while (hooks.faults.pop(f)) {
-      Executor* exp = &ex;
-      (void)exp;
-      FaultRecord r;
-      r.t = static_cast<double>(f.tick) * d->base_period();
-      if (f.module >= 0) {
-        r.source = d->modules()[static_cast<std::size_t>(f.module)].name;
-        r.message = "I/O module '" + r.source + "' faulted the diagram at t = " + fmt_num(r.t) + " s: " +
-                    ex.modules()[static_cast<std::size_t>(f.module)]->fault_reason();
-      } else {
-        const auto& cb = d->blocks()[static_cast<std::size_t>(f.block)];
-        r.source = cb.name;
-        r.message = "block '" + cb.name + "' (" + cb.type + ") faulted at t = " + fmt_num(r.t) + " s: " + block_status_name(f.status) +
-                    "; outputs driven to their safe values until restart";
-      }
-      log.error(r.message);
-      faults.push_back(r);
-    }
+    poll_change();
+    pop_faults();
+    poll_retain();
     if (stats.overruns() > overruns_logged && std::chrono::steady_clock::now() - last_overrun_log > std::chrono::seconds(1))
       report_overruns();
     if (wd && wd->tripped() && !watchdog_reported) {
@@ -533,7 +818,7 @@ int do_run(Env& env, RunOpts o) {
       const std::string m = "watchdog: no scan completed for " + us(static_cast<double>(wd_silent.load())) + " us (limit " +
                             std::to_string(o.watchdog) + " periods); every output module was driven to its safe values";
       log.error(m);
-      faults.push_back({static_cast<double>(ex.tick()) * d->base_period(), "watchdog", m});
+      faults.push_back({static_cast<double>(cur->ex->tick()) * d->base_period(), "watchdog", m});
       stop_reason = "the watchdog tripped";
       stop.store(true);
       // A scan that never returns cannot be joined: give it a second, then leave with the
@@ -565,6 +850,9 @@ int do_run(Env& env, RunOpts o) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // 8. Safe values, then deactivate: on every way out.
   ScanInfo si;
+  Executor& ex = *(result.current ? result.current : cur->ex.get());
+  // The scan loop returned: a change it took but the service did not see yet is settled now.
+  poll_change();
   si.k = ex.tick();
   si.t = static_cast<double>(ex.tick()) * d->base_period();
   si.dt = d->base_period();
@@ -577,13 +865,9 @@ int do_run(Env& env, RunOpts o) {
     std::string terr;
     if (!trace.commit(terr)) log.error(terr);
   }
-  Fault f;
-  while (hooks.faults.pop(f)) {
-    faults.push_back({static_cast<double>(f.tick) * d->base_period(), f.module >= 0 ? d->modules()[static_cast<std::size_t>(f.module)].name
-                                                                                   : d->blocks()[static_cast<std::size_t>(f.block)].name,
-                      ex.fault_message()});
-    log.error(faults.back().message);
-  }
+  pop_faults();
+  // The last retained state: the scan has stopped, its arenas are read directly.
+  if (rs.enabled && !cur->plan->empty()) save_now(snapshot_retain(*cur->plan, ex, rs.generation + 1));
   int code = 0;
   if (result.overrun_fault) {
     const std::string who = "; " + blame(result.last_overrun);
@@ -651,6 +935,12 @@ void add_run_command(CLI::App& app, Env& env) {
   c->add_option("--signals", o->signals, "comma-separated signals for the trace (default: all)");
   c->add_option("--decimate", o->decimate, "trace every N-th scan")->check(CLI::Range(1, 1000000));
   auto* rr = c->add_flag("--require-rt", o->require_rt, "refuse to start (exit 2) when SCHED_FIFO, the CPU pin or mlockall is refused");
+  c->add_option("--retain", o->retain, "retain file: the state of the diagram's retain: blocks, restored at start and saved "
+                                      "every --retain-period and at a clean stop (two generations, FILE and FILE.prev)");
+  c->add_option("--retain-period", o->retain_period, "how often the retained state is saved, e.g. '1 s' (default 1 s)");
+  c->add_option("--rollback-scans", o->rollback_scans,
+                "online change (SIGHUP): roll back to the old diagram if the new one faults within N scans (default 1000)")
+      ->check(CLI::Range(0, 100000000));
   c->add_flag("--no-profile", o->no_profile, "no per-block timing (the scan then reads no clock between blocks)");
   c->callback([&env, o, pr, cpu, lk, po, fa, wd, rr] {
     RunOpts x = *o;

@@ -141,7 +141,11 @@ std::string diagram_schema(const Registry& reg, const IoRegistry& io) {
                                     {"properties",
                                      {{"signals", {{"type", "array"}, {"minItems", 1}, {"items", trace_ref}}},
                                       {"unit", {{"type", "string"}, {"description", "display unit, e.g. mm or bar"}}},
-                                      {"doc", {{"type", "string"}}}}}}})}}}}}}}};
+                                      {"doc", {{"type", "string"}}}}}}})}}}},
+        // retain: block paths or fnmatch patterns (FNM_PATHNAME), or "all" (README: Retained state).
+        {"retain",
+         {{"anyOf", json::array({{{"type", "string"}, {"minLength", 1}},
+                                 {{"type", "array"}, {"items", {{"type", "string"}, {"minLength", 1}}}}})}}}}}}};
   return schema.dump(2) + "\n";
 }
 

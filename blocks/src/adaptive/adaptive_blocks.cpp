@@ -52,7 +52,7 @@ class CrossCoupling final : public Block {
     (void)E;
     (void)dE;
     (void)eps;
-    declare_state(n_);  // integral of eps
+    declare_state({{"eps_integral", n_}});  // integral of the synchronisation error
   }
   void initialize(State s) const override {
     for (auto& v : s.x) v = 0.0;
@@ -135,7 +135,7 @@ class Rls final : public Block {
     add_output("flags", 1, "", "bit 0 projection, bit 1 rate limit, bit 2 covariance bound (last update)");
     set_feedthrough(th, {});
     set_feedthrough(2, {});
-    declare_state(n_ + n_ * n_ + 1);
+    declare_state({{"theta", n_}, {"P", n_ * n_}, {"flags", 1}});
   }
   void initialize(State s) const override {
     const auto n = static_cast<std::size_t>(n_);
@@ -220,7 +220,7 @@ class Butterworth final : public Block {
     per_ch_ = 2 * static_cast<int>(sos_.size());
     add_input("u", width_);
     add_output("y", width_);
-    declare_state(per_ch_ * width_ + 1);
+    declare_state({{"sections", per_ch_ * width_}, {"primed", 1}});
   }
   void initialize(State s) const override {
     for (auto& v : s.x) v = 0.0;

@@ -105,7 +105,14 @@ class ArcAxis final : public Block {
     add_output("r", 1, "m/s", "compound error r = de + lambda e");
     set_feedthrough(th, {});
     set_feedthrough(fd, {});
-    declare_state(static_cast<int>(kSize + kChannels * fs_));
+    declare_state({{"theta", static_cast<int>(kN)},
+                   {"P", static_cast<int>(kN * kN)},
+                   {"fd", 1},
+                   {"r_integral", 1},
+                   {"u_prev", 1},
+                   {"v_prev", 1},
+                   {"started", 1},
+                   {"filters", static_cast<int>(kChannels * fs_)}});
   }
 
   void initialize(State s) const override {

@@ -14,7 +14,7 @@ class UnitDelay final : public Block {
     add_input("u", width_);
     add_output("y", width_);
     set_no_feedthrough();
-    declare_state(width_);
+    declare_state({{"u_prev", width_}});
   }
   void initialize(State s) const override {
     for (int i = 0; i < width_; ++i) s.x[static_cast<std::size_t>(i)] = blk::elem(init_, static_cast<std::size_t>(i));

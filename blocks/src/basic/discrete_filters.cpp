@@ -41,7 +41,7 @@ class Integrator final : public Block {
     add_output("y", width_);
     if (method_ == Method::Forward) set_feedthrough(0, reset_ >= 0 ? std::vector<int>{reset_} : std::vector<int>{});
     else set_feedthrough(0, reset_ >= 0 ? std::vector<int>{u, reset_} : std::vector<int>{u});
-    declare_state(2 * width_ + 1, 1);
+    declare_state({{"y", width_}, {"u_prev", width_}, {"reset_prev", 1}}, {{"first", 1}});
   }
   void initialize(State s) const override {
     for (int e = 0; e < width_; ++e) {
@@ -109,7 +109,7 @@ class Filter1 final : public Block {
     add_input("u", width_);
     add_output("y", width_);
     set_no_feedthrough();
-    declare_state(width_);
+    declare_state({{"y", width_}});
   }
   void initialize(State s) const override { std::fill(s.x.begin(), s.x.end(), init_); }
   BlockStatus output(const ScanInfo&, In u, ConstState x, Out y, std::span<double>) const override {
@@ -141,7 +141,7 @@ class Derivative final : public Block {
     a_ = tau_ > 0 ? std::exp(-dt_ / tau_) : 0.0;
     add_input("u", width_);
     add_output("y", width_);
-    declare_state(2 * width_, 1);
+    declare_state({{"y", width_}, {"u_prev", width_}}, {{"first", 1}});
   }
   void initialize(State s) const override {
     std::fill(s.x.begin(), s.x.end(), 0.0);
@@ -188,7 +188,7 @@ class Filter2 final : public Block {
     add_input("u", width_);
     add_output("y", width_);
     set_no_feedthrough();
-    declare_state(2 * width_);
+    declare_state({{"pos_vel", 2 * width_}});  // per element: position, velocity
   }
   void initialize(State s) const override {
     for (int e = 0; e < width_; ++e) {

@@ -117,7 +117,7 @@ class RateDelay final : public Block {
     add_input("u", width_);
     add_output("y", width_);
     set_no_feedthrough();
-    declare_state(width_);
+    declare_state({{"held", width_}});
     mark_rate_transition();
   }
   void initialize(State s) const override {

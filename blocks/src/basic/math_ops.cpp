@@ -113,7 +113,7 @@ class RateLimiter final : public Block {
         init_(p.real("initial")), dt_(c.period) {
     add_input("u", width_);
     add_output("y", width_);
-    declare_state(width_);
+    declare_state({{"y_prev", width_}});
   }
   void initialize(State s) const override { std::fill(s.x.begin(), s.x.end(), init_); }
   BlockStatus output(const ScanInfo&, In u, ConstState x, Out y, std::span<double>) const override {

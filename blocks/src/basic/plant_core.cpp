@@ -28,7 +28,7 @@ class Fopdt final : public Block {
     add_input("u", 1);
     add_output("y", 1);
     set_no_feedthrough();
-    declare_state(1 + delay_, 1);  // x, ring buffer; word = ring position
+    declare_state({{"x", 1}, {"delay_line", delay_}}, {{"delay_pos", 1}});
   }
   void initialize(State s) const override {
     s.x[0] = y0_;

@@ -140,7 +140,7 @@ class CompareHysteresis final : public Block {
                                  std::to_string(hi_) + "); the band between them is the hysteresis");
     add_input("u", width_);
     add_output("y", width_);
-    declare_state(width_);
+    declare_state({{"y_prev", width_}});
   }
   void initialize(State s) const override { std::fill(s.x.begin(), s.x.end(), init_); }
   BlockStatus output(const ScanInfo&, In u, ConstState x, Out y, std::span<double>) const override {

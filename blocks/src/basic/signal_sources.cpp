@@ -112,7 +112,7 @@ class Noise final : public Block {
       : width_(static_cast<int>(p.integer("width"))), mean_(p.real("mean")), sd_(p.real("stddev")),
         seed_(static_cast<std::uint64_t>(p.integer("seed"))) {
     add_output("y", width_);
-    declare_state(width_ + 1, 5);
+    declare_state({{"y", width_}, {"spare", 1}}, {{"rng", 4}, {"has_spare", 1}});
   }
   void initialize(State s) const override {
     math::Xoshiro256ss g;

@@ -43,7 +43,8 @@ class Pid final : public Block {
     }
     add_output("u", 1, "", "controller output");
     add_output("saturated", 1, "", "1 when the output is at a limit");
-    declare_state(pidm::PidState::kSize);
+    declare_state({{"integral", 1}, {"z", 1}, {"y_prev", 1}, {"kp_prev", 1}, {"kd_prev", 1}, {"started", 1}});
+    static_assert(pidm::PidState::kSize == 6, "the elements above are PidState::load/store, in order");
   }
 
   void initialize(State s) const override {

@@ -43,7 +43,7 @@ class ThreePhase final : public Block {
     const int ph = add_output("phase", 1, "", "1: |e| > e1, 2: braking band, 3: approach band");
     set_feedthrough(u, {v});
     set_feedthrough(ph, {});
-    declare_state(1);  // e(k-1)
+    declare_state({{"e_prev", 1}});  // e(k-1)
   }
   void initialize(State s) const override { s.x[0] = 0.0; }
   BlockStatus output(const ScanInfo&, In u, ConstState x, Out y, std::span<double>) const override {
@@ -91,7 +91,8 @@ class TwoPhase final : public Block {
     add_output("u", 1, "", "valve command");
     add_output("phase", 1, "", "1: fast high-gain P phase, 2: PI approach phase");
     set_no_feedthrough();
-    declare_state(kSize);
+    declare_state({{"e", 1}, {"start", 1}, {"r_prev", 1}, {"integral", 1}, {"phase2", 1}, {"started", 1}});
+    static_assert(kSize == 6, "the elements above follow the k* indices, in order");
   }
   void initialize(State s) const override {
     for (auto& v : s.x) v = 0.0;

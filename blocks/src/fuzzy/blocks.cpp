@@ -127,7 +127,7 @@ class PidGains final : public Block {
     add_output("kp", 1, {}, "proportional gain");
     add_output("ki", 1, {}, "integral gain");
     add_output("kd", 1, {}, "derivative gain");
-    declare_state(3);
+    declare_state({{"gains", 3}});  // kp, ki, kd of the last scan (incremental mode)
     declare_work(static_cast<int>(engine_.work_size()));
     if (engine_.work_size() > kWork)  // a programming error (the rule base is fixed), caught by the tests
       d.error(c.mark, blk::where(c) + ": internal: scheduler scratch exceeds its buffer");

@@ -92,7 +92,7 @@ class Nnpc final : public Block {
     if (source_ == Source::Target) {
       ts_ = period_of(c, d);
       add_input("target", 1, "m", "reference position rho_i(t)");
-      declare_state(2, 1);
+      declare_state({{"rho_prev", 1}, {"dtarget_prev", 1}}, {{"primed", 1}});
     } else {
       add_input("dtarget", 1, "m", "dTarget(t) = rho(t) - rho(t - Ts), seed 000 eq (27)");
       add_input("d2target", 1, "m/s", "d2Target(t), seed 000 eq (30)");
@@ -159,7 +159,7 @@ class LinearPrecomp final : public Block {
     }
     add_output("v", 1, "V", "pre-compensation voltage V_PC(t)");
     // x = {rho(t-Ts), dTarget(t-Ts)}, w = {primed, last direction: 0 none, 1 forward, 2 backward}
-    declare_state(2, 2);
+    declare_state({{"rho_prev", 1}, {"dtarget_prev", 1}}, {{"primed", 1}, {"direction", 1}});
   }
   BlockStatus output(const ScanInfo&, In u, ConstState x, Out y, std::span<double>) const override {
     if (!all_finite(u)) return BlockStatus::NonFiniteInput;

@@ -34,6 +34,8 @@ struct StationSpec {
   } realtime;
   std::optional<std::string> stats_file;  // resolved against the station's folder
   std::optional<double> stats_every;      // [s]
+  std::optional<std::string> retain_file;  // `retain: {file:, period:}`, resolved against the station's folder
+  std::optional<double> retain_period;    // [s]
   std::optional<std::string> trace_file;
   std::vector<std::string> trace_signals;
   int trace_decimate = 1;

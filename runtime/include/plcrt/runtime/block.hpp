@@ -60,6 +60,20 @@ struct ConstState {
   std::span<const std::uint64_t> w;
 };
 
+// A named piece of a block's state, so that a saved value (a retain file, an online change) is
+// matched to its meaning and not only to its offset: `integral`, `theta` (4 reals), `rng` (4
+// words). Elements are laid out in declaration order, reals in x and words in w.
+struct StateVar {
+  std::string name;
+  int size = 1;
+};
+struct StateElement {
+  std::string name;
+  int size = 1;
+  bool word = false;  // in w (integer words) rather than x (reals)
+  int offset = 0;     // within the block's x or w
+};
+
 class Block {
  public:
   virtual ~Block() = default;
@@ -74,6 +88,7 @@ class Block {
   bool any_feedthrough(int in) const;
   int state_reals() const { return state_reals_; }
   int state_words() const { return state_words_; }
+  const std::vector<StateElement>& state_elements() const { return state_elements_; }
   int work_reals() const { return work_reals_; }
   // A rate-transition block may connect blocks of different tasks (see the compiler).
   bool is_rate_transition() const { return rate_transition_; }
@@ -98,7 +113,9 @@ class Block {
   void set_feedthrough(int out, std::vector<int> ins);
   // No output depends directly on any input (the block breaks algebraic loops).
   void set_no_feedthrough();
-  void declare_state(int reals, int words = 0) { state_reals_ = reals; state_words_ = words; }
+  // The block's state, element by element (names unique within the block; an element of size 0
+  // is left out). Throws std::logic_error on a repeated or empty name: a bug in the block.
+  void declare_state(const std::vector<StateVar>& reals, const std::vector<StateVar>& words = {});
   void declare_work(int reals) { work_reals_ = reals; }
   void mark_rate_transition() { rate_transition_ = true; }
 
@@ -107,6 +124,7 @@ class Block {
   // feed_[out] = list of inputs it depends on; absent entry = all inputs.
   std::map<int, std::vector<int>> feed_;
   int state_reals_ = 0, state_words_ = 0, work_reals_ = 0;
+  std::vector<StateElement> state_elements_;
   bool rate_transition_ = false;
 };
 

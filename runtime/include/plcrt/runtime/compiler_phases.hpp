@@ -2,7 +2,7 @@
 // The compiler's phases, in the order Compiler::compile runs them. Each phase reads and extends
 // one CompileState and reports into its diagnostics; exposed so that a test can drive one phase
 // alone (a task table, a wiring error) without the rest.
-//   tasks -> blocks -> modules -> wiring -> ground_truth -> order -> layout
+//   tasks -> blocks -> modules -> wiring -> ground_truth -> order -> layout -> retain
 #include <memory>
 #include <string>
 #include <unordered_map>
@@ -34,6 +34,7 @@ struct CompilePhases {
   static bool ground_truth(CompileState& st);
   static bool order(CompileState& st);
   static bool layout(CompileState& st);
+  static bool retain(CompileState& st);
 };
 
 }  // namespace plcrt

@@ -84,6 +84,8 @@ class Diagram {
   int find_module(const std::string& name) const;  // -1 when absent
 
   int find_block(const std::string& name) const;  // -1 when absent
+  // The blocks the `retain:` section names (indices into blocks(), ascending; each has state).
+  const std::vector<int>& retained() const { return retained_; }
   // "block.port", "block" (single output) or "block.port[i]": signal index and element (-1 =
   // whole port). Returns false with a message listing the choices.
   bool resolve_signal(const std::string& ref, int& signal, int& element, std::string& error) const;
@@ -99,6 +101,7 @@ class Diagram {
   std::vector<int> order_;
   std::unordered_map<std::string, int> by_name_, by_module_;
   std::vector<ModuleDecl> modules_;
+  std::vector<int> retained_;
   int arena_size_ = 0, state_reals_ = 0, state_words_ = 0, work_reals_ = 0;
 };
 

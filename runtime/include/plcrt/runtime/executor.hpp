@@ -21,6 +21,7 @@ namespace plcrt {
 
 class IoHost;
 class Clock;
+struct StateDiff;
 
 enum class ScanResult : std::uint8_t { Ok = 0, Faulted, Halted };
 
@@ -47,6 +48,11 @@ class Executor {
   Executor(const Diagram& d, std::vector<IoModule*> modules);
   // A diagram without I/O modules (throws std::invalid_argument if it declares any).
   explicit Executor(const Diagram& d);
+  // For an online change: runs `d` against modules that are running for another executor.
+  // Construction otherwise resets every module; this one leaves them as they are.
+  struct KeepModules {};
+  Executor(const Diagram& d, IoHost& host, KeepModules);
+  Executor(const Diagram& d, std::vector<IoModule*> modules, KeepModules);
   ~Executor();
   Executor(const Executor&) = delete;
   Executor& operator=(const Executor&) = delete;
@@ -62,6 +68,10 @@ class Executor {
   // Deadlines passed over (an overrun): k advances by `ticks` without a scan, so the next scan's
   // time is the true time and each task's dt covers the time it did not run.
   void skip(std::int64_t ticks);
+  // Takes over from `old` at a scan boundary (on the scan thread: copies only, no allocation):
+  // the state, signal values and forces that `diff` carries (changeover.hpp), the tick, and the
+  // schedule of every task that kept its name and period. Faults are not carried.
+  void adopt(const Executor& old, const StateDiff& diff) noexcept;
 
   std::int64_t tick() const { return k_; }             // the next scan's tick
   double time() const { return static_cast<double>(k_) * d_.base_period(); }
@@ -114,6 +124,7 @@ class Executor {
 
  private:
   void build();
+  void init_state();
   void raise(int block, BlockStatus s);
   void apply_swaps();
   ScanResult run_scan(std::int64_t t_ns);

@@ -35,7 +35,10 @@ class SnapshotRing {
   // `offsets`: the arena offsets to copy; `capacity`: snapshots the ring holds.
   SnapshotRing(std::vector<int> offsets, std::size_t capacity, int decimate = 1);
   // Scan thread: copies the selected values after a scan (every `decimate`-th call).
-  void push(const Executor& ex);
+  void push(const Executor& ex) { push(ex, offsets_); }
+  // The same with other offsets, one per column (after an online change the same columns sit
+  // elsewhere in the new diagram's arena); an offset of -1 reads NaN (a signal it lacks).
+  void push(const Executor& ex, std::span<const int> offsets);
   // Service thread: hands every waiting snapshot to `obs`; returns how many.
   std::size_t drain(std::span<Observer* const> obs);
   std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }

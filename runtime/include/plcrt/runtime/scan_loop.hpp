@@ -46,7 +46,10 @@ class ScanHooks {
   virtual void after_scan(Executor& ex, std::int64_t t_ns, ScanResult r) { (void)ex; (void)t_ns; (void)r; }
 };
 
+struct Changeover;
+
 struct LoopResult {
+  Executor* current = nullptr;     // the executor that ran last (another after an online change)
   std::uint64_t scans = 0;
   bool overrun_fault = false;      // policy fault tripped
   OverrunRecord last_overrun;      // the overrun that tripped it
@@ -56,8 +59,10 @@ struct LoopResult {
 
 // Runs until `stop` is set, a limit is reached, or (stop_on_fault) the diagram faults.
 // `stats` may be null (no statistics); `heartbeat`, when given, is set to the clock time at the
-// end of every scan (the watchdog reads it).
+// end of every scan (the watchdog reads it). `changes`, when given, is the online-change slot: a
+// Changeover stored there is taken at the next scan boundary (changeover.hpp).
 LoopResult run_scan_loop(Executor& ex, Clock& clock, const LoopOptions& opt, ScanStats* stats, ScanHooks* hooks,
-                         const std::atomic<bool>& stop, std::atomic<std::int64_t>* heartbeat = nullptr);
+                         const std::atomic<bool>& stop, std::atomic<std::int64_t>* heartbeat = nullptr,
+                         std::atomic<Changeover*>* changes = nullptr);
 
 }  // namespace plcrt

@@ -44,6 +44,14 @@ struct TaskSpec {
 // its output channels.
 using ModuleSpec = BlockSpec;
 
+// One entry of the `retain:` section: a block path or a pattern over block paths (fnmatch(3)
+// with FNM_PATHNAME: `*` and `?` stop at '/', so `ax*/pid` is the pid of every top-level ax
+// subsystem), or `all`.
+struct RetainSpec {
+  std::string pattern;
+  SourceMark mark;
+};
+
 struct DiagramSpec {
   std::string name;
   SourceMark mark;
@@ -52,6 +60,7 @@ struct DiagramSpec {
   std::vector<TaskSpec> tasks;  // besides the base task, which is named "base"
   std::vector<BlockSpec> blocks;
   std::vector<ModuleSpec> modules;
+  std::vector<RetainSpec> retain;  // the blocks whose state outlives the process
 };
 
 }  // namespace plcrt

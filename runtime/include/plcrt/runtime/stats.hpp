@@ -54,6 +54,7 @@ struct OverrunRecord {
   // period (the overrun came from a late wake-up, which is the scheduler's and not a block's).
   int block = -1;
   std::int64_t block_ns = 0;
+  std::uint32_t epoch = 0;  // ScanStats::epoch() when it was recorded: `block` indexes that diagram
 };
 
 class ScanStats {
@@ -82,25 +83,38 @@ class ScanStats {
   };
   Cost block_cost(std::size_t b) const;
   Cost module_cost(std::size_t m) const;
-  std::size_t blocks() const { return nb_; }
-  std::size_t modules() const { return nm_; }
+  std::size_t blocks() const { return profile_.load(std::memory_order_acquire)->nb; }
+  std::size_t modules() const { return profile_.load(std::memory_order_acquire)->nm; }
+
+  // The per-block and per-module costs of one diagram. An online change swaps in a profile sized
+  // for the new diagram (swap_profile, on the scan thread at the swap: no allocation) and the
+  // epoch advances, so an overrun record says which diagram its block index belongs to.
+  struct Acc {
+    std::atomic<std::uint64_t> runs{0};
+    std::atomic<std::int64_t> sum{0}, max{0};
+    std::atomic<std::uint64_t> longest{0};
+  };
+  struct Profile {
+    Profile(std::size_t blocks, std::size_t modules) : nb(blocks), nm(modules), block(new Acc[blocks + 1]), module(new Acc[modules + 1]) {}
+    std::size_t nb, nm;
+    std::unique_ptr<Acc[]> block, module;
+  };
+  void swap_profile(std::unique_ptr<Profile>& p) noexcept;
+  std::uint32_t epoch() const { return epoch_.load(std::memory_order_acquire); }
   // The last overruns, oldest first (at most kOverrunLog).
   static constexpr std::size_t kOverrunLog = 64;
   std::vector<OverrunRecord> recent_overruns() const;
 
  private:
   static void bump(std::atomic<std::uint64_t>& a) { a.store(a.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed); }
-  struct Acc {
-    std::atomic<std::uint64_t> runs{0};
-    std::atomic<std::int64_t> sum{0}, max{0};
-    std::atomic<std::uint64_t> longest{0};
-  };
-  std::size_t nb_, nm_;
-  std::unique_ptr<Acc[]> block_, module_;
+  std::unique_ptr<Profile> own_;
+  std::atomic<Profile*> profile_;
+  std::atomic<std::uint32_t> epoch_{0};
   std::atomic<std::uint64_t> scans_{0}, overruns_{0}, scans_skipped_{0}, max_consecutive_{0};
   struct OverrunSlot {
     std::atomic<std::int64_t> tick{0}, scan_ns{0}, late_ns{0}, wake_ns{0}, block_ns{0};
     std::atomic<int> block{-1};
+    std::atomic<std::uint32_t> epoch{0};
   };
   std::unique_ptr<OverrunSlot[]> overrun_log_;
 };
