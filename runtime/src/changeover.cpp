@@ -86,6 +86,19 @@ StateDiff diff_diagrams(const Diagram& from, const Diagram& to) {
   for (const auto& om : from.modules())
     if (to.find_module(om.name) < 0) d.module_changes.push_back("module '" + om.name + "' (" + om.type + ") is removed");
   d.modules_changed = !d.module_changes.empty();
+  // Blocks carried in the same order sit side by side in both arenas (both laid out in
+  // execution order): one copy for each run of them keeps the swap's scan-thread cost down.
+  auto coalesce = [](std::vector<StateDiff::Copy>& v) {
+    std::vector<StateDiff::Copy> out;
+    for (const auto& c : v) {
+      if (!out.empty() && out.back().from + out.back().n == c.from && out.back().to + out.back().n == c.to) out.back().n += c.n;
+      else out.push_back(c);
+    }
+    v = std::move(out);
+  };
+  coalesce(d.reals);
+  coalesce(d.words);
+  coalesce(d.signals);
   return d;
 }
 
