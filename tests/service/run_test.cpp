@@ -272,3 +272,12 @@ TEST(Run, TheShippedStationChecksAndRuns) {
   for (const auto& m : j["modules"]) robot = robot || m["name"] == "robot";
   EXPECT_TRUE(robot) << j.dump();
 }
+
+TEST(Run, ATraceThatCannotBeOpenedRunsWithoutItAndSaysSo) {
+  // The ring is dropped before the scan thread starts pushing into it (under AddressSanitizer
+  // this run would fault if it were freed under the scan).
+  const auto d = write("notrace.yaml", kSmall);
+  Proc p = run({"run", d.string(), "--duration", "200 ms", "--trace", "/proc/plcrt-no-such-dir/t.csv"});
+  EXPECT_EQ(p.code, 0) << p.stderr_text;
+  EXPECT_NE(p.stderr_text.find("running without the trace"), std::string::npos) << p.stderr_text;
+}

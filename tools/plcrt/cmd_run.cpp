@@ -426,6 +426,21 @@ int do_run(Env& env, RunOpts o) {
     const auto cap = static_cast<std::size_t>(std::clamp<double>(2.0 / (d->base_period() * o.decimate), 64, 1 << 16));
     ring = std::make_unique<SnapshotRing>(offs0, cap, o.decimate);
   }
+  OutputFile trace;
+  CsvTrace csv(trace.stream());
+  // Opened before any hooks hold the ring: a trace that cannot be opened drops the ring here,
+  // never under a scan thread that pushes into it.
+  if (ring) {
+    std::string terr;
+    if (!trace.open(o.trace, terr)) {
+      log.error(terr + "; running without the trace.");
+      ring.reset();
+    } else {
+      trace.stream() << "t";
+      for (const auto& c : cols) trace.stream() << "," << c.first;
+      trace.stream() << "\n";
+    }
+  }
   FaultQueue fault_queue;
   // 6b. Retained state: restored before the first scan, from the newest valid generation.
   RetainStatus rs;
@@ -538,19 +553,6 @@ int do_run(Env& env, RunOpts o) {
       wd_silent.store(silent);
     });
     wd->start();
-  }
-  OutputFile trace;
-  CsvTrace csv(trace.stream());
-  if (ring) {
-    std::string terr;
-    if (!trace.open(o.trace, terr)) {
-      log.error(terr + "; running without the trace.");
-      ring.reset();
-    } else {
-      trace.stream() << "t";
-      for (const auto& c : cols) trace.stream() << "," << c.first;
-      trace.stream() << "\n";
-    }
   }
   log.info(diagram_path + ": running, period " + fmt_num(d->base_period()) + " s, priority " + std::to_string(o.priority) +
            ", overrun policy " + o.policy + (o.watchdog > 0 ? ", watchdog " + std::to_string(o.watchdog) + " periods" : ""));
