@@ -264,7 +264,10 @@ TEST(Run, TheShippedStationChecksAndRuns) {
   EXPECT_EQ(c.code, 0) << c.stderr_text;
   EXPECT_NE(c.stdout_text.find("ok (station 'ph_ldr_star'"), std::string::npos) << c.stdout_text;
   const auto stats = tmpdir() / "station.stats.json";
-  Proc p = run({"run", st, "--duration", "300 ms", "--stats-json", stats.string()});
+  // The station's 20-period watchdog is for the real machine; a test host shared with other
+  // tests can stall a scan that long, so the command line (which overrides the station) gives
+  // it a second here. The watchdog itself is tested in WatchdogDrivesSafeOutputsWhenAScanHangs.
+  Proc p = run({"run", st, "--duration", "300 ms", "--watchdog", "1000", "--stats-json", stats.string()});
   EXPECT_EQ(p.code, 0) << p.stderr_text;
   const auto j = nlohmann::json::parse(slurp(stats));
   EXPECT_FALSE(j["diagram"].get<std::string>().empty());
