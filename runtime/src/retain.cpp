@@ -124,7 +124,10 @@ std::vector<unsigned char> encode_retain(const RetainImage& img) {
     else for (double v : e.x) body.u64(bits_of(v));
   }
   Writer w;
-  w.out.insert(w.out.end(), std::begin(kMagic), std::end(kMagic));
+  // Byte by byte, not vector::insert of the char array: GCC 12 at -O1 (the sanitizer builds)
+  // warns a false -Wstringop-overflow on that insert into an empty vector.
+  w.out.reserve(kHeader + body.out.size() + 4);
+  for (char c : kMagic) w.u8(static_cast<std::uint8_t>(c));
   w.u32(kRetainFormatVersion);
   w.u32(img.diagram_id);
   w.u64(img.generation);
