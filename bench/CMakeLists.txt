@@ -7,6 +7,7 @@ foreach(src ${PLCRT_BENCHES})
   add_executable(bench_${name} ${src})
   target_link_libraries(bench_${name} PRIVATE plcrt_runtime plcrt_blocks plcrt_diagrams plcrt_io
                         benchmark::benchmark plcrt_options)
+  target_compile_definitions(bench_${name} PRIVATE PLCRT_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 # fuzzylite only where it is the comparison (bench_fuzzy).
 if(TARGET bench_fuzzy)

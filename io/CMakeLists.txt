@@ -2,6 +2,13 @@
 # here, once.
 # Explicit sources: a new file is added here on purpose, not picked up by a glob.
 set(PLCRT_IO_SOURCES
+    src/can/bus.cpp
+    src/can/canopen.cpp
+    src/can/canopen_map.cpp
+    src/can/canopen_master.cpp
+    src/can/canopen_node.cpp
+    src/can/eds.cpp
+    src/can/socketcan.cpp
     src/emulator_cylinder.cpp
     src/io_framework.cpp
     src/module_base.cpp
@@ -18,4 +25,6 @@ add_library(plcrt::io ALIAS plcrt_io)
 set_target_properties(plcrt_io PROPERTIES EXPORT_NAME io)
 target_include_directories(plcrt_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(plcrt_io PUBLIC plcrt_runtime Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:plcrt_options>)
+# libsocketcan (Debian libsocketcan-dev) by its plain name: the installed static plcrt_io then
+# asks a consumer's link for -lsocketcan, which the .deb's Depends provides.
+target_link_libraries(plcrt_io PUBLIC plcrt_runtime Eigen3::Eigen PRIVATE socketcan $<BUILD_INTERFACE:plcrt_options>)

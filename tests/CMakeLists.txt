@@ -19,7 +19,7 @@ target_include_directories(plcrt_test_alloc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/s
 target_link_libraries(plcrt_test_alloc PRIVATE plcrt_options)
 # The replaced operators pair malloc with free themselves; GCC cannot always see that and warns.
 target_compile_options(plcrt_test_alloc PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-mismatched-new-delete>)
-set(PLCRT_ALLOC_TESTS adaptive contract fuzzy io nn)
+set(PLCRT_ALLOC_TESTS adaptive can contract fuzzy io nn)
 
 file(GLOB children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(child ${children})
@@ -57,19 +57,34 @@ endforeach()
 target_link_libraries(plcrt_test_fuzzy PRIVATE fuzzylite)
 
 # Every diagram must pass `plcrt check`, and every diagram test file (*.test.yaml) runs through
-# `plcrt test`, so the examples in the repository cannot rot. Files under a tables/ or rules/
-# folder are fragments included by diagrams, not diagrams.
+# `plcrt test`, so the examples in the repository cannot rot. Files under a tables/, rules/,
+# data/, fuzzy/ or machines/ folder are fragments included by diagrams (or node files of
+# `plcrt canopen-node`), not diagrams.
 file(GLOB_RECURSE PLCRT_DIAGRAM_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/diagrams/*.yaml)
 foreach(f ${PLCRT_DIAGRAM_FILES})
   file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${f})
   if(rel MATCHES "\\.test\\.yaml$")
     add_test(NAME "diagram_test:${rel}" COMMAND plcrt test ${rel} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties("diagram_test:${rel}" PROPERTIES LABELS diagram TIMEOUT 900)
-  elseif(NOT rel MATCHES "/(tables|rules|data|fuzzy)/")
+  elseif(NOT rel MATCHES "/(tables|rules|data|fuzzy|machines)/")
     add_test(NAME "diagram_check:${rel}" COMMAND plcrt check ${rel} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties("diagram_check:${rel}" PROPERTIES LABELS diagram)
   endif()
 endforeach()
+
+# The shipped CANopen device descriptions pass `plcrt check` (CiA 306 reader, io/eds/).
+file(GLOB PLCRT_EDS_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/io/eds/*.eds)
+foreach(f ${PLCRT_EDS_FILES})
+  file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${f})
+  add_test(NAME "eds_check:${rel}" COMMAND plcrt check ${rel} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties("eds_check:${rel}" PROPERTIES LABELS diagram)
+endforeach()
+
+# The CAN stage (tools/check_can_vm.sh): Debian's kernel in qemu with vcan, the SocketCAN tests
+# for real and the PH-LDR star over CAN in two processes with candump as observer. Skips (77)
+# with the reason when qemu or the kernel package cannot be had.
+add_test(NAME can:vm COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_can_vm.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(can:vm PROPERTIES LABELS can TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 
 # The traces of every shipped diagram are byte-identical to the recorded ones
 # (tools/check_traces.sh; a deliberate change of numbers re-records them with --record).

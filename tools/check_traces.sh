@@ -23,7 +23,7 @@ while IFS= read -r f; do
   mh=$( [ -f "$work/m.json" ] && sha256sum < "$work/m.json" | cut -c1-16 || echo none)
   echo "$f rc=$rc trace=$th metrics=$mh" >> "$got"
   rm -f "$work/t.csv" "$work/m.json"
-done < <(find diagrams -name '*.yaml' ! -name '*.test.yaml' ! -name '*.station.yaml' | grep -vE '/(tables|rules|data|fuzzy)/' | LC_ALL=C sort)
+done < <(find diagrams -name '*.yaml' ! -name '*.test.yaml' ! -name '*.station.yaml' | grep -vE '/(tables|rules|data|fuzzy|machines)/' | LC_ALL=C sort)
 if [ "$MODE" = "--record" ]; then
   cp "$got" "$EXPECTED"
   echo "recorded $(wc -l < "$got") diagrams into $EXPECTED"

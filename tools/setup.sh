@@ -12,6 +12,10 @@ PKGS=(
   # sd_notify for plcrt run under systemd; the .deb test (dpkg-shlibdeps, systemd-analyze);
   # cyclictest for tools/bench_latency.sh
   libsystemd-dev dpkg-dev systemd rt-tests
+  # SocketCAN: libsocketcan (interface state, bit rate, restart) and can-utils (candump, the
+  # independent observer of the CAN tests); the CAN stage boots Debian's kernel in qemu
+  # (tools/can_vm.sh) with a busybox initramfs, because the build machine's kernel may have no CAN
+  libsocketcan-dev can-utils qemu-system-x86 busybox-static cpio
 )
 SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi

@@ -1,3 +1,4 @@
+#include "plcrt/io/can/canopen_io.hpp"
 #include "plcrt/io/emulator_cylinder.hpp"
 #include "plcrt/io/ni_cards.hpp"
 #include "plcrt/io/standard.hpp"
@@ -11,6 +12,7 @@ void register_standard_io(IoRegistry& r) {
   r.add(ni9411_type());
   r.add(EmulatorCylinder::type());
   register_plant_modules(r);  // multi-body plants (io/src/plants/register.cpp, plants engineer)
+  r.add(can::canopen_master_type());  // remote I/O over CANopen (io/src/can/)
 }
 
 }  // namespace plcrt

@@ -74,6 +74,12 @@ void ModuleBase::request_fault(int ch, const char* why) {
                 channels()[static_cast<std::size_t>(ch)].name.c_str(), why);
 }
 
+void ModuleBase::request_module_fault(const char* why) {
+  if (fault_ || policy_ != FaultPolicy::Fault) return;
+  fault_ = true;
+  std::snprintf(reason_, sizeof reason_, "%s (fault_policy: fault)", why);
+}
+
 namespace {
 IoStatus status_of(Health worst) {
   return worst == Health::Ok ? IoStatus::Ok : worst == Health::Lost ? IoStatus::Failed : IoStatus::Degraded;

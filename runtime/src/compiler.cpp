@@ -331,6 +331,7 @@ bool CompilePhases::modules(CompileState& st) {
     decl.context = ctx;
     decl.channels = mod->channels();
     decl.derived = mod->derived();
+    decl.check_notes = mod->check_notes();
     decl.port_block = static_cast<int>(d->blocks_.size());
     mod.reset();
     CompiledBlock cb;

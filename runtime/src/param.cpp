@@ -97,6 +97,7 @@ struct FlowReader {
   std::size_t i = 0;
   SourceMark mark;
   bool ok = true;
+  int map_depth = 0;
   void ws() { while (i < s.size() && (s[i] == ' ' || s[i] == '\t')) ++i; }
   Node value() {
     ws();
@@ -114,9 +115,33 @@ struct FlowReader {
       }
       return l;
     }
-    if (s.compare(i, 2, "{}") == 0) { i += 2; return Node::map(mark); }
+    if (i < s.size() && s[i] == '{') {
+      // A flow mapping {key: value, ...} (YAML flow style), so a structured parameter can be
+      // given as an example or with --set like any other.
+      ++i;
+      Node m = Node::map(mark);
+      ws();
+      if (i < s.size() && s[i] == '}') { ++i; return m; }
+      ++map_depth;
+      while (ok) {
+        ws();
+        const std::size_t kb = i;
+        while (i < s.size() && s[i] != ':' && s[i] != ',' && s[i] != '}' && s[i] != '[' && s[i] != '{') ++i;
+        std::string key = s.substr(kb, i - kb);
+        while (!key.empty() && key.back() == ' ') key.pop_back();
+        if (key.empty() || i >= s.size() || s[i] != ':' || m.find(key)) { ok = false; break; }
+        ++i;
+        m.set(key, mark, value());
+        ws();
+        if (i < s.size() && s[i] == ',') { ++i; continue; }
+        if (i < s.size() && s[i] == '}') { ++i; break; }
+        ok = false;
+      }
+      --map_depth;
+      return m;
+    }
     std::size_t b = i;
-    while (i < s.size() && s[i] != ',' && s[i] != ']') ++i;
+    while (i < s.size() && s[i] != ',' && s[i] != ']' && !(map_depth > 0 && s[i] == '}')) ++i;
     std::string t = s.substr(b, i - b);
     while (!t.empty() && t.back() == ' ') t.pop_back();
     if (t == "~" || t == "null") return Node();

@@ -31,5 +31,6 @@ void add_lqr_commands(CLI::App& app, Env& env);     // lqr
 void add_kin_commands(CLI::App& app, Env& env);     // kin ik|fk|jacobian|workspace
 void add_preflight_commands(CLI::App& app, Env& env);  // preflight
 void add_retain_commands(CLI::App& app, Env& env);     // retain show
+void add_canopen_commands(CLI::App& app, Env& env);    // canopen-node (cmd_canopen.cpp)
 
 }  // namespace plcrt::cli

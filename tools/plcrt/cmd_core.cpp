@@ -18,6 +18,7 @@
 #include "common.hpp"
 #include "output.hpp"
 #include "plcrt/diagrams/station.hpp"
+#include "plcrt/io/can/eds.hpp"
 #include "plcrt/diagrams/testcase.hpp"
 #include "plcrt/diagrams/yaml_reader.hpp"
 #include "plcrt/runtime/executor.hpp"
@@ -399,6 +400,7 @@ int do_sim(Env& env, const SimOpts& o) {
     // A metric without a value (a settling time never reached, an empty window) prints as the
     // JSON writes it, null, not as the inf or nan it is held in.
     for (auto& p : probes) env.out << "  " << p.spec().name << " = " << (std::isfinite(p.value()) ? fmt(p.value()) : "null") << "\n";
+    print_module_counters(env, cur->modules());
   }
   if (o.profile) print_profile(env, *cur_d, prof);
   if (!o.plot.empty()) {
@@ -468,15 +470,38 @@ std::string xml_escape(const std::string& s) {
 
 }  // namespace
 
+namespace {
+void print_check_notes(Env& env, const Diagram& d) {
+  for (const auto& m : d.modules())
+    for (const auto& n : m.check_notes) env.out << "  module '" << m.name << "': " << n << "\n";
+}
+}  // namespace
+
 void add_core_commands(CLI::App& app, Env& env) {
   // check
   {
-    auto* c = app.add_subcommand("check", "Check diagrams (parse and compile), station files (*.station.yaml) and test files (*.test.yaml: every case compiled, every signal resolved); report every problem (exit 0 valid, 2 otherwise)");
+    auto* c = app.add_subcommand("check", "Check diagrams (parse and compile), station files (*.station.yaml), CANopen device descriptions (*.eds, *.dcf) and test files (*.test.yaml: every case compiled, every signal resolved); report every problem (exit 0 valid, 2 otherwise)");
     auto files = std::make_shared<std::vector<std::string>>();
     c->add_option("files", *files, "diagram or test files")->required();
     c->callback([&env, files] {
       int worst = 0;
       for (const auto& f : *files) {
+        const auto ext = std::filesystem::path(f).extension().string();
+        if (ext == ".eds" || ext == ".EDS" || ext == ".dcf" || ext == ".DCF") {
+          // A CANopen device description (CiA 306).
+          Diagnostics ed;
+          can::Eds eds;
+          const bool ok = can::load_eds(f, eds, ed);
+          print_diagnostics(env, ed);
+          if (!ok || ed.has_errors()) {
+            env.err << f << ": " << ed.error_count() << " error" << (ed.error_count() == 1 ? "" : "s") << "\n";
+            worst = 2;
+            continue;
+          }
+          env.out << f << ": ok (" << (eds.dcf ? "DCF" : "EDS") << ", '" << eds.device.product_name << "', " << eds.objects.size() << " variables, "
+                  << eds.device.nr_rx_pdo << " RPDOs, " << eds.device.nr_tx_pdo << " TPDOs)\n";
+          continue;
+        }
         if (is_station_file(f)) {
           // A station file: its diagram with the station's bindings and overrides, compiled
           // (modules built to learn their channels, no device opened).
@@ -494,6 +519,7 @@ void add_core_commands(CLI::App& app, Env& env) {
             continue;
           }
           env.out << f << ": ok (station '" << st.name << "', " << st.diagram << ": " << summary_counts(*d) << ")\n";
+          print_check_notes(env, *d);
           continue;
         }
         if (f.size() > 10 && f.compare(f.size() - 10, 10, ".test.yaml") == 0) {
@@ -563,6 +589,7 @@ void add_core_commands(CLI::App& app, Env& env) {
         }
         env.out << f << ": ok (" << summary_counts(*d) << ", " << d->signals().size() << " signals, period "
                 << fmt(d->base_period()) << " s)\n";
+        print_check_notes(env, *d);
       }
       env.exit_code = worst;
     });

@@ -908,6 +908,7 @@ int do_run(Env& env, RunOpts o) {
     }
     env.out << "\n";
   }
+  print_module_counters(env, ex.modules());
   for (const auto& fr : faults) env.out << "  fault: " << fr.message << "\n";
   if (!o.stats_json.empty()) env.out << "  statistics " << o.stats_json << "\n";
   return env.exit_code = code;

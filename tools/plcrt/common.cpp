@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <ostream>
 
+#include "plcrt/diagrams/station.hpp"
 #include "plcrt/io/standard.hpp"
 #include "plcrt/runtime/units.hpp"
 
@@ -217,6 +218,11 @@ const IoRegistry& standard_io() {
   return r;
 }
 
+void print_module_counters(Env& env, const std::vector<IoModule*>& modules) {
+  for (const auto* m : modules)
+    for (const auto& [k, v] : m->counters()) env.out << "  " << m->name() << ": " << k << ": " << v << "\n";
+}
+
 void print_diagnostics(Env& env, const Diagnostics& diag) {
   if (!diag.items().empty()) env.err << diag.str();
 }
@@ -225,8 +231,16 @@ std::unique_ptr<Diagram> load_and_compile(Env& env, const std::string& path, con
                                           DiagramDoc& doc) {
   Diagnostics diag;
   std::unique_ptr<Diagram> d;
-  if (load_diagram(path, env.registry, doc, diag)) {
+  // A station file (*.station.yaml) stands for its diagram with the station's module bindings
+  // and overrides, so `sim`, `graph` and `inspect` see what `run` would run.
+  StationSpec st;
+  const bool station = is_station_file(path);
+  bool loaded = false;
+  if (station) loaded = load_station(path, st, diag) && load_diagram(st.diagram, env.registry, doc, diag) && apply_station_io(st, doc.spec, diag);
+  else loaded = load_diagram(path, env.registry, doc, diag);
+  if (loaded) {
     std::vector<std::pair<std::string, Node>> ov;
+    if (station) ov = st.sets;
     int i = 0;
     for (const auto& s : sets) {
       // Every message about an override names the argument it came from, not a line of the

@@ -17,6 +17,9 @@ namespace plcrt::cli {
 const IoRegistry& standard_io();
 
 // Loads and compiles; prints diagnostics to env.err; nullptr on error (exit code 2 set).
+// What each module counted while running (IoModule::counters()), one line per entry.
+void print_module_counters(Env& env, const std::vector<IoModule*>& modules);
+
 std::unique_ptr<Diagram> load_and_compile(Env& env, const std::string& path, const std::vector<std::string>& sets,
                                           DiagramDoc& doc);
 void print_diagnostics(Env& env, const Diagnostics& diag);

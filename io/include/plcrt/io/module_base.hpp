@@ -71,6 +71,9 @@ class ModuleBase : public IoModule {
   // A persistent device fault on an output channel (lost device, open wire): the policy acts on
   // it at every write until cleared with Health::Ok.
   void mark_device_fault(int ch, Health h) { device_fault_[static_cast<std::size_t>(ch)] = h; }
+  // A device fault that no output channel carries (a lost encoder): with fault_policy: fault
+  // the executor faults the diagram, with `why` (copied; latched until reset()). Scan path.
+  void request_module_fault(const char* why);
 
  private:
   void request_fault(int ch, const char* why);

@@ -57,6 +57,7 @@ struct ModuleDecl {
   IoContext context;
   std::vector<ChannelSpec> channels;
   std::vector<std::pair<std::string, std::string>> derived;  // for `plcrt inspect`
+  std::vector<std::string> check_notes;                     // for `plcrt check`
   int port_block = -1;  // index into Diagram::blocks()
 };
 

@@ -99,6 +99,12 @@ class IoModule {
   virtual const char* fault_reason() const { return ""; }
   // What the module derived at configuration (for `plcrt inspect`).
   virtual std::vector<std::pair<std::string, std::string>> derived() const { return {}; }
+  // What `plcrt check` prints under a diagram's "ok", one line each: what an integrator should
+  // see before running (a CAN bus's load at the scan rate).
+  virtual std::vector<std::string> check_notes() const { return {}; }
+  // What the module counted while running (frames, errors, lost devices), for the summary of
+  // `sim` and `run`: the scan path only counts, this reports, off the scan thread, once.
+  virtual std::vector<std::pair<std::string, std::string>> counters() const { return {}; }
   // Resets the module's own state to its initial condition (the executor's reset()).
   virtual void reset() {}
 

@@ -1,0 +1,3 @@
+# The muscle platform of seed 003 as diagrams/seeds/parallel_platform_cciarc.yaml's `plant`.
+type: emulator.muscle_platform
+initial_pose: [0, 0.13962634, 0.55]

@@ -1,0 +1,10 @@
+# rodless_stage_fuzzy.yaml with its I/O over CANopen, the machine emulated in the same process behind its devices
+# on in-memory buses (deterministic, on the virtual clock: `plcrt sim` runs it). Only `stage`
+# is rebound; the blocks are the seed diagram's.
+station: rodless_stage_fuzzy_mem
+diagram: ../seeds/rodless_stage_fuzzy.yaml
+io:
+  stage:
+    type: canopen.master
+    map: {include: machines/rodless_stage.canmap.yaml}
+    emulate: {plant: {include: machines/rodless_stage_fuzzy.plant.yaml}}
