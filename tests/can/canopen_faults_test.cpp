@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "alloc_counter.hpp"
+#include "../io/io_spec.hpp"  // signal_value
 #include "harness.hpp"
 #include "plcrt/io/can/bus.hpp"
 #include "plcrt/io/can/canopen.hpp"
@@ -13,6 +14,7 @@
 using namespace plcrt;
 using namespace plcrt::can;
 using plcrt::testing::compile_yaml;
+using plcrt::testing::signal_value;
 
 namespace {
 
@@ -28,14 +30,6 @@ std::string diagram(const std::string& bus, const std::string& extra = "") {
   return "name: hb\nperiod: 1 ms\nduration: 1 s\nblocks:\n  cmd: {type: signal.step, time: 0.05, initial: 5, final: 6}\n"
          "io:\n  cyl:\n    type: canopen.master\n    bus: " + bus + "\n    heartbeat: 10 ms\n    heartbeat_timeout: 30 ms\n" + extra +
          "    map: " + map_flow() + "\n    in: {valve_cmd: cmd.y}\n";
-}
-
-double signal(const Executor& ex, const std::string& name, int e = 0) {
-  const Diagram& d = ex.diagram();
-  for (std::size_t s = 0; s < d.signals().size(); ++s)
-    if (d.signals()[s].name == name) return ex.value(static_cast<int>(s), e);
-  ADD_FAILURE() << "no signal " << name;
-  return 0.0;
 }
 
 // The machine of map_flow() on hub `name`, polled by the test (and by the master's SDO waits).
@@ -80,8 +74,8 @@ TEST(CanopenFaults, ANodeWhoseHeartbeatStopsIsLostWithinTheTimeoutPlusOneScanAnd
     mc.after_scan((r.ex().tick() - 1) * 1000000);
     ASSERT_FALSE(r.ex().fault().active) << k << ": " << r.ex().fault_message();
   }
-  EXPECT_EQ(signal(r.ex(), "cyl.health", 0), 0.0);
-  EXPECT_GT(signal(r.ex(), "cyl.position"), 0.0);
+  EXPECT_EQ(signal_value(r.ex(), "cyl", "health", 0), 0.0);
+  EXPECT_GT(signal_value(r.ex(), "cyl", "position"), 0.0);
   // The machine falls silent after scan 199 (its last heartbeat was at or before 199 ms).
   mc.alive = false;
   int lost_at = -1;
@@ -95,7 +89,7 @@ TEST(CanopenFaults, ANodeWhoseHeartbeatStopsIsLostWithinTheTimeoutPlusOneScanAnd
   // 30 ms after it: 222 = heartbeat_timeout + one scan after the last arrival.
   EXPECT_EQ(lost_at, 222);
   EXPECT_NE(r.ex().fault_message().find("CANopen node 'io' (id 2): heartbeat lost"), std::string::npos) << r.ex().fault_message();
-  EXPECT_EQ(signal(r.ex(), "cyl.health", 0), 4.0);  // lost
+  EXPECT_EQ(signal_value(r.ex(), "cyl", "health", 0), 4.0);  // lost
 }
 
 TEST(CanopenFaults, ActivationRefusesADeviceThatIsNotTheOneItsEdsDescribes) {
@@ -134,7 +128,7 @@ TEST(CanopenFaults, NoAnswerAtActivationIsAClearErrorNotAHang) {
   EXPECT_NE(bd.str().find("node 'io' (id 2 on mem:nobody): node 2: SDO upload 1000h sub 0: no answer within 20 ms"), std::string::npos) << bd.str();
 }
 
-TEST(CanopenFaults, MalformedUnknownAndFloodedFramesNeitherCrashNorStretchTheScan) {
+TEST(CanopenFaults, MalformedUnknownAndFloodedFramesNeitherCrashNorFaultTheDiagram) {
   Machine mc("flood");
   auto d = compile_yaml(diagram("mem:flood", "    rx_budget: 256\n"));
   ASSERT_TRUE(d);
@@ -158,7 +152,7 @@ TEST(CanopenFaults, MalformedUnknownAndFloodedFramesNeitherCrashNorStretchTheSca
     mc.after_scan((r.ex().tick() - 1) * 1000000);
     ASSERT_FALSE(r.ex().fault().active) << k << ": " << r.ex().fault_message();
   }
-  EXPECT_EQ(signal(r.ex(), "cyl.health", 0), 0.0);
+  EXPECT_EQ(signal_value(r.ex(), "cyl", "health", 0), 0.0);
 }
 
 TEST(CanopenFaults, AMasterThatGoesAwayLeavesTheOutputsAtTheirSafeValuesOnTheDevice) {
@@ -196,5 +190,5 @@ TEST(CanopenFaults, TheScanPathDoesNotAllocate) {
     allocs = count.count();
   }
   EXPECT_EQ(allocs, 0);
-  EXPECT_EQ(signal(r.ex(), "cyl.health", 0), 0.0);
+  EXPECT_EQ(signal_value(r.ex(), "cyl", "health", 0), 0.0);
 }

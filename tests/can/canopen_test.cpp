@@ -6,6 +6,7 @@
 #include <cstring>
 #include <regex>
 
+#include "../io/io_spec.hpp"  // signal_value
 #include "harness.hpp"
 #include "plcrt/io/can/bus.hpp"
 #include "plcrt/io/can/canopen.hpp"
@@ -15,20 +16,13 @@
 using namespace plcrt;
 using namespace plcrt::can;
 using plcrt::testing::compile_yaml;
+using plcrt::testing::signal_value;
 
 namespace {
 
 std::vector<std::uint8_t> bytes(const Frame& f) { return {f.data.begin(), f.data.begin() + f.len}; }
 
 std::string eds(const char* name) { return std::string(PLCRT_SOURCE_DIR) + "/io/eds/" + name; }
-
-double signal(const Executor& ex, const std::string& name, int e = 0) {
-  const Diagram& d = ex.diagram();
-  for (std::size_t s = 0; s < d.signals().size(); ++s)
-    if (d.signals()[s].name == name) return ex.value(static_cast<int>(s), e);
-  ADD_FAILURE() << "no signal " << name;
-  return 0.0;
-}
 
 }  // namespace
 
@@ -340,17 +334,17 @@ TEST(CanopenMaster, OverTheBusTheMachineIsTheInProcessOneOneSyncLater) {
   for (int k = 0; k < 600; ++k) {
     a.ex().scan();
     b.ex().scan();
-    qa.push_back(signal(a.ex(), "cyl.position"));
+    qa.push_back(signal_value(a.ex(), "cyl", "position"));
     if (k == 0) {
       // The first exchange at activation sampled the machine as it starts.
-      EXPECT_NEAR(signal(b.ex(), "cyl.position"), qa[0], 1e-12);
-      EXPECT_EQ(signal(b.ex(), "cyl.health", 0), 0.0);
+      EXPECT_NEAR(signal_value(b.ex(), "cyl", "position"), qa[0], 1e-12);
+      EXPECT_EQ(signal_value(b.ex(), "cyl", "health", 0), 0.0);
       continue;
     }
     // Equal but for the rounding of counts * 1 um in double (the emulator's own quantization is
     // the same 1 um step).
-    ASSERT_NEAR(signal(b.ex(), "cyl.position"), qa[static_cast<std::size_t>(k - 1)], 1e-12) << "scan " << k;
-    ASSERT_EQ(signal(b.ex(), "cyl.health", 0), 0.0) << "scan " << k;
+    ASSERT_NEAR(signal_value(b.ex(), "cyl", "position"), qa[static_cast<std::size_t>(k - 1)], 1e-12) << "scan " << k;
+    ASSERT_EQ(signal_value(b.ex(), "cyl", "health", 0), 0.0) << "scan " << k;
   }
   EXPECT_GT(qa.back() - qa.front(), 0.01);  // the slider moved: the comparison is not of constants
 }
@@ -363,13 +357,13 @@ TEST(CanopenMaster, RerunsAreBitIdenticalAndResetStartsOver) {
     plcrt::testing::Rig r(*d);
     for (int k = 0; k < 300; ++k) {
       r.ex().scan();
-      first.push_back(signal(r.ex(), "cyl.position"));
+      first.push_back(signal_value(r.ex(), "cyl", "position"));
     }
   }
   plcrt::testing::Rig r(*d);
   for (int k = 0; k < 300; ++k) {
     r.ex().scan();
-    ASSERT_EQ(signal(r.ex(), "cyl.position"), first[static_cast<std::size_t>(k)]) << k;
+    ASSERT_EQ(signal_value(r.ex(), "cyl", "position"), first[static_cast<std::size_t>(k)]) << k;
   }
 }
 
