@@ -312,15 +312,8 @@ class CanopenMaster final : public ModuleBase {
       for (auto& b : buses_) {
         const std::size_t n = b.open.bus->receive(buf);
         for (std::size_t i = 0; i < n; ++i) {
-          const Frame& f = buf[i];
-          if (f.err || f.ext || f.rtr || f.id > 0x7FF) continue;
-          const int tag = b.cob[f.id];
-          if (tag < 0 || tag >= kHeartbeatTag) continue;  // heartbeats are timed from the first scan on
-          auto& x = rx_[static_cast<std::size_t>(tag)];
-          if (f.len != x.l->len) continue;
-          x.data = f.data;
-          x.tick = 0;  // fresh for scan 0
-          if (!got[static_cast<std::size_t>(tag)]) { got[static_cast<std::size_t>(tag)] = 1; --missing; }
+          const int tag = take_first_tpdo(b, buf[i]);
+          if (tag >= 0 && !got[static_cast<std::size_t>(tag)]) { got[static_cast<std::size_t>(tag)] = 1; --missing; }
         }
       }
       if (missing == 0) return true;
@@ -491,16 +484,7 @@ class CanopenMaster final : public ModuleBase {
       std::array<Frame, 64> buf;
       for (auto& b : buses_)
         for (std::size_t n; (n = b.open.bus->receive(buf)) > 0;)
-          for (std::size_t i = 0; i < n; ++i) {
-            const Frame& f = buf[i];
-            if (f.err || f.ext || f.rtr || f.id > 0x7FF) continue;
-            const int tag = b.cob[f.id];
-            if (tag < 0 || tag >= kHeartbeatTag) continue;
-            auto& x = rx_[static_cast<std::size_t>(tag)];
-            if (f.len != x.l->len) continue;
-            x.data = f.data;
-            x.tick = 0;
-          }
+          for (std::size_t i = 0; i < n; ++i) (void)take_first_tpdo(b, buf[i]);
     }
   }
 
@@ -584,6 +568,19 @@ class CanopenMaster final : public ModuleBase {
       if (now >= deadline) return;
       buses_[0].open.bus->wait(std::min<std::int64_t>(deadline - now, 1000000));
     }
+  }
+
+  // A TPDO of the first exchange, stored as scan 0's input; its index, or -1 for any other
+  // frame (heartbeats are timed from the first scan on, so they are not taken here).
+  int take_first_tpdo(const BusRt& b, const Frame& f) {
+    if (f.err || f.ext || f.rtr || f.id > 0x7FF) return -1;
+    const int tag = b.cob[f.id];
+    if (tag < 0 || tag >= kHeartbeatTag) return -1;
+    auto& x = rx_[static_cast<std::size_t>(tag)];
+    if (f.len != x.l->len) return -1;
+    x.data = f.data;
+    x.tick = 0;
+    return tag;
   }
 
   void dispatch(BusRt& b, const Frame& f, const ScanInfo& si) {
