@@ -114,4 +114,7 @@ if(PLCRT_SOAK)
   # Long runs, only with -DPLCRT_SOAK=ON: 200,000 mutated diagrams.
   add_test(NAME soak:fuzz_diagrams COMMAND plcrt_test_diagrams --gtest_filter=Fuzz.*)
   set_tests_properties(soak:fuzz_diagrams PROPERTIES LABELS soak TIMEOUT 7200 ENVIRONMENT PLCRT_FUZZ_ITERATIONS=200000)
+  # libFuzzer (clang) on the CAN frame, SDO and EDS decoders, 60 s each (tools/fuzz_can.sh).
+  add_test(NAME soak:fuzz_can COMMAND bash ${PROJECT_SOURCE_DIR}/tools/fuzz_can.sh ${PROJECT_BINARY_DIR} 60)
+  set_tests_properties(soak:fuzz_can PROPERTIES LABELS soak TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endif()

@@ -16,6 +16,8 @@ PKGS=(
   # independent observer of the CAN tests); the CAN stage boots Debian's kernel in qemu
   # (tools/can_vm.sh) with a busybox initramfs, because the build machine's kernel may have no CAN
   libsocketcan-dev can-utils qemu-system-x86 busybox-static cpio
+  # clang and its libFuzzer runtime for the CAN decoders' fuzz targets (tools/fuzz_can.sh, soak)
+  clang libclang-rt-14-dev
 )
 SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi

@@ -183,6 +183,38 @@ TEST(Sdo, SegmentedTransfersAlternateTheToggleAndCarrySevenBytesASegment) {
   EXPECT_EQ(c.data(), data);
 }
 
+// An empty value cannot go expedited (n, the unused bytes of 4, has two bits): it goes as a
+// segmented transfer of size 0 with one last segment that carries nothing (n = 7, c = 1).
+TEST(Sdo, AnEmptyValueGoesAsOneEmptySegmentBothWays) {
+  ObjectDictionary od = small_od();
+  SdoServer srv(od, 2);
+  SdoClient c(2);
+  auto run = [&](Frame next) {
+    std::vector<std::uint8_t> seen;  // client frame, server answer, ...
+    Frame resp;
+    for (int guard = 0; guard < 8; ++guard) {
+      seen.push_back(next.data[0]);
+      if (!srv.on_frame(next, resp)) break;
+      seen.push_back(resp.data[0]);
+      const auto step = c.on_frame(resp, next);
+      if (step != SdoClient::Step::Send) {
+        EXPECT_EQ(step, SdoClient::Step::Done) << "abort " << std::hex << c.abort();
+        break;
+      }
+    }
+    return seen;
+  };
+  const std::vector<std::uint8_t> none;
+  Frame f = c.start_download(0x1008, 0, none);
+  EXPECT_EQ(get_le(&f.data[4], 4), 0u);
+  EXPECT_EQ(run(f), (std::vector<std::uint8_t>{0x21, 0x60, 0x0F, 0x20}));
+  ASSERT_NE(od.find(0x1008, 0), nullptr);
+  EXPECT_TRUE(od.find(0x1008, 0)->bytes.empty());
+  EXPECT_EQ(run(c.start_upload(0x1008, 0)), (std::vector<std::uint8_t>{0x40, 0x41, 0x60, 0x0F}));
+  EXPECT_TRUE(c.data().empty());
+  EXPECT_FALSE(c.busy());
+}
+
 TEST(Sdo, ProtocolErrorsAndAccessViolationsAbortWithTheirCodes) {
   ObjectDictionary od = small_od();
   SdoServer srv(od, 2);

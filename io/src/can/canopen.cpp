@@ -319,7 +319,9 @@ Frame SdoClient::start_download(std::uint16_t index, std::uint8_t sub, std::span
   data_.assign(data.begin(), data.end());
   pos_ = 0;
   toggle_ = false;
-  if (data.size() <= 4) {
+  // Expedited carries 1..4 bytes (n, the bytes without data, has two bits: 0..3); an empty
+  // value goes segmented: size 0 announced, then one last segment with no data.
+  if (!data.empty() && data.size() <= 4) {
     const auto n = static_cast<std::uint8_t>(4 - data.size());
     Frame f = frame(static_cast<std::uint8_t>(0x20 | (n << 2) | 0x02 | 0x01));
     std::copy(data.begin(), data.end(), f.data.begin() + 4);
@@ -377,7 +379,7 @@ SdoClient::Step SdoClient::on_frame(const Frame& f, Frame& next) {
   switch (state_) {
     case State::DownInit:
       if (cs != 3 || idx != index_ || f.data[3] != sub_) { next = abort_frame(abort_code::kCommand); return Step::Aborted; }
-      if (size_ <= 4) { state_ = State::Idle; return Step::Done; }
+      if (size_ >= 1 && size_ <= 4) { state_ = State::Idle; return Step::Done; }  // expedited
       state_ = State::DownSeg;
       next = next_segment();
       return Step::Send;
@@ -515,7 +517,7 @@ bool SdoServer::on_frame(const Frame& req, Frame& resp) {
       std::vector<std::uint8_t> v;
       const std::uint32_t a = od_->read(idx, sub, v);
       if (a) { resp = abort_frame(idx, sub, a); return true; }
-      if (v.size() <= 4) {
+      if (!v.empty() && v.size() <= 4) {  // expedited: 1..4 bytes (an empty value goes segmented)
         resp = frame(static_cast<std::uint8_t>(0x40 | ((4 - v.size()) << 2) | 0x02 | 0x01), idx, sub);
         std::copy(v.begin(), v.end(), resp.data.begin() + 4);
         state_ = State::Idle;
