@@ -125,7 +125,51 @@ TEST(CanopenFaults, NoAnswerAtActivationIsAClearErrorNotAHang) {
   IoHost host;
   Diagnostics bd;
   EXPECT_FALSE(host.bring_up(*dg, bd));
-  EXPECT_NE(bd.str().find("node 'io' (id 2 on mem:nobody): node 2: SDO upload 1000h sub 0: no answer within 20 ms"), std::string::npos) << bd.str();
+  // The first thing a node is asked is its reset (nmt_reset: communication by default).
+  EXPECT_NE(bd.str().find("node 'io' (id 2 on mem:nobody): no boot-up within 0.02 s of the NMT command 'reset communication'"),
+            std::string::npos)
+      << bd.str();
+  // Without the reset, the first SDO request is the one that goes unanswered.
+  auto dg2 = compile_yaml(diagram("mem:nobody", "    sdo_timeout: 20 ms\n    nmt_reset: none\n"));
+  ASSERT_TRUE(dg2);
+  IoHost host2;
+  Diagnostics bd2;
+  EXPECT_FALSE(host2.bring_up(*dg2, bd2));
+  EXPECT_NE(bd2.str().find("node 'io' (id 2 on mem:nobody): node 2: SDO upload 1000h sub 0: no answer within 20 ms"), std::string::npos) << bd2.str();
+}
+
+// Activation resets each node first (CiA 302-2), so that what a previous master wrote into its
+// communication objects is gone before plcrt configures it: on the wire (the hub's log, an
+// observer like candump) the reset, the node's boot-up, pre-operational, then the SDO
+// configuration come in that order; the boot-up is not taken for a reboot in the run after.
+TEST(CanopenFaults, ActivationResetsEachNodeAndAwaitsItsBootUp) {
+  Machine mc("nmt-reset");
+  mc.hub->record(true);
+  auto d = compile_yaml(diagram("mem:nmt-reset"));
+  ASSERT_TRUE(d);
+  plcrt::testing::Rig r(*d);
+  const auto& log = mc.hub->log();
+  // Per node: reset communication (000h: 82h, id), then its boot-up (700h + id: 00h), then
+  // pre-operational (000h: 80h, id) before the first SDO request.
+  for (std::uint8_t id : {std::uint8_t{2}, std::uint8_t{12}}) {
+    std::size_t reset = log.size(), boot = log.size(), preop = log.size(), sdo = log.size();
+    for (std::size_t i = 0; i < log.size(); ++i) {
+      const Frame& f = log[i];
+      if (reset == log.size() && f.id == 0 && f.len == 2 && f.data[0] == 0x82 && f.data[1] == id) reset = i;
+      if (reset < i && boot == log.size() && f.id == 0x700u + id && f.len == 1 && f.data[0] == 0) boot = i;
+      if (boot < i && preop == log.size() && f.id == 0 && f.len == 2 && f.data[0] == 0x80 && f.data[1] == id) preop = i;
+      if (preop < i && sdo == log.size() && f.id == 0x600u + id) sdo = i;
+    }
+    EXPECT_LT(reset, boot) << "node " << int(id);
+    EXPECT_LT(boot, preop) << "node " << int(id);
+    EXPECT_LT(preop, sdo) << "node " << int(id);
+  }
+  for (int k = 0; k < 50; ++k) {
+    r.ex().scan();
+    mc.after_scan((r.ex().tick() - 1) * 1000000);
+    ASSERT_FALSE(r.ex().fault().active) << k << ": " << r.ex().fault_message();
+  }
+  EXPECT_EQ(signal_value(r.ex(), "cyl", "health", 0), 0.0);
 }
 
 TEST(CanopenFaults, MalformedUnknownAndFloodedFramesNeitherCrashNorFaultTheDiagram) {

@@ -41,40 +41,9 @@ std::int64_t mono_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
 }
 
-struct NodeFile {
-  std::unique_ptr<IoModule> plant;
-  can::CanMap map;
-  double period = 0.001;
-};
-
-bool load_node_file(const std::string& path, NodeFile& out, Diagnostics& d) {
+bool load_node_file(const std::string& path, can::NodeFile& out, Diagnostics& d) {
   Node root;
-  if (!read_yaml_file(path, root, d)) return false;
-  if (!root.is_map()) {
-    d.error(root.mark(), std::string("a node file: expected a mapping with 'plant', 'map' and 'period', found a ") + root.kind_name());
-    return false;
-  }
-  const std::vector<std::string> keys{"plant", "map", "period"};
-  for (const auto& e : root.entries())
-    if (std::find(keys.begin(), keys.end(), e.key) == keys.end()) {
-      std::string msg = "unknown key '" + e.key + "' in a node file (expected " + quoted_list(keys) + ")";
-      const std::string s = closest_match(e.key, keys);
-      if (!s.empty()) msg += "; did you mean '" + s + "'?";
-      d.error(e.key_mark, msg);
-    }
-  for (const auto& k : keys)
-    if (!root.find(k)) d.error(root.mark(), "a node file needs '" + k + "'");
-  if (d.has_errors()) return false;
-  const Node& per = *root.find("period");
-  std::string err;
-  if (!per.is_scalar() || !parse_quantity(per.text(), "s", out.period, err) || !(out.period >= kMinPeriod) || !std::isfinite(out.period)) {
-    d.error(per.mark(), "'period': " + (err.empty() ? "expected a time above 1 ns like 1 ms" : err));
-    return false;
-  }
-  const std::string dir = std::filesystem::path(path).parent_path().string();
-  out.plant = can::build_plant_module(*root.find("plant"), IoContext{"plant", root.find("plant")->mark(), out.period, dir}, d);
-  const bool map_ok = can::parse_can_map(*root.find("map"), dir, out.map, d);
-  return out.plant && map_ok && !d.has_errors();
+  return read_yaml_file(path, root, d) && can::parse_node_file(root, std::filesystem::path(path).parent_path().string(), out, d);
 }
 
 }  // namespace
@@ -98,7 +67,7 @@ void add_canopen_commands(CLI::App& app, Env& env) {
       return;
     }
     Diagnostics d;
-    NodeFile nf;
+    can::NodeFile nf;
     const bool ok = load_node_file(*file, nf, d);
     std::unique_ptr<can::EmulatedMachine> m;
     if (ok) {

@@ -57,6 +57,8 @@ class CanopenMaster final : public ModuleBase {
     master_id_ = static_cast<std::uint8_t>(p.integer("master_id"));
     rx_budget_ = static_cast<int>(p.integer("rx_budget"));
     sync_wait_ns_ = static_cast<std::int64_t>(p.real("sync_wait") * 1e9);
+    const std::string reset = p.text("nmt_reset");
+    nmt_reset_ = reset == "node" ? 2 : reset == "communication" ? 1 : 0;
     if (hb_timeout_s_ <= hb_s_) {
       d.error(p.mark("heartbeat_timeout"), "'heartbeat_timeout' (" + format_seconds(hb_timeout_s_) + ") must be longer than 'heartbeat' (" +
                                                format_seconds(hb_s_) + "): a consumer must allow the producer's period and some jitter");
@@ -221,6 +223,16 @@ class CanopenMaster final : public ModuleBase {
         d.error(n.mark, "I/O module '" + name() + "': node '" + n.name + "' (id " + std::to_string(n.id) + " on " + bus.name() + "): " + why);
         return false;
       };
+      // A reset first (CiA 302-2's boot-up of a managed node), so that whatever a previous master
+      // left in the node's communication objects is gone; the node answers with its boot-up.
+      if (nmt_reset_ != 0) {
+        const NmtCommand c = nmt_reset_ == 2 ? NmtCommand::ResetNode : NmtCommand::ResetComm;
+        (void)bus.send(nmt_frame(c, id));
+        if (!wait_boot_up(bus, id, tmo)) {
+          return fail(std::string("no boot-up within ") + format_seconds(sdo_timeout_s_) + " of the NMT command '" + nmt_command_name(c) +
+                      "' (nmt_reset: none skips the reset for a node that does not answer it)");
+        }
+      }
       // The node goes to pre-operational first: CiA 301 allows PDO mapping changes there.
       (void)bus.send(nmt_frame(NmtCommand::PreOperational, id));
       std::vector<std::uint8_t> v;
@@ -572,6 +584,25 @@ class CanopenMaster final : public ModuleBase {
 
   // A TPDO of the first exchange, stored as scan 0's input; its index, or -1 for any other
   // frame (heartbeats are timed from the first scan on, so they are not taken here).
+  // Off the scan path (activation): waits for node `id`'s boot-up (700h + id, state 00h), the
+  // other frames read meanwhile dropped as a just-reset node's bus carries nothing else of use.
+  static bool wait_boot_up(Bus& bus, std::uint8_t id, std::int64_t timeout_ns) {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    const std::int64_t deadline = static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec + timeout_ns;
+    std::array<Frame, 32> buf;
+    for (int polls = 0; polls < 100000; ++polls) {
+      const std::size_t n = bus.receive(buf);
+      for (std::size_t i = 0; i < n; ++i)
+        if (!buf[i].err && !buf[i].rtr && !buf[i].ext && buf[i].id == kCobHeartbeat + id && buf[i].len >= 1 && buf[i].data[0] == 0) return true;
+      if (n > 0) continue;
+      clock_gettime(CLOCK_MONOTONIC, &ts);
+      if (static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec > deadline) return false;
+      bus.wait(std::min<std::int64_t>(timeout_ns, 1000000));
+    }
+    return false;
+  }
+
   int take_first_tpdo(const BusRt& b, const Frame& f) {
     if (f.err || f.ext || f.rtr || f.id > 0x7FF) return -1;
     const int tag = b.cob[f.id];
@@ -625,6 +656,7 @@ class CanopenMaster final : public ModuleBase {
   std::uint8_t master_id_ = 127;
   int rx_budget_ = 512;
   std::int64_t sync_wait_ns_ = 0;
+  int nmt_reset_ = 1;  // 0 none, 1 reset communication, 2 reset node
   std::vector<int> ch_;
   std::vector<NodeRt> nodes_;
   std::vector<Rx> rx_;
@@ -701,6 +733,9 @@ IoModuleType canopen_master_type() {
       int_param("rx_budget", "at most this many frames handled per bus and scan (a flood cannot stretch the scan)").def("512").range(1, 100000),
       real_param("sync_wait", "s", "lockstep over a real bus, for runs on the virtual clock (tests): read() waits up to this long for "
                                    "the TPDOs answering the last SYNC. 0 (default): never wait, as a real-time scan must not").def("0 s").at_least(0),
+      enum_param("nmt_reset", {"communication", "node", "none"},
+                 "NMT command sent to each node at activation before it is configured, its boot-up awaited (CiA 302-2): "
+                 "reset communication (default), reset node, or none for a node that must keep running").def("communication"),
       tree_param("emulate", "run the machine here: {plant: {type: emulator..., params}} behind emulated devices on the in-memory bus").def("{}"),
   };
   for (auto& c : ModuleBase::common_params("fault")) t.params.push_back(std::move(c));

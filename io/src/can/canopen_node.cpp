@@ -5,8 +5,36 @@
 #include <cmath>
 
 #include "plcrt/io/can/canopen_io.hpp"
+#include "plcrt/runtime/units.hpp"
 
 namespace plcrt::can {
+
+bool parse_node_file(const Node& root, const std::string& dir, NodeFile& out, Diagnostics& d) {
+  if (!root.is_map()) {
+    d.error(root.mark(), std::string("a node file: expected a mapping with 'plant', 'map' and 'period', found a ") + root.kind_name());
+    return false;
+  }
+  const std::vector<std::string> keys{"plant", "map", "period"};
+  for (const auto& e : root.entries())
+    if (std::find(keys.begin(), keys.end(), e.key) == keys.end()) {
+      std::string msg = "unknown key '" + e.key + "' in a node file (expected " + quoted_list(keys) + ")";
+      const std::string s = closest_match(e.key, keys);
+      if (!s.empty()) msg += "; did you mean '" + s + "'?";
+      d.error(e.key_mark, msg);
+    }
+  for (const auto& k : keys)
+    if (!root.find(k)) d.error(root.mark(), "a node file needs '" + k + "'");
+  if (d.has_errors()) return false;
+  const Node& per = *root.find("period");
+  std::string err;
+  if (!per.is_scalar() || !parse_quantity(per.text(), "s", out.period, err) || !(out.period >= kMinPeriod) || !std::isfinite(out.period)) {
+    d.error(per.mark(), "'period': " + (err.empty() ? "expected a time above 1 ns like 1 ms" : err));
+    return false;
+  }
+  out.plant = build_plant_module(*root.find("plant"), IoContext{"plant", root.find("plant")->mark(), out.period, dir}, d);
+  const bool map_ok = parse_can_map(*root.find("map"), dir, out.map, d);
+  return out.plant && map_ok && !d.has_errors();
+}
 
 class EmulatedNode {
  public:

@@ -145,6 +145,16 @@ std::unique_ptr<IoModule> build_plant_module(const Node& plant, const IoContext&
 
 // ---- the node side ------------------------------------------------------------------------------
 
+// A node file (`plcrt canopen-node FILE`): the plant (an emulator module with its parameters),
+// the bus map and the period the plant steps per SYNC, read from its YAML tree; `dir` is the
+// file's folder (relative paths in the plant and the map).
+struct NodeFile {
+  std::unique_ptr<IoModule> plant;
+  CanMap map;
+  double period = 0.001;
+};
+bool parse_node_file(const Node& root, const std::string& dir, NodeFile& out, Diagnostics& d);
+
 class EmulatedNode;
 
 struct MachineOptions {
