@@ -399,6 +399,40 @@ TEST(CanopenMaster, RerunsAreBitIdenticalAndResetStartsOver) {
   }
 }
 
+// SYNC per task: with sync_period 5 ms on a 1 ms scan the master sends PDOs and SYNC every
+// fifth scan, the plant steps 5 ms per SYNC, and the diagram sees the machine of a 5 ms loop
+// one SYNC late: scans 5j+1 .. 5j+5 read what the in-process 5 ms loop reads at its scan j.
+// The inputs stay fresh (health ok) between SYNCs; the bus load is judged per 5 ms.
+TEST(CanopenMaster, SyncPerTaskSendsEveryNthScanAndTheMachineStepsWithIt) {
+  std::string slow = std::regex_replace(cylinder_diagram(false), std::regex("period: 1 ms"), "period: 5 ms");
+  std::string can = std::regex_replace(cylinder_diagram(true, "mem:cyl10"), std::regex("    bus: mem:cyl10\n"),
+                                       "    bus: mem:cyl10\n    sync_period: 5 ms\n");
+  auto a_d = compile_yaml(slow);
+  Diagnostics d;
+  auto b_d = compile_yaml(can, d);
+  ASSERT_TRUE(a_d && b_d) << d.str();
+  plcrt::testing::Rig a(*a_d), b(*b_d);
+  std::vector<double> qa;
+  for (int j = 0; j < 120; ++j) {
+    a.ex().scan();
+    qa.push_back(signal_value(a.ex(), "cyl", "position"));
+  }
+  for (int k = 0; k < 600; ++k) {
+    b.ex().scan();
+    ASSERT_EQ(signal_value(b.ex(), "cyl", "health", 0), 0.0) << "scan " << k;
+    const std::size_t j = k == 0 ? 0 : static_cast<std::size_t>((k - 1) / 5);
+    ASSERT_NEAR(signal_value(b.ex(), "cyl", "position"), qa[j], 1e-12) << "scan " << k;
+  }
+  EXPECT_GT(qa.back() - qa.front(), 0.01);  // the slider moved
+  std::string notes;
+  for (const auto& n : b_d->modules()[0].check_notes) notes += n + "\n";
+  EXPECT_NE(notes.find("per 0.005 s SYNC period"), std::string::npos) << notes;
+
+  Diagnostics bad;
+  EXPECT_FALSE(compile_yaml(std::regex_replace(can, std::regex("sync_period: 5 ms"), "sync_period: 2.5 ms"), bad));
+  EXPECT_NE(bad.str().find("'sync_period' (0.0025 s) must be a whole multiple of the base period (0.001 s)"), std::string::npos) << bad.str();
+}
+
 TEST(CanopenMaster, TheBusLoadIsReportedAndAConfigurationThatCannotFitIsRefused) {
   Diagnostics d;
   std::string y = cylinder_diagram(true);

@@ -57,6 +57,16 @@ class CanopenMaster final : public ModuleBase {
     master_id_ = static_cast<std::uint8_t>(p.integer("master_id"));
     rx_budget_ = static_cast<int>(p.integer("rx_budget"));
     sync_wait_ns_ = static_cast<std::int64_t>(p.real("sync_wait") * 1e9);
+    // SYNC per task: every n-th scan (a master whose devices serve a slower task); the PDOs,
+    // the emulated plant's step and the bus load go with it.
+    const double sync_period = p.real("sync_period") > 0 ? p.real("sync_period") : period_;
+    const double ratio = sync_period / period_;
+    sync_every_ = static_cast<std::int64_t>(std::llround(ratio));
+    if (!(ratio <= 1e6) || sync_every_ < 1 || std::abs(ratio - static_cast<double>(sync_every_)) > 1e-6 * ratio) {
+      d.error(p.mark("sync_period"), "'sync_period' (" + format_seconds(sync_period) + ") must be a whole multiple of the base period (" +
+                                         format_seconds(period_) + "), at most 1e6 of it");
+      return;
+    }
     const std::string reset = p.text("nmt_reset");
     nmt_reset_ = reset == "node" ? 2 : reset == "communication" ? 1 : 0;
     if (hb_timeout_s_ <= hb_s_) {
@@ -84,11 +94,11 @@ class CanopenMaster final : public ModuleBase {
       }
     }
     // The bus load at the scan rate (item of `plcrt check`): a configuration that cannot fit is refused.
-    loads_ = bus_load(map_, tpdos_, rpdos_, period_, bitrate_, hb_s_, true);
+    loads_ = bus_load(map_, tpdos_, rpdos_, sync_s(), bitrate_, hb_s_, true);
     for (std::size_t i = 0; i < loads_.size(); ++i) {
       const auto& l = loads_[i];
       const std::string msg = "bus '" + l.bus + "' (" + ifaces_[i] + "): " + std::to_string(static_cast<long long>(std::ceil(l.bits_per_period))) + " bits in " +
-                              std::to_string(l.frames_per_period) + " frames per " + format_seconds(period_) + " SYNC period, " + pct(l.load()) + " of " +
+                              std::to_string(l.frames_per_period) + " frames per " + format_seconds(sync_s()) + " SYNC period, " + pct(l.load()) + " of " +
                               std::to_string(bitrate_ / 1000) + " kbit/s";
       if (l.load() > 1.0) d.error(p.mark("map"), msg + ": the PDOs do not fit; lower the scan rate, raise the bit rate or split the nodes over more buses");
       else if (l.load() > 0.8) d.warning(p.mark("map"), msg + ": above 80 %, no room left for SDO, EMCY and retries");
@@ -97,9 +107,9 @@ class CanopenMaster final : public ModuleBase {
     if (p.has("emulate") && !(p.tree("emulate").is_map() && p.tree("emulate").entries().empty()) && !p.tree("emulate").is_null()) {
       if (!emulate_allowed()) {
         d.error(p.mark("emulate"), "'emulate' puts the machine on the same in-memory bus: every bus of the map must be mem:NAME");
-      } else if (auto plant = build_emulate(p.tree("emulate"), IoContext{ctx.instance + ".plant", ctx.mark, ctx.base_period, ctx.base_dir}, d)) {
+      } else if (auto plant = build_emulate(p.tree("emulate"), IoContext{ctx.instance + ".plant", ctx.mark, sync_s(), ctx.base_dir}, d)) {
         MachineOptions mo;
-        mo.period = period_;
+        mo.period = sync_s();
         machine_ = std::make_unique<EmulatedMachine>(std::move(plant), map_, mo);
         machine_->check(d);
       }
@@ -381,7 +391,7 @@ class CanopenMaster final : public ModuleBase {
     if (first_ns_ < 0) first_ns_ = si.t_ns;
     if (machine_) buses_[0].open.hub->set_time(si.t_ns);
     std::array<Frame, 64> buf;
-    if (sync_wait_ns_ > 0 && si.k > 0) lockstep_wait(si);
+    if (sync_wait_ns_ > 0 && si.k > 0 && (si.k - 1) % sync_every_ == 0) lockstep_wait(si);
     for (std::size_t bi = 0; bi < buses_.size(); ++bi) {
       auto& b = buses_[bi];
       int budget = rx_budget_;
@@ -419,7 +429,9 @@ class CanopenMaster final : public ModuleBase {
       const auto& x = rx_[i];
       const PdoLayout& l = *x.l;
       const auto& node = nodes_[static_cast<std::size_t>(l.node_ix)];
-      const bool fresh = x.tick == si.k;
+      // Fresh: it answers the last SYNC (sent in the scan before the answer's, when SYNC goes
+      // every n-th scan the answer stays fresh until the next SYNC's is due).
+      const bool fresh = x.tick >= answer_k(si.k);
       for (const auto& s : l.slots) {
         const auto& c = map_.channels[static_cast<std::size_t>(s.channel)];
         auto v = in(ch_[static_cast<std::size_t>(s.channel)]);
@@ -441,6 +453,22 @@ class CanopenMaster final : public ModuleBase {
   }
 
   void apply(const ScanInfo& si) override {
+    if (si.k % sync_every_ == 0) send_pdos_and_sync();
+    if (si.t_ns >= next_hb_ns_) {
+      for (auto& b : buses_) (void)b.open.bus->send(heartbeat_frame(master_id_, NmtState::Operational));
+      next_hb_ns_ = si.t_ns + static_cast<std::int64_t>(hb_s_ * 1e9);
+    }
+    // The emulated machine answers at once: RPDOs and SYNC are handled, the plant steps, its
+    // TPDOs wait for the next scan's read().
+    if (machine_) machine_->poll(si.t_ns);
+  }
+
+  // The scan in which the TPDOs answering the last SYNC before scan k arrive (the first
+  // exchange's are scan 0's).
+  std::int64_t answer_k(std::int64_t k) const { return k <= 0 ? 0 : ((k - 1) / sync_every_) * sync_every_ + 1; }
+  double sync_s() const { return period_ * static_cast<double>(sync_every_); }
+
+  void send_pdos_and_sync() {
     for (auto& t : tx_) {
       const PdoLayout& l = *t.l;
       Frame& f = t.frame;
@@ -462,13 +490,6 @@ class CanopenMaster final : public ModuleBase {
     }
     for (auto& b : buses_)
       if (b.open.bus->send(sync_frame()) != BusError::None) ++b.tx_failed;
-    if (si.t_ns >= next_hb_ns_) {
-      for (auto& b : buses_) (void)b.open.bus->send(heartbeat_frame(master_id_, NmtState::Operational));
-      next_hb_ns_ = si.t_ns + static_cast<std::int64_t>(hb_s_ * 1e9);
-    }
-    // The emulated machine answers at once: RPDOs and SYNC are handled, the plant steps, its
-    // TPDOs wait for the next scan's read().
-    if (machine_) machine_->poll(si.t_ns);
   }
 
   void on_reset() override {
@@ -477,8 +498,9 @@ class CanopenMaster final : public ModuleBase {
       n.last_hb_ns = -1;
       n.lost_reason = "";
     }
-    // The inputs received stay (the first exchange's are scan 0's); freshness is judged by the
-    // tick they arrived in, which a reset makes old.
+    // The inputs received stay (their values hold), but none is fresh for the scans that
+    // start again at 0 until a TPDO arrives again (the re-primed first exchange's, with emulate).
+    for (auto& x : rx_) x.tick = -1;
     restart_watch();
     // With `emulate` the machine is part of this module's state: it starts over with the
     // diagram (reruns are bit-identical), and the first exchange is made again, so the run
@@ -569,7 +591,7 @@ class CanopenMaster final : public ModuleBase {
     std::array<Frame, 64> buf;
     for (;;) {
       bool all = true;
-      for (const auto& x : rx_) all = all && x.tick == si.k;
+      for (const auto& x : rx_) all = all && x.tick >= si.k;
       if (all) return;
       for (auto& b : buses_) {
         const std::size_t n = b.open.bus->receive(buf);
@@ -582,8 +604,6 @@ class CanopenMaster final : public ModuleBase {
     }
   }
 
-  // A TPDO of the first exchange, stored as scan 0's input; its index, or -1 for any other
-  // frame (heartbeats are timed from the first scan on, so they are not taken here).
   // Off the scan path (activation): waits for node `id`'s boot-up (700h + id, state 00h), the
   // other frames read meanwhile dropped as a just-reset node's bus carries nothing else of use.
   static bool wait_boot_up(Bus& bus, std::uint8_t id, std::int64_t timeout_ns) {
@@ -603,6 +623,8 @@ class CanopenMaster final : public ModuleBase {
     return false;
   }
 
+  // A TPDO of the first exchange, stored as scan 0's input; its index, or -1 for any other
+  // frame (heartbeats are timed from the first scan on, so they are not taken here).
   int take_first_tpdo(const BusRt& b, const Frame& f) {
     if (f.err || f.ext || f.rtr || f.id > 0x7FF) return -1;
     const int tag = b.cob[f.id];
@@ -656,7 +678,8 @@ class CanopenMaster final : public ModuleBase {
   std::uint8_t master_id_ = 127;
   int rx_budget_ = 512;
   std::int64_t sync_wait_ns_ = 0;
-  int nmt_reset_ = 1;  // 0 none, 1 reset communication, 2 reset node
+  int nmt_reset_ = 1;
+  std::int64_t sync_every_ = 1;  // SYNC every n-th scan  // 0 none, 1 reset communication, 2 reset node
   std::vector<int> ch_;
   std::vector<NodeRt> nodes_;
   std::vector<Rx> rx_;
@@ -733,6 +756,8 @@ IoModuleType canopen_master_type() {
       int_param("rx_budget", "at most this many frames handled per bus and scan (a flood cannot stretch the scan)").def("512").range(1, 100000),
       real_param("sync_wait", "s", "lockstep over a real bus, for runs on the virtual clock (tests): read() waits up to this long for "
                                    "the TPDOs answering the last SYNC. 0 (default): never wait, as a real-time scan must not").def("0 s").at_least(0),
+      real_param("sync_period", "s", "SYNC period: a whole multiple of the base period, for devices that serve a slower task "
+                                     "(PDOs and the emulated plant's step go with it). 0 (default): every scan").def("0 s").at_least(0),
       enum_param("nmt_reset", {"communication", "node", "none"},
                  "NMT command sent to each node at activation before it is configured, its boot-up awaited (CiA 302-2): "
                  "reset communication (default), reset node, or none for a node that must keep running").def("communication"),
