@@ -20,6 +20,17 @@ target_link_libraries(plcrt_test_alloc PRIVATE plcrt_options)
 # The replaced operators pair malloc with free themselves; GCC cannot always see that and warns.
 target_compile_options(plcrt_test_alloc PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-mismatched-new-delete>)
 set(PLCRT_ALLOC_TESTS adaptive can contract fuzzy io nn)
+# The tests the AddressSanitizer + UndefinedBehaviorSanitizer stage of tools/test.sh builds and
+# runs (label `sanitize`, target plcrt_sanitize_tests): those that feed the code input it did
+# not write itself (diagrams, station, EDS, CSV, weight and retain files, frames, command
+# lines), own memory across threads, restarts and swaps, or drive the blocks through the
+# executor. Left out: numeric tests of fixed matrices and trajectories written in the tests
+# (lqr, kinematics, trajectory, physics, plants, valve, control, adaptive); every block and
+# module type they test is still built and scanned under the sanitizers by the contract tests,
+# and leaving them out saves about a third of the stage's build.
+set(PLCRT_SANITIZE_TESTS blocks_basic can cli contract diagrams fuzzy golden hostile integrator io nn preflight runtime service)
+add_custom_target(plcrt_sanitize_tests)
+add_dependencies(plcrt_sanitize_tests plcrt)
 
 file(GLOB children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(child ${children})
@@ -34,7 +45,7 @@ foreach(child ${children})
         # tools/test.sh builds this one target (and the runtime) in about a minute.
         target_link_libraries(${t} PRIVATE plcrt_runtime GTest::gtest_main plcrt_options)
         gtest_discover_tests(${t} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 600 LABELS "unit;threads")
+                             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 600 LABELS threads_unit)
         continue()
       endif()
       target_link_libraries(${t} PRIVATE plcrt_test_support GTest::gtest_main plcrt_options)
@@ -47,8 +58,16 @@ foreach(child ${children})
         target_compile_options(${t} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
       endif()
       add_dependencies(${t} plcrt)
+      # One label a test: gtest_discover_tests (CMake 3.25) loses the escaping of a list of
+      # labels, and its second element becomes a property name. `ctest -L` takes a regular
+      # expression, so -L unit still selects every unit test, -L sanitize these.
+      set(label unit)
+      if(child IN_LIST PLCRT_SANITIZE_TESTS)
+        set(label sanitize_unit)
+        add_dependencies(plcrt_sanitize_tests ${t})
+      endif()
       gtest_discover_tests(${t} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 600 LABELS unit)
+                           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 600 LABELS ${label})
     endif()
   endif()
 endforeach()
