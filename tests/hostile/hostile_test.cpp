@@ -239,9 +239,9 @@ TEST(Lqr, SmallRInSiUnitsIsSolved) {
   const double K = j["K"][0][0].get<double>();
   const double expect = -1.0 + std::sqrt(1.0 + 1e14);
   // The closed loop is 10^7 times faster than the open loop: the Schur-method solve (SB02OD,
-  // balanced) loses digits on it; measured 4e-4 relative here. R is accepted and K has the right
-  // size; a Newton refinement would recover the rest.
-  EXPECT_NEAR(K / expect, 1.0, 1e-3) << K;
+  // balanced) alone loses digits on it (4e-4 relative, measured); the Newton refinement after
+  // it brings K to rounding.
+  EXPECT_NEAR(K / expect, 1.0, 1e-9) << K;
 }
 
 TEST(Lqr, IllConditionedRIsRefusedSayingWhy) {

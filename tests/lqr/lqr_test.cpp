@@ -159,6 +159,33 @@ TEST(Riccati, DoubleIntegratorClosedForm) {
   EXPECT_NEAR(std::abs(s.closed_loop(0).imag()), 0.5, 1e-12);
 }
 
+// The same plant with a tiny R, in closed form: p12 = sqrt(r), p22 = sqrt(r (1 + 2 p12)),
+// p11 = p12 p22 / r, K = [p12, p22] / r. At r = 1e-14 the Schur solution alone is 4e-4 off
+// (B R^-1 B' is 1e14); the Newton refinement (Kleinman) must bring K and P to rounding, and
+// leave a well-conditioned problem (r = 1) as exact as before.
+TEST(Riccati, TinyRIsSolvedToRoundingByTheNewtonRefinement) {
+  for (double r : {1e-14, 1e-10, 1e-4, 1.0, 1e6}) {
+    math::LqrProblem p{Eigen::Matrix2d{{0, 1}, {0, 0}}, Eigen::Vector2d{0, 1}, Eigen::Matrix2d::Identity(),
+                       Eigen::Matrix<double, 1, 1>{r}, {}};
+    math::RiccatiSolution s;
+    std::vector<math::RiccatiIssue> issues;
+    ASSERT_TRUE(math::solve_lqr(p, math::RiccatiDomain::Continuous, s, issues)) << r;
+    const double p12 = std::sqrt(r), p22 = std::sqrt(r * (1 + 2 * p12)), p11 = p12 * p22 / r;
+    EXPECT_NEAR(s.K(0, 0) / (p12 / r), 1.0, 1e-9) << "r = " << r;
+    EXPECT_NEAR(s.K(0, 1) / (p22 / r), 1.0, 1e-9) << "r = " << r;
+    EXPECT_NEAR(s.P(0, 0) / p11, 1.0, 1e-9) << "r = " << r;
+    EXPECT_NEAR(s.P(0, 1) / p12, 1.0, 1e-9) << "r = " << r;
+    EXPECT_NEAR(s.P(1, 1) / p22, 1.0, 1e-9) << "r = " << r;
+    EXPECT_LT(residual(p, false, s.P), 1e-9) << "r = " << r;
+    // The DARE of the same plant sampled at 1 ms (Hewer's iteration): no closed form, the
+    // test's own residual instead.
+    math::LqrProblem pd = p;
+    math::discretize_zoh(p.A, p.B, 1e-3, pd.A, pd.B);
+    ASSERT_TRUE(math::solve_lqr(pd, math::RiccatiDomain::Discrete, s, issues)) << r;
+    EXPECT_LT(residual(pd, true, s.P), 1e-9) << "discrete, r = " << r;
+  }
+}
+
 TEST(Riccati, CrossTermEqualsCompletedSquare) {
   // With N, the gain equals K0 + R^-1 N' where K0 solves the problem without N for
   // Abar = A - B R^-1 N', Qbar = Q - N R^-1 N' (a property independent of the solver's pencil).

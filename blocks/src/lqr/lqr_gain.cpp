@@ -131,7 +131,9 @@ void register_lqr_gain(Registry& r) {
                 "A'P + PA - (PB + N) R^-1 (B'P + N') + Q = 0 (domain: continuous; K = R^-1 (B'P + N')) or the "
                 "discrete one A'PA - P - (A'PB + N)(R + B'PB)^-1 (B'PA + N') + Q = 0 (domain: discrete, A and B "
                 "already discrete; domain: zoh, A and B continuous and discretised by zero-order hold over dt, or over "
-                "the task period when dt = 0; K = (R + B'PB)^-1 (B'PA + N')). Refuses at compile time, with the reason, "
+                "the task period when dt = 0; K = (R + B'PB)^-1 (B'PA + N')), then refines P by Newton steps (Kleinman, "
+                "Hewer: one Lyapunov solve each, SLICOT SB03MD) while the residual falls, so a tiny R in SI units is "
+                "solved to rounding. Refuses at compile time, with the reason, "
                 "a problem with no stabilizing solution: (A, B) not stabilizable or (Q - N R^-1 N', A - B R^-1 N') not "
                 "detectable (PBH rank tests), Q not symmetric positive semidefinite, R not positive definite, sizes "
                 "that do not match. In the scan: u = -K (x - x_ref) (x_ref only with reference: true). Q, R and N are "
@@ -140,7 +142,8 @@ void register_lqr_gain(Registry& r) {
                 "eigenvalues (pairs [re, im]) and the relative Riccati residual. A NaN/Inf on an input gives u = 0 "
                 "and the NonFiniteInput fault.",
          .reference = "seed 002 §2.2 eqs (2.2.1)-(2.2.3) (A'P in place of the extracted 'AP'); Anderson & Moore, "
-                      "Optimal Control: Linear Quadratic Methods, ch. 3; SLICOT SB02OD",
+                      "Optimal Control: Linear Quadratic Methods, ch. 3; SLICOT SB02OD, SB03MD; Kleinman, IEEE TAC 13 (1968); "
+                      "Hewer, IEEE TAC 16 (1971)",
          .params = {matrix_param("a", "1", "system matrix A (n x n)"),
                     matrix_param("b", "1", "input matrix B (n x m)"),
                     matrix_param("q", "1", "state weight Q (n x n, symmetric positive semidefinite)").tune(),

@@ -19,6 +19,11 @@ extern "C" void sb02od_(const char* dico, const char* jobb, const char* fact, co
                         const int* ldt, double* u, const int* ldu, const double* tol, int* iwork, double* dwork,
                         const int* ldwork, int* bwork, int* info, std::size_t, std::size_t, std::size_t,
                         std::size_t, std::size_t, std::size_t);
+// SB03MD: op(A)' X + X op(A) = scale C (DICO 'C') or op(A)' X op(A) - X = scale C ('D').
+extern "C" void sb03md_(const char* dico, const char* job, const char* fact, const char* trana, const int* n, double* a,
+                        const int* lda, double* u, const int* ldu, double* c, const int* ldc, double* scale, double* sep,
+                        double* ferr, double* wr, double* wi, int* iwork, double* dwork, const int* ldwork, int* info,
+                        std::size_t, std::size_t, std::size_t, std::size_t);
 
 namespace plcrt::math {
 namespace {
@@ -254,6 +259,53 @@ LqrProblem scaled(const LqrProblem& p, const Eigen::VectorXd& d) {
   return z;
 }
 
+// One Lyapunov solve by SLICOT SB03MD (Bartels-Stewart): Ac' X + X Ac = -C (continuous) or
+// Ac' X Ac - X = -C (discrete). False when it fails or scales the solution (near-singular).
+bool lyapunov(const Eigen::MatrixXd& Ac, const Eigen::MatrixXd& C, RiccatiDomain d, Eigen::MatrixXd& X) {
+  const int n = static_cast<int>(Ac.rows());
+  Eigen::MatrixXd a = Ac, u(n, n);
+  X = -C;
+  Eigen::VectorXd wr(n), wi(n);
+  std::vector<int> iwork(static_cast<std::size_t>(n * n));
+  const int ldwork = std::max(1, 2 * n * n + 3 * n) * 2;
+  std::vector<double> dwork(static_cast<std::size_t>(ldwork));
+  double scale = 1, sep = 0, ferr = 0;
+  int info = 0;
+  const char dico = d == RiccatiDomain::Continuous ? 'C' : 'D';
+  sb03md_(&dico, "X", "N", "N", &n, a.data(), &n, u.data(), &n, X.data(), &n, &scale, &sep, &ferr, wr.data(), wi.data(),
+          iwork.data(), dwork.data(), &ldwork, &info, 1, 1, 1, 1);
+  if (info != 0 || scale != 1.0 || !X.allFinite()) return false;
+  X = 0.5 * (X + X.transpose());
+  return true;
+}
+
+// Newton refinement of a Riccati solution (Kleinman 1968 for the CARE, Hewer 1971 for the
+// DARE): from a stabilizing P, K = R^-1 B'P (continuous) or (R + B'PB)^-1 B'PA (discrete),
+// Ac = A - BK, and the next P solves the Lyapunov equation of the closed loop with the weight
+// Q + K'RK. Each step converges quadratically from the Schur solution; steps are kept only
+// while the residual falls. Why: SB02OD's Schur method loses digits when R is tiny beside
+// B'PB or Q (R = 1e-14 on a double integrator: a relative residual of 3e-4, K 4e-4 off the
+// analytic 1e7); two Newton steps bring it to rounding. Here A and Q are the problem without
+// a cross term (Abar, Qbar).
+Eigen::MatrixXd refine(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                       RiccatiDomain d, Eigen::MatrixXd P) {
+  const LqrProblem prob{A, B, Q, R, {}};
+  double res = riccati_residual(prob, d, P);
+  for (int step = 0; step < 8 && res > 1e-15; ++step) {
+    Eigen::MatrixXd K;
+    if (d == RiccatiDomain::Continuous) K = R.llt().solve(B.transpose() * P);
+    else K = (R + B.transpose() * P * B).ldlt().solve(B.transpose() * P * A);
+    const Eigen::MatrixXd Ac = A - B * K;
+    Eigen::MatrixXd next;
+    if (!lyapunov(Ac, Q + K.transpose() * R * K, d, next)) break;
+    const double r = riccati_residual(prob, d, next);
+    if (!(r < res)) break;
+    P = std::move(next);
+    res = r;
+  }
+  return P;
+}
+
 // SB02OD on the problem as given (no scaling); solve_lqr below wraps it in the balancing.
 bool solve_lqr_unbalanced(const LqrProblem& p, RiccatiDomain d, RiccatiSolution& out, std::vector<RiccatiIssue>& issues) {
   issues = check_lqr_shape(p);
@@ -302,7 +354,7 @@ bool solve_lqr_unbalanced(const LqrProblem& p, RiccatiDomain d, RiccatiSolution&
     return false;
   }
   RiccatiSolution sol;
-  sol.P = 0.5 * (X + X.transpose());
+  sol.P = refine(Abar, p.B, 0.5 * (Qbar + Qbar.transpose()), p.R, d, 0.5 * (X + X.transpose()));
   sol.rcond = rcond;
   if (d == RiccatiDomain::Continuous) {
     sol.K = p.R.llt().solve(p.B.transpose() * sol.P + Nm.transpose());

@@ -10,7 +10,9 @@
 //   A'PA - P - (A'PB + N)(R + B'PB)^-1 (B'PA + N') + Q = 0,   K = (R + B'PB)^-1 (B'PA + N').
 //
 // The solver is SLICOT SB02OD (generalized Schur method on the extended pencil, which handles
-// the cross term without forming R^-1 explicitly). Before solving, the inputs are checked and a
+// the cross term without forming R^-1 explicitly), followed by Newton refinement (Kleinman's
+// iteration for the CARE, Hewer's for the DARE; Lyapunov solves by SLICOT SB03MD) while the
+// residual falls: the Schur solution loses digits when R is tiny beside B'PB. Before solving, the inputs are checked and a
 // problem that has no stabilizing solution is refused with the reason: (A, B) not stabilizable
 // or (Q - N R^-1 N', A - B R^-1 N') not detectable, both by the PBH rank test.
 #include <string>
