@@ -21,6 +21,7 @@ int Diagram::find_block(const std::string& name) const {
 
 bool Diagram::resolve_signal(const std::string& ref_in, int& signal, int& element, std::string& error) const {
   std::string ref = ref_in;
+  std::string idx;  // the index as written, for the message
   element = -1;
   auto lb = ref.find('[');
   if (lb != std::string::npos) {
@@ -28,14 +29,16 @@ bool Diagram::resolve_signal(const std::string& ref_in, int& signal, int& elemen
       error = "malformed signal '" + ref_in + "'; expected block.port[index]";
       return false;
     }
-    std::string idx = ref.substr(lb + 1, ref.size() - lb - 2);
-    char* end = nullptr;
-    long v = std::strtol(idx.c_str(), &end, 10);
-    if (idx.empty() || *end != '\0' || v < 0) {
+    idx = ref.substr(lb + 1, ref.size() - lb - 2);
+    // Digits only (no sign, no blanks, no 0x): then any length is an index, and one that does
+    // not fit an int is out of range of every signal, not wrapped to a small number.
+    if (idx.empty() || idx.find_first_not_of("0123456789") != std::string::npos) {
       error = "malformed index in '" + ref_in + "'; expected a non-negative integer";
       return false;
     }
-    element = static_cast<int>(v);
+    errno = 0;
+    const long long v = std::strtoll(idx.c_str(), nullptr, 10);
+    element = errno == ERANGE || v > std::numeric_limits<int>::max() ? std::numeric_limits<int>::max() : static_cast<int>(v);
     ref = ref.substr(0, lb);
   }
   // Block names may contain '/' (sub-diagram instances) but not '.'; the port follows the last '.'.
@@ -75,7 +78,7 @@ bool Diagram::resolve_signal(const std::string& ref_in, int& signal, int& elemen
   signal = cb.output_signal[static_cast<std::size_t>(p)];
   const auto& si = signals_[static_cast<std::size_t>(signal)];
   if (element >= si.size) {
-    error = "index " + std::to_string(element) + " out of range in '" + ref_in + "'; '" + si.name + "' has " +
+    error = "index " + (idx.size() > 24 ? idx.substr(0, 20) + "..." : idx) + " out of range in '" + ref_in + "'; '" + si.name + "' has " +
             std::to_string(si.size) + " element" + (si.size == 1 ? "" : "s");
     return false;
   }

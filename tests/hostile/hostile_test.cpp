@@ -143,6 +143,30 @@ TEST(Overflow, TaskPeriodThatIsAHugeMultipleIsRefused) {
   EXPECT_NE(r.err.find("at most 2147483647"), std::string::npos) << r.err;
 }
 
+// An element index that does not fit an int was cast and wrapped (99999999999 read as
+// 1215752191, 4294967299 as 3, which is in range of a 4-element signal); one past LONG_MAX
+// became "no index" and a size mismatch. Each is out of range, said with the index as written.
+TEST(Overflow, HugeElementIndicesAreOutOfRangeNotWrapped) {
+  const std::string blocks = "name: idx\nperiod: 1 ms\nduration: 10 ms\nblocks:\n"
+                             "  a: {type: math.constant, value: [1, 2, 3, 4]}\n  g: {type: math.gain, k: 2, in: \"a.y[IDX]\"}\n";
+  for (const std::string idx : {"99999999999", "4294967299", "18446744073709551617", "99999999999999999999999999999999"}) {
+    std::string y = blocks;
+    y.replace(y.find("IDX"), 3, idx);
+    auto r = cli({"check", write("idx.yaml", y)});
+    EXPECT_EQ(r.code, 2) << idx;
+    const std::string shown = idx.size() > 24 ? idx.substr(0, 20) + "..." : idx;
+    EXPECT_NE(r.err.find("index " + shown + " out of range"), std::string::npos) << idx << ": " << r.err;
+    EXPECT_NE(r.err.find("'a.y' has 4 elements"), std::string::npos) << idx << ": " << r.err;
+  }
+  for (const std::string idx : {"-1", "0x1", "1e3", "+2"}) {
+    std::string y = blocks;
+    y.replace(y.find("IDX"), 3, idx);
+    auto r = cli({"check", write("idx.yaml", y)});
+    EXPECT_EQ(r.code, 2) << idx;
+    EXPECT_NE(r.err.find("malformed index"), std::string::npos) << idx << ": " << r.err;
+  }
+}
+
 TEST(Overflow, HugeDeadTimeIsRefusedInCheckAndSim) {
   const std::string f = write("dead.yaml", "plcrt: 1\nperiod: 1 ms\nblocks:\n  s: {type: signal.step, time: 0, final: 1}\n"
                                            "  p: {type: plant.fopdt, tau: 1 s, delay: 1e12 s, in: s.y}\n");
@@ -503,6 +527,32 @@ TEST(Wording, IntegerTooLargeReadsAsASizeNotAType) {
   auto r = cli({"check", write("bigint.yaml", "plcrt: 1\nblocks:\n  m: {type: filter.butterworth, width: 99999999999999999999999}\n")});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("is too large"), std::string::npos) << r.err;
+}
+
+// A count in a .fis above the cap is said to be one (it is an integer), the count that cannot
+// be read is not compared with the sections found (no second error), and `plcrt check` reads a
+// .fis as a rule base, not as YAML.
+TEST(Wording, FisCountsAboveTheCapSaySoOnceAndCheckReadsAFis) {
+  std::ifstream in(std::string(PLCRT_SOURCE_DIR) + "/diagrams/examples/fuzzy/seed002_position.fis");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string good = ss.str();
+  auto ok = cli({"check", write("good.fis", good)});
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  EXPECT_NE(ok.out.find("ok (Mamdani rule base"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("49 rules"), std::string::npos) << ok.out;
+  for (const std::string key : {"NumInputs", "NumRules", "NumMFs"}) {
+    std::string bad = good;
+    const auto at = bad.find(key + "=");
+    ASSERT_NE(at, std::string::npos) << key;
+    bad.replace(at, bad.find('\n', at) - at, key + "=1000000000");
+    auto r = cli({"check", write("bad.fis", bad)});
+    EXPECT_EQ(r.code, 2) << key;
+    EXPECT_NE(r.err.find(key + " = '1000000000': above the limit of 1000000"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("expected a non-negative integer"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find(" but "), std::string::npos) << "a cascade: " << r.err;
+    EXPECT_NE(r.err.find("bad.fis: 1 error"), std::string::npos) << r.err;
+  }
 }
 
 TEST(Wording, DiagnosticWithoutAFileHasNoUnknownPrefix) {

@@ -18,6 +18,7 @@
 #include "common.hpp"
 #include "output.hpp"
 #include "plcrt/diagrams/station.hpp"
+#include "plcrt/blocks/fuzzy/fis_io.hpp"
 #include "plcrt/io/can/eds.hpp"
 #include "plcrt/diagrams/testcase.hpp"
 #include "plcrt/diagrams/yaml_reader.hpp"
@@ -480,26 +481,41 @@ void print_check_notes(Env& env, const Diagram& d) {
 void add_core_commands(CLI::App& app, Env& env) {
   // check
   {
-    auto* c = app.add_subcommand("check", "Check diagrams (parse and compile), station files (*.station.yaml), CANopen device descriptions (*.eds, *.dcf) and test files (*.test.yaml: every case compiled, every signal resolved); report every problem (exit 0 valid, 2 otherwise)");
+    auto* c = app.add_subcommand("check", "Check diagrams (parse and compile), station files (*.station.yaml), CANopen device descriptions (*.eds, *.dcf), fuzzy rule bases (*.fis, *.fll) and test files (*.test.yaml: every case compiled, every signal resolved); report every problem (exit 0 valid, 2 otherwise)");
     auto files = std::make_shared<std::vector<std::string>>();
     c->add_option("files", *files, "diagram or test files")->required();
     c->callback([&env, files] {
       int worst = 0;
       for (const auto& f : *files) {
         const auto ext = std::filesystem::path(f).extension().string();
+        // Prints the diagnostics; true (and the count) when the file was refused.
+        auto refused = [&](bool ok, const Diagnostics& dg) {
+          print_diagnostics(env, dg);
+          if (ok && !dg.has_errors()) return false;
+          env.err << f << ": " << dg.error_count() << " error" << (dg.error_count() == 1 ? "" : "s") << "\n";
+          worst = 2;
+          return true;
+        };
         if (ext == ".eds" || ext == ".EDS" || ext == ".dcf" || ext == ".DCF") {
           // A CANopen device description (CiA 306).
           Diagnostics ed;
           can::Eds eds;
           const bool ok = can::load_eds(f, eds, ed);
-          print_diagnostics(env, ed);
-          if (!ok || ed.has_errors()) {
-            env.err << f << ": " << ed.error_count() << " error" << (ed.error_count() == 1 ? "" : "s") << "\n";
-            worst = 2;
-            continue;
-          }
+          if (refused(ok, ed)) continue;
           env.out << f << ": ok (" << (eds.dcf ? "DCF" : "EDS") << ", '" << eds.device.product_name << "', " << eds.objects.size() << " variables, "
                   << eds.device.nr_rx_pdo << " RPDOs, " << eds.device.nr_tx_pdo << " TPDOs)\n";
+          continue;
+        }
+        if (ext == ".fis" || ext == ".fll") {
+          // A rule base (MATLAB .fis, fuzzylite .fll) as fuzzy.mamdani / fuzzy.sugeno read it;
+          // not YAML, so it must not reach the diagram loader.
+          Diagnostics fd;
+          fuzzy::FisSpec spec;
+          const bool ok = fuzzy::read_rule_base_file(f, spec, fd);
+          if (refused(ok, fd)) continue;
+          env.out << f << ": ok (" << (spec.type == fuzzy::FisType::Mamdani ? "Mamdani" : "Sugeno") << " rule base '" << spec.name << "', "
+                  << spec.inputs.size() << " input" << (spec.inputs.size() == 1 ? "" : "s") << ", " << spec.outputs.size() << " output"
+                  << (spec.outputs.size() == 1 ? "" : "s") << ", " << spec.rules.size() << " rule" << (spec.rules.size() == 1 ? "" : "s") << ")\n";
           continue;
         }
         if (is_station_file(f)) {
@@ -512,12 +528,7 @@ void add_core_commands(CLI::App& app, Env& env) {
           if (load_station(f, st, sd) && load_diagram(st.diagram, env.registry, doc, sd) && apply_station_io(st, doc.spec, sd) &&
               apply_overrides(doc.spec, st.sets, sd))
             d = build_diagram(doc, env.registry, &standard_io(), sd);
-          print_diagnostics(env, sd);
-          if (!d || sd.has_errors()) {
-            env.err << f << ": " << sd.error_count() << " error" << (sd.error_count() == 1 ? "" : "s") << "\n";
-            worst = 2;
-            continue;
-          }
+          if (refused(d != nullptr, sd)) continue;
           env.out << f << ": ok (station '" << st.name << "', " << st.diagram << ": " << summary_counts(*d) << ")\n";
           print_check_notes(env, *d);
           continue;

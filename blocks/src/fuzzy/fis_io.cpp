@@ -46,6 +46,18 @@ bool parse_int(const std::string& s, int& v) {
   return true;
 }
 
+// A declared count (NumInputs, NumOutputs, NumRules, NumMFs): 0 on success, else what is wrong
+// with it. A count above the cap is said to be so, not called a non-integer: 1000000000 is an
+// integer, only one no rule base plcrt reads can have.
+constexpr int kMaxCount = 1000000;
+std::string count_error(const std::string& s, int& v) {
+  double d = 0;
+  if (!parse_number(s, d) || d != std::floor(d) || d < 0) return "expected a non-negative integer";
+  if (d > kMaxCount) return "above the limit of " + std::to_string(kMaxCount) + " a count may have";
+  v = static_cast<int>(d);
+  return {};
+}
+
 std::vector<std::string> split_ws(const std::string& s) {
   std::istringstream is(s);
   std::vector<std::string> v;
@@ -341,8 +353,8 @@ bool read_fis_text(const std::string& text_in, const std::string& file_name, Fis
       else if (key == "Type") type_text = unquote(val), type_mark = m;
       else if (key == "Version") {
       } else if (key == "NumInputs" || key == "NumOutputs" || key == "NumRules") {
-        int n = 0;
-        if (!parse_int(val, n) || n < 0) d.error(m, key + " = '" + val + "'; expected a non-negative integer");
+        int n = -1;  // a count that cannot be read is not compared with what the file holds
+        if (const std::string why = count_error(val, n); !why.empty()) d.error(m, key + " = '" + val + "': " + why);
         (key == "NumInputs" ? declared_in : key == "NumOutputs" ? declared_out : declared_rules) = n;
       } else if (key == "AndMethod") methods[0].emplace_back(unquote(val), m);
       else if (key == "OrMethod") methods[1].emplace_back(unquote(val), m);
@@ -365,7 +377,8 @@ bool read_fis_text(const std::string& text_in, const std::string& file_name, Fis
           else var->lo = r[0], var->hi = r[1];
         }
       } else if (key == "NumMFs") {
-        if (!parse_int(val, nmf) || nmf < 0) d.error(m, "NumMFs = '" + val + "'; expected a non-negative integer");
+        nmf = -1;
+        if (const std::string why = count_error(val, nmf); !why.empty()) d.error(m, "NumMFs = '" + val + "': " + why);
       } else if (key.rfind("MF", 0) == 0) {
         int k = 0;
         if (!parse_int(key.substr(2), k) || k != static_cast<int>(var->terms.size()) + 1) {
