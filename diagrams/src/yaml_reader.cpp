@@ -260,6 +260,16 @@ struct Converter {
     return true;
   }
 
+  static bool has_document_marker(const std::string& text) {
+    for (std::size_t at = 0; at < text.size();) {
+      if (text.compare(at, 3, "---") == 0 || text.compare(at, 3, "...") == 0) return true;
+      const std::size_t nl = text.find('\n', at);
+      if (nl == std::string::npos) break;
+      at = nl + 1;
+    }
+    return false;
+  }
+
   static bool parse(const std::string& text, Converter& c, Node& out, int depth = 0) {
     std::size_t bad = first_non_text(text);
     if (bad != std::string::npos) {
@@ -273,6 +283,11 @@ struct Converter {
       return false;
     }
     try {
+      // A second document can only start at a document marker, a line that begins with '---'
+      // or '...' (YAML 1.2 c-forbidden: no scalar may contain one). Without such a line the
+      // text is one document and is parsed once; parsing it a second time to count documents
+      // was half of `plcrt check`'s time on a 10,000-block file.
+      if (!has_document_marker(text)) return c.convert(YAML::Load(text), out, depth);
       // At most two documents are parsed: YAML::LoadAll keeps going through every document of
       // a mutated file (measured: minutes on the fuzz corpus); two are enough to know that a
       // second one exists, which yaml-cpp's Load would drop without a word.

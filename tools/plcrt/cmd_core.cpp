@@ -555,12 +555,14 @@ void add_core_commands(CLI::App& app, Env& env) {
           env.out << f << ": ok (test file, " << tf.cases.size() << " cases of " << tf.diagram << ")\n";
           continue;
         }
+        // Read once: a file that defines one subsystem is checked as one, not as a diagram
+        // missing its period and full of unknown keys; any other goes on to be compiled from
+        // the same tree (a file that cannot be read is read again there, to report why).
+        Node root;
+        Diagnostics rd;
+        const bool read = read_yaml_file(f, root, rd);
         {
-          // A file that defines one subsystem is checked as one, not as a diagram missing its
-          // period and full of unknown keys.
-          Diagnostics rd;
-          Node root;
-          if (read_yaml_file(f, root, rd) && is_subsystem_file(root)) {
+          if (read && is_subsystem_file(root)) {
             SubsystemCheck sc;
             Diagnostics sd;
             const bool ok = check_subsystem_file(root, f, env.registry, &standard_io(), sc, sd);
@@ -582,7 +584,7 @@ void add_core_commands(CLI::App& app, Env& env) {
         }
         DiagramDoc doc;
         env.exit_code = 0;
-        auto d = load_and_compile(env, f, {}, doc);
+        auto d = load_and_compile(env, f, {}, doc, read ? &root : nullptr);
         if (!d) { worst = 2; continue; }
         // What `sim` binds later is checked now too: metrics (as sim binds them), plot panels,
         // and metric windows that end on a setpoint step.

@@ -20,8 +20,10 @@ const IoRegistry& standard_io();
 // What each module counted while running (IoModule::counters()), one line per entry.
 void print_module_counters(Env& env, const std::vector<IoModule*>& modules);
 
+// `root`: the diagram file already read (by a caller that looked at it first), so that it is
+// not read and parsed a second time; null: read `path`.
 std::unique_ptr<Diagram> load_and_compile(Env& env, const std::string& path, const std::vector<std::string>& sets,
-                                          DiagramDoc& doc);
+                                          DiagramDoc& doc, const Node* root = nullptr);
 void print_diagnostics(Env& env, const Diagnostics& diag);
 
 // An output file of a command. A regular file (or a new one) is written to a temporary file
