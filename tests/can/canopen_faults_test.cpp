@@ -172,6 +172,23 @@ TEST(CanopenFaults, ActivationResetsEachNodeAndAwaitsItsBootUp) {
   EXPECT_EQ(signal_value(r.ex(), "cyl", "health", 0), 0.0);
 }
 
+// Over a bus to a machine the module does not own (another process in real use), a reset of the
+// executor before the first scan (as `plcrt sim` does) keeps the first exchange's inputs as
+// scan 0's: scan 0 reads the machine, healthy; scan 1 reads the answer to scan 0's SYNC.
+TEST(CanopenFaults, AResetBeforeTheFirstScanKeepsTheFirstExchangesInputs) {
+  Machine mc("reset-first");
+  auto d = compile_yaml(diagram("mem:reset-first"));
+  ASSERT_TRUE(d);
+  plcrt::testing::Rig r(*d);
+  r.ex().reset();
+  for (int k = 0; k < 20; ++k) {
+    r.ex().scan();
+    mc.after_scan((r.ex().tick() - 1) * 1000000);
+    ASSERT_EQ(signal_value(r.ex(), "cyl", "health", 0), 0.0) << "scan " << k;
+    ASSERT_GT(signal_value(r.ex(), "cyl", "position", 0), 0.0) << "scan " << k;
+  }
+}
+
 TEST(CanopenFaults, MalformedUnknownAndFloodedFramesNeitherCrashNorFaultTheDiagram) {
   Machine mc("flood");
   auto d = compile_yaml(diagram("mem:flood", "    rx_budget: 256\n"));

@@ -498,9 +498,11 @@ class CanopenMaster final : public ModuleBase {
       n.last_hb_ns = -1;
       n.lost_reason = "";
     }
-    // The inputs received stay (their values hold), but none is fresh for the scans that
-    // start again at 0 until a TPDO arrives again (the re-primed first exchange's, with emulate).
-    for (auto& x : rx_) x.tick = -1;
+    // The inputs received stay: the latest of each counts as scan 0's (right after activation
+    // that is the first exchange's), so scan 0 reads the machine and scan 1 wants a new TPDO;
+    // a tick from before the reset would otherwise look fresh to the scans counted from 0 again.
+    for (auto& x : rx_)
+      if (x.tick > 0) x.tick = 0;
     restart_watch();
     // With `emulate` the machine is part of this module's state: it starts over with the
     // diagram (reruns are bit-identical), and the first exchange is made again, so the run
