@@ -217,13 +217,20 @@ io:
 realtime: {overrun: log, watchdog_periods: 500}
 trace: {file: station.csv, signals: [g.y, cmd.y], decimate: 10}
 )");
-  Proc p = run({"run", st.string(), "--duration", "300 ms"});
+  const auto stats = tmpdir() / "station.stats.json";
+  Proc p = run({"run", st.string(), "--duration", "300 ms", "--stats-json", stats.string()});
   ASSERT_EQ(p.code, 0) << p.stderr_text;
   const std::string csv = slurp(trace);
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,g.y,cmd.y");
-  const auto rows = std::count(csv.begin(), csv.end(), '\n') - 1;
-  EXPECT_GE(rows, 20);  // about 300 scans, every 10th
-  EXPECT_LE(rows, 31);
+  const auto rows = static_cast<std::uint64_t>(std::count(csv.begin(), csv.end(), '\n') - 1);
+  // Every 10th scan of a real-time run: judged against the scans that ran (a loaded CI
+  // machine skips deadlines: one run had 15 rows of 300 ms), not against the wall time.
+  const auto j = nlohmann::json::parse(slurp(stats));
+  const auto scans = j["scans"].get<std::uint64_t>(), deadlines = scans + j["skipped_deadlines"].get<std::uint64_t>();
+  EXPECT_GE(rows, 1u);
+  EXPECT_GE(rows * 20, scans) << rows << " rows of " << scans << " scans";  // decimated by about 10, not by 20 or more
+  EXPECT_LE(rows * 10, deadlines + 10) << rows << " rows of " << deadlines << " deadlines";  // not every scan
+  EXPECT_LE(rows, 31u);
   // The station's override of the gain is in force: cmd is 5, g.y = 3 * position.
   EXPECT_NE(csv.find(",5\n"), std::string::npos);
   // Errors in a station file: located, listed, nothing started.
