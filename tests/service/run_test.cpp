@@ -99,12 +99,14 @@ TEST(Run, SigtermStopsCleanlyWithASummary) {
 }
 
 TEST(Run, OverrunFaultPolicyStopsWithSafeOutputsExitOneAndNamesTheBlock) {
-  // About 3 ms of work in a 1 ms period from t = 50 ms on: every scan then overruns.
+  // About 3 ms of work in a 1 ms period from the first scan on: every scan overruns, and its
+  // scan outlasts the period. (It started at 50 ms once; on a loaded CI machine three late
+  // wake-ups in a row before then, 3-4.6 ms late, tripped the policy before 'heavy' ran.)
   const auto d = write("heavy.yaml", R"(
 period: 1 ms
 blocks:
   r: {type: signal.ramp, slope: 1}
-  heavy: {type: debug.load, work: 3000000, from: 50 ms, in: r.y}
+  heavy: {type: debug.load, work: 3000000, from: 0 ms, in: r.y}
 )");
   const auto stats = tmpdir() / "heavy.stats.json";
   Proc p = run({"run", d.string(), "--duration", "20 s", "--overrun", "fault", "--fault-after", "3", "--stats-json", stats.string()});
