@@ -115,10 +115,6 @@ add_test(NAME readme:tour COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_readme_
                                   ${PROJECT_SOURCE_DIR})
 set_tests_properties(readme:tour PROPERTIES LABELS diagram TIMEOUT 300)
 
-# The shipped NNPC weights are what tools/train_nnpc.sh makes (about 1.5 min on one core).
-add_test(NAME nnpc:weights_reproduce COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_nnpc_weights.sh
-                                             $<TARGET_FILE:plcrt> ${PROJECT_SOURCE_DIR})
-set_tests_properties(nnpc:weights_reproduce PROPERTIES LABELS diagram TIMEOUT 1200)
 
 # The exported CMake package works for another project (install into a temporary prefix).
 add_test(NAME install:find_package COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_install.sh ${PROJECT_BINARY_DIR})
@@ -130,10 +126,16 @@ add_test(NAME install:deb COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_deb.sh 
 set_tests_properties(install:deb PROPERTIES LABELS install TIMEOUT 900 SKIP_RETURN_CODE 77)
 
 if(PLCRT_SOAK)
-  # Long runs, only with -DPLCRT_SOAK=ON: 200,000 mutated diagrams.
+  # Long runs, only with -DPLCRT_SOAK=ON. 200,000 mutated diagrams:
   add_test(NAME soak:fuzz_diagrams COMMAND plcrt_test_diagrams --gtest_filter=Fuzz.*)
   set_tests_properties(soak:fuzz_diagrams PROPERTIES LABELS soak TIMEOUT 7200 ENVIRONMENT PLCRT_FUZZ_ITERATIONS=200000)
   # libFuzzer (clang) on the CAN frame, SDO and EDS decoders, 60 s each (tools/fuzz_can.sh).
   add_test(NAME soak:fuzz_can COMMAND bash ${PROJECT_SOURCE_DIR}/tools/fuzz_can.sh ${PROJECT_BINARY_DIR} 60)
   set_tests_properties(soak:fuzz_can PROPERTIES LABELS soak TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+  # The shipped NNPC weights are what tools/train_nnpc.sh makes: 50 emulator runs and three
+  # trainings, 3-5 min on one core, the longest test of the suite; the trainer itself stays in
+  # the default suite (NnTrainCli.*, LmTrain.*).
+  add_test(NAME soak:nnpc_weights_reproduce COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_nnpc_weights.sh
+                                                    $<TARGET_FILE:plcrt> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(soak:nnpc_weights_reproduce PROPERTIES LABELS soak TIMEOUT 1200)
 endif()

@@ -3,6 +3,9 @@
 file(GLOB PLCRT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plcrt/*.cpp)
 list(REMOVE_ITEM PLCRT_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/plcrt/main.cpp)
 add_library(plcrt_cli STATIC ${PLCRT_CLI_SOURCES})
+# A unity build in batches of six: every command file includes CLI11 2.1.2, header-only in
+# Debian and about 11 s of compile time per file at -O3 (measured), so the files share it.
+set_target_properties(plcrt_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
 target_include_directories(plcrt_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/plcrt)
 target_compile_definitions(plcrt_cli PRIVATE PLCRT_SOURCE_DIR_FOR_DOCS="${PROJECT_SOURCE_DIR}")
 target_link_libraries(plcrt_cli PUBLIC plcrt_runtime plcrt_blocks plcrt_diagrams plcrt_io

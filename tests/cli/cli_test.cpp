@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cli.hpp"
+#include "env.hpp"
 #include "common.hpp"
 #include "harness.hpp"
 

@@ -11,7 +11,7 @@
 #include <regex>
 #include <sstream>
 
-#include "cli.hpp"
+#include "env.hpp"
 #include "plcrt/blocks/fuzzy/fis_io.hpp"
 #include "plcrt/blocks/fuzzy/pid_gains.hpp"
 

@@ -10,7 +10,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "cli.hpp"
+#include "env.hpp"
 
 namespace fs = std::filesystem;
 

@@ -17,7 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli.hpp"
+#include "env.hpp"
 #include "plcrt/diagrams/loader.hpp"
 #include "plcrt/diagrams/yaml_reader.hpp"
 #include "plcrt/runtime/diagnostics.hpp"

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cli.hpp"
+#include "env.hpp"
 #include "plcrt/runtime/units.hpp"
 
 namespace fs = std::filesystem;

@@ -14,7 +14,7 @@
 #include <random>
 #include <sstream>
 
-#include "cli.hpp"
+#include "env.hpp"
 #include "harness.hpp"
 #include "plcrt/blocks/math/delta_kinematics.hpp"
 

@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli.hpp"
+#include "env.hpp"
 #include "harness.hpp"
 #include "plcrt/blocks/math/riccati.hpp"
 
@@ -125,12 +125,12 @@ TEST_P(ScipyReference, MatchesKAndPWithSmallResidualAndStableLoop) {
   EXPECT_NEAR(s.residual, residual(p, discrete, s.P), 1e-12);
   // P symmetric positive semidefinite.
   EXPECT_LT((s.P - s.P.transpose()).norm(), 1e-14 * std::max(1.0, s.P.norm()));
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(s.P);
-  EXPECT_GE(es.eigenvalues().minCoeff(), -1e-10 * s.P.norm());
+  EXPECT_GE(math::symmetric_eigenvalues(s.P).minCoeff(), -1e-10 * s.P.norm());
   // Closed loop stable, computed here from A - BK.
-  Eigen::EigenSolver<Eigen::MatrixXd> cl(p.A - p.B * s.K);
-  for (Eigen::Index i = 0; i < cl.eigenvalues().size(); ++i) {
-    const auto z = cl.eigenvalues()(i);
+  // (Eigen's EigenSolver, behind math::eigenvalues so that only riccati.cpp instantiates it.)
+  const Eigen::VectorXcd cl = math::eigenvalues(p.A - p.B * s.K);
+  for (Eigen::Index i = 0; i < cl.size(); ++i) {
+    const auto z = cl(i);
     if (discrete)
       EXPECT_LT(std::abs(z), 1.0);
     else

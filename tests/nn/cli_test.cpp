@@ -10,7 +10,7 @@
 #include <regex>
 #include <sstream>
 
-#include "cli.hpp"
+#include "env.hpp"
 #include "harness.hpp"
 #include "plcrt/blocks/math/lm_train.hpp"
 #include "plcrt/diagrams/yaml_reader.hpp"

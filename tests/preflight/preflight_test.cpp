@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cli.hpp"
+#include "env.hpp"
 #include "plcrt/runtime/preflight.hpp"
 
 namespace fs = std::filesystem;

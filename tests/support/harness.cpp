@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "plcrt/blocks/standard.hpp"
-#include "cli.hpp"
+#include "env.hpp"
 #include "common.hpp"
 #include "plcrt/diagrams/yaml_reader.hpp"
 #include "plcrt/diagrams/loader.hpp"

@@ -1,26 +1,11 @@
 #pragma once
 // The plcrt command line. Each command family adds its subcommands to the CLI11 app; a
-// command's callback sets `Env::exit_code` (0 ok, 1 test failures, 2 bad input or usage).
-#include <iosfwd>
-#include <string>
-#include <vector>
-
+// command's callback sets `Env::exit_code` (env.hpp).
 #include <CLI/CLI.hpp>
 
-#include "plcrt/runtime/registry.hpp"
+#include "env.hpp"
 
 namespace plcrt::cli {
-
-struct Env {
-  Registry registry;
-  std::ostream& out;
-  std::ostream& err;
-  int exit_code = 0;
-  bool err_is_tty = false;
-};
-
-// Runs the command line in-process: args exclude the program name.
-int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
 // Command families (one source file each).
 void add_core_commands(CLI::App& app, Env& env);    // check, blocks, schema, graph, inspect, sim, test

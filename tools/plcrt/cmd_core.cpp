@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli.hpp"
 #include "common.hpp"
 #include "output.hpp"
 #include "plcrt/diagrams/station.hpp"
@@ -95,11 +96,6 @@ std::string unit_suffix(const std::string& u) { return u.empty() || u == "1" || 
 std::string summary_counts(const Diagram& d) {
   const std::size_t nb = d.blocks().size() - d.modules().size(), nm = d.modules().size();
   return std::to_string(nb) + " block" + (nb == 1 ? "" : "s") + ", " + std::to_string(nm) + " I/O module" + (nm == 1 ? "" : "s");
-}
-
-std::string tools_dir() {
-  if (const char* e = std::getenv("PLCRT_TOOLS_DIR")) return e;
-  return std::string(PLCRT_SOURCE_DIR_FOR_DOCS) + "/tools";
 }
 
 // The sidecar of a trace: "<trace>.meta.json".

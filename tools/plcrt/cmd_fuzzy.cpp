@@ -14,6 +14,8 @@
 
 #include <cstdio>
 #include "cli.hpp"
+#include "common.hpp"
+#include "output.hpp"
 #include "plcrt/blocks/fuzzy/fis.hpp"
 #include "plcrt/blocks/fuzzy/fis_io.hpp"
 #include "plcrt/blocks/fuzzy/pid_gains.hpp"
@@ -23,12 +25,6 @@ namespace plcrt::cli {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string fmt(double v) {
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
 
 constexpr const char* kPidGains = "fuzzy.pid_gains";
 
@@ -97,16 +93,6 @@ fuzzy::Engine make_engine(const fuzzy::FisSpec& spec, const std::string& file, c
   const bool matlab = ch.mode == "matlab" || (ch.mode == "auto" && fs::path(file).extension() == ".fis");
   const int res = ch.resolution != 0 ? ch.resolution : matlab ? fuzzy::Engine::kMatlabSamples : 1001;
   return fuzzy::Engine(spec, res, matlab ? fuzzy::Engine::Mode::Matlab : fuzzy::Engine::Mode::Exact);
-}
-
-fs::path tools_dir() {
-  if (const char* e = std::getenv("PLCRT_TOOLS_DIR")) return e;
-  // tools/plcrt/cmd_fuzzy.cpp -> tools/. __FILE__ is relative to the build directory when the
-  // build used relative paths; from the source tree (where ctest runs) fall back to ./tools.
-  const fs::path p = fs::path(__FILE__).parent_path().parent_path();
-  std::error_code ec;
-  if (!fs::exists(p / "plot_surface.py", ec) && fs::exists("tools/plot_surface.py", ec)) return "tools";
-  return p;
 }
 
 }  // namespace
@@ -215,7 +201,7 @@ void add_fuzzy_commands(CLI::App& app, Env& env) {
           if (x[k] < spec.inputs[k].lo || x[k] > spec.inputs[k].hi)
             if (outside[k]++ == 0) first_outside[k] = ln;
         engine.evaluate(x.data(), y.data(), work);
-        for (std::size_t o = 0; o < y.size(); ++o) out += (o ? "," : "") + fmt(y[o]);
+        for (std::size_t o = 0; o < y.size(); ++o) out += (o ? "," : "") + fmt_num(y[o]);
         out += "\n";
       }
       if (bad) {
@@ -225,7 +211,7 @@ void add_fuzzy_commands(CLI::App& app, Env& env) {
       for (std::size_t k = 0; k < n; ++k)
         if (outside[k])
           env.err << *input << ":" << first_outside[k] << ": warning: input '" << spec.inputs[k].name
-                  << "' outside its range [" << fmt(spec.inputs[k].lo) << ", " << fmt(spec.inputs[k].hi) << "] in "
+                  << "' outside its range [" << fmt_num(spec.inputs[k].lo) << ", " << fmt_num(spec.inputs[k].hi) << "] in "
                   << outside[k] << " row(s); evaluated as given (not clamped), as evalfis does\n";
       env.out << out;
       env.exit_code = 0;
@@ -281,7 +267,7 @@ void add_fuzzy_commands(CLI::App& app, Env& env) {
       fuzzy::FisSpec dkp = fuzzy::pid_gain_fis();
       dkp.outputs.resize(1);
       for (auto& r : dkp.rules) r.cons.resize(1);
-      std::string seed002 = (tools_dir().parent_path() / "diagrams/examples/fuzzy/seed002_position.fis").string();
+      std::string seed002 = (fs::path(tools_dir()).parent_path() / "diagrams/examples/fuzzy/seed002_position.fis").string();
       std::error_code ec;
       if (!fs::exists(seed002, ec)) seed002 = "diagrams/examples/fuzzy/seed002_position.fis";  // from the source tree
       fuzzy::FisSpec pos;
@@ -379,7 +365,7 @@ void add_fuzzy_commands(CLI::App& app, Env& env) {
           x[0] = a.lo + (a.hi - a.lo) * i / (n - 1);
           x[1] = b.lo + (b.hi - b.lo) * j / (n - 1);
           engine.evaluate(x.data(), y.data(), work);
-          csv << fmt(x[0]) << "," << fmt(x[1]) << "," << fmt(y[static_cast<std::size_t>(*output - 1)]) << "\n";
+          csv << fmt_num(x[0]) << "," << fmt_num(x[1]) << "," << fmt_num(y[static_cast<std::size_t>(*output - 1)]) << "\n";
         }
       auto write = [&](const fs::path& p) {
         std::ofstream f(p, std::ios::binary);
@@ -397,7 +383,7 @@ void add_fuzzy_commands(CLI::App& app, Env& env) {
       }
       const char* py_env = std::getenv("PLCRT_PYTHON");
       const std::string py = py_env ? py_env : "/usr/bin/python3";
-      const fs::path script = tools_dir() / "plot_surface.py";
+      const fs::path script = fs::path(tools_dir()) / "plot_surface.py";
       if (std::system(("'" + py + "' -c 'import matplotlib' >/dev/null 2>&1").c_str()) != 0) {
         env.err << "error: PNG output needs " << py << " with matplotlib (Debian: python3-matplotlib), "
                    "which was not found; write a .csv instead\n";

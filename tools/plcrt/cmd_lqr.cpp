@@ -116,10 +116,10 @@ void run_lqr(const LqrArgs& args, Env& env) {
     // doubles (e^-745 underflows, e^709 overflows). A sample time past that for every mode (a
     // stable A with --dt 1e300) leaves A_d = 0 and the DARE "solves" it with K = 0; a fast mode
     // that decays within one sample is legitimate, so only the slowest mode is judged.
-    Eigen::EigenSolver<Eigen::MatrixXd> es(Ac, false);
+    const Eigen::VectorXcd ev = math::eigenvalues(Ac);
     double slowest = std::numeric_limits<double>::infinity(), fastest_growth = 0;
-    for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
-      const double re = es.eigenvalues()(i).real();
+    for (Eigen::Index i = 0; i < ev.size(); ++i) {
+      const double re = ev(i).real();
       slowest = std::min(slowest, std::abs(re));
       fastest_growth = std::max(fastest_growth, re);
     }

@@ -17,7 +17,8 @@
 namespace plcrt::cli {
 namespace {
 
-std::string fmt(double v) {
+// Six significant digits: the training report is for reading, not for reading back.
+std::string fmt6(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.6g", v);
   return b;
@@ -135,12 +136,12 @@ int run_train(const TrainArgs& a, Env& env) {
   std::string shape;
   for (int s : opt.sizes) shape += (shape.empty() ? "" : "-") + std::to_string(s);
   std::vector<std::string> header = {
-      "plcrt nn train " + a.data + " --layers " + a.layers + " --split " + fmt(a.split) + " --seed " +
+      "plcrt nn train " + a.data + " --layers " + a.layers + " --split " + fmt6(a.split) + " --seed " +
           std::to_string(a.seed),
       "Levenberg-Marquardt, " + std::to_string(r.epochs) + " epochs, weights of epoch " +
           std::to_string(r.best_epoch) + " (" + r.stop_reason + ")",
-      "RMSE train " + fmt(r.train_rmse) + " (" + std::to_string(r.train_index.size()) + " samples), test " +
-          fmt(r.test_rmse) + " (" + std::to_string(r.test_index.size()) + " samples)"};
+      "RMSE train " + fmt6(r.train_rmse) + " (" + std::to_string(r.train_index.size()) + " samples), test " +
+          fmt6(r.test_rmse) + " (" + std::to_string(r.test_index.size()) + " samples)"};
   if (!write_output(env, a.out, nn::mlp_to_yaml(r.net, header))) return 2;
   if (!a.predictions.empty()) {
     OutputFile out;
@@ -173,10 +174,10 @@ int run_train(const TrainArgs& a, Env& env) {
   env.out << "network " << shape << " (" << nn::activation_name(opt.hidden) << " hidden, "
           << nn::activation_name(opt.output) << " output), " << r.net.parameter_count() << " weights and biases\n"
           << "samples: " << r.train_index.size() << " train, " << r.test_index.size() << " test (split "
-          << fmt(a.split) << ", seed " << a.seed << ")\n"
+          << fmt6(a.split) << ", seed " << a.seed << ")\n"
           << "epochs: " << r.epochs << ", kept epoch " << r.best_epoch << ": " << r.stop_reason << "\n"
-          << "RMSE train: " << fmt(r.train_rmse) << " (initial " << fmt(r.initial_train_rmse) << ")\n"
-          << "RMSE test:  " << fmt(r.test_rmse) << " (initial " << fmt(r.initial_test_rmse) << ")\n"
+          << "RMSE train: " << fmt6(r.train_rmse) << " (initial " << fmt6(r.initial_train_rmse) << ")\n"
+          << "RMSE test:  " << fmt6(r.test_rmse) << " (initial " << fmt6(r.initial_test_rmse) << ")\n"
           << "wrote " << a.out << "\n";
   return 0;
 }

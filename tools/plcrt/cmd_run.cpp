@@ -27,6 +27,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "cli.hpp"
 #include "common.hpp"
 #include "output.hpp"
 #include "service_notify.hpp"

@@ -1,5 +1,6 @@
 #include "common.hpp"
 
+#include <cstdlib>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -259,6 +260,11 @@ std::unique_ptr<Diagram> load_and_compile(Env& env, const std::string& path, con
     return nullptr;
   }
   return d;
+}
+
+std::string tools_dir() {
+  if (const char* e = std::getenv("PLCRT_TOOLS_DIR")) return e;
+  return std::string(PLCRT_SOURCE_DIR_FOR_DOCS) + "/tools";
 }
 
 }  // namespace plcrt::cli

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "cli.hpp"
+#include "env.hpp"
 #include "plcrt/diagrams/loader.hpp"
 #include "plcrt/runtime/diagram.hpp"
 #include "plcrt/runtime/io_module.hpp"
@@ -75,6 +75,10 @@ bool parse_run_length(const std::string& flag, const std::string& text, double p
                       std::string& error);
 
 // Block reference from the registry: one type, or all; Markdown or plain text.
+// Where the helper scripts (plot_trace.py, plot_surface.py) are: $PLCRT_TOOLS_DIR, else the
+// source tree's tools/ folder.
+std::string tools_dir();
+
 std::string block_reference(const Registry& reg, const std::string& type, bool markdown);
 std::string module_reference(const IoRegistry& reg, const std::string& type, bool markdown);
 // JSON Schema (draft 2020-12) of the diagram format.

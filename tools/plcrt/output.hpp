@@ -5,7 +5,7 @@
 #include <utility>
 #include <vector>
 
-#include "cli.hpp"
+#include "env.hpp"
 #include "plcrt/diagrams/loader.hpp"
 #include "plcrt/runtime/diagram.hpp"
 

@@ -97,8 +97,8 @@ std::vector<RiccatiIssue> check_lqr_shape(const LqrProblem& p) {
     // largest (the units of R are the user's: 1e-14 in SI is as good as 1). Conditioning: K
     // solves with R (plus B'PB), and a condition number past 1/(1e4 eps) ~ 4.5e11 leaves fewer
     // than 4 correct digits in the gain, so R is refused as numerically singular then.
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(p.R);
-    const double lo = es.eigenvalues().minCoeff(), hi = es.eigenvalues().maxCoeff();
+    const Eigen::VectorXd ev = symmetric_eigenvalues(p.R);
+    const double lo = ev.minCoeff(), hi = ev.maxCoeff();
     const double max_cond = 1.0 / (1e4 * std::numeric_limits<double>::epsilon());
     if (!(lo > 0))
       out.push_back({"R", "R is not positive definite (smallest eigenvalue " + num(lo) +
@@ -116,8 +116,7 @@ std::vector<RiccatiIssue> check_lqr_shape(const LqrProblem& p) {
     // The cost is convex in (x, u) only if [[Q, N], [N', R]] >= 0, i.e. Q - N R^-1 N' >= 0.
     Eigen::MatrixXd Qbar = p.Q;
     if (has_n(p)) Qbar -= p.N * p.R.llt().solve(p.N.transpose());
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (Qbar + Qbar.transpose()));
-    const double lo = es.eigenvalues().minCoeff();
+    const double lo = symmetric_eigenvalues(0.5 * (Qbar + Qbar.transpose())).minCoeff();
     // Relative to the cost's own scale, as for R.
     double scale = p.Q.cwiseAbs().maxCoeff();
     if (has_n(p)) scale = std::max(scale, (p.Q - Qbar).cwiseAbs().maxCoeff());
@@ -129,11 +128,20 @@ std::vector<RiccatiIssue> check_lqr_shape(const LqrProblem& p) {
   return out;
 }
 
+Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& A) {
+  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+  return es.eigenvalues();
+}
+
+Eigen::VectorXd symmetric_eigenvalues(const Eigen::MatrixXd& A) {
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A, Eigen::EigenvaluesOnly);
+  return es.eigenvalues();
+}
+
 std::string check_stabilizable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, RiccatiDomain d) {
   const auto n = static_cast<int>(A.rows());
   const double scale = A.cwiseAbs().maxCoeff();
-  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
-  const Eigen::VectorXcd ev = sorted(es.eigenvalues());
+  const Eigen::VectorXcd ev = sorted(eigenvalues(A));
   for (Eigen::Index i = 0; i < ev.size(); ++i) {
     if (!unstable(ev(i), d, scale)) continue;
     Eigen::MatrixXcd M(n, n + B.cols());
@@ -151,8 +159,7 @@ std::string check_stabilizable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& 
 std::string check_detectable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Qbar, RiccatiDomain d) {
   const auto n = static_cast<int>(A.rows());
   const double scale = A.cwiseAbs().maxCoeff();
-  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
-  const Eigen::VectorXcd ev = sorted(es.eigenvalues());
+  const Eigen::VectorXcd ev = sorted(eigenvalues(A));
   for (Eigen::Index i = 0; i < ev.size(); ++i) {
     if (!unstable(ev(i), d, scale)) continue;
     Eigen::MatrixXcd M(2 * n, n);
@@ -362,8 +369,7 @@ bool solve_lqr_unbalanced(const LqrProblem& p, RiccatiDomain d, RiccatiSolution&
     const Eigen::MatrixXd s = p.R + p.B.transpose() * sol.P * p.B;
     sol.K = s.ldlt().solve(p.B.transpose() * sol.P * p.A + Nm.transpose());
   }
-  Eigen::EigenSolver<Eigen::MatrixXd> es(p.A - p.B * sol.K, false);
-  sol.closed_loop = sorted(es.eigenvalues());
+  sol.closed_loop = sorted(eigenvalues(p.A - p.B * sol.K));
   sol.residual = riccati_residual(p, d, sol.P);
   for (Eigen::Index i = 0; i < sol.closed_loop.size(); ++i) {
     const auto z = sol.closed_loop(i);

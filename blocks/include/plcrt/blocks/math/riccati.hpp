@@ -71,6 +71,12 @@ double riccati_residual(const LqrProblem& p, RiccatiDomain d, const Eigen::Matri
 void discretize_zoh(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double dt, Eigen::MatrixXd& Ad,
                     Eigen::MatrixXd& Bd);
 
+// Eigen's eigenvalue solvers behind plain functions: only riccati.cpp instantiates them, since
+// each instantiation of EigenSolver or SelfAdjointEigenSolver costs tens of seconds of compile
+// time at -O3 in every file that uses it (the CLI and the tests call these).
+Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& A);            // Eigen::EigenSolver, unsorted
+Eigen::VectorXd symmetric_eigenvalues(const Eigen::MatrixXd& A);  // SelfAdjointEigenSolver, ascending
+
 // "[[1, 2], [3, 4]]" with 17 significant digits (diagram syntax, for derived()).
 std::string matrix_text(const Eigen::MatrixXd& m);
 // "[[re, im], ...]"
