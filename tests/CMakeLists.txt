@@ -8,6 +8,15 @@ add_library(plcrt_test_support STATIC ${PLCRT_TEST_SUPPORT})
 target_include_directories(plcrt_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(plcrt_test_support PUBLIC plcrt_runtime plcrt_blocks plcrt_diagrams plcrt_io
                       plcrt_cli GTest::gtest PRIVATE plcrt_options)
+# The tests' own code (set-up, assertions, the independent oracles) is compiled at -O1 in a
+# Release build: the code under test keeps the libraries' -O3, and a test file compiles a third
+# faster (measured: hostile_test.cpp 17.6 -> 11.8 s). GCC takes the last -O, and IEEE arithmetic
+# without -ffast-math gives the same numbers at every level.
+# At -O1, -Wmaybe-uninitialized reports false positives inside Eigen, std::regex and
+# std::function (GCC documents it; seen also with -fsanitize=address), so the tests drop it; the
+# libraries keep it.
+set(PLCRT_TEST_OPT $<$<CONFIG:Release>:-O1> $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+target_compile_options(plcrt_test_support PRIVATE ${PLCRT_TEST_OPT})
 target_compile_definitions(plcrt_test_support PUBLIC
   PLCRT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PLCRT_BINARY_DIR="${PROJECT_BINARY_DIR}"
   PLCRT_EXE="$<TARGET_FILE:plcrt>")
@@ -40,6 +49,7 @@ foreach(child ${children})
     if(srcs)
       set(t plcrt_test_${child})
       add_executable(${t} ${srcs})
+      target_compile_options(${t} PRIVATE ${PLCRT_TEST_OPT})
       if(child STREQUAL "threads")
         # The threaded runtime pieces link plcrt_runtime alone, so the ThreadSanitizer stage of
         # tools/test.sh builds this one target (and the runtime) in about a minute.
@@ -51,11 +61,6 @@ foreach(child ${children})
       target_link_libraries(${t} PRIVATE plcrt_test_support GTest::gtest_main plcrt_options)
       if(child IN_LIST PLCRT_ALLOC_TESTS)
         target_link_libraries(${t} PRIVATE plcrt_test_alloc)
-      endif()
-      # GCC documents that -fsanitize=address can make -Wmaybe-uninitialized report false
-      # positives (seen in std::regex / std::function at -O1); the Release build keeps it.
-      if(PLCRT_SANITIZE)
-        target_compile_options(${t} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
       endif()
       add_dependencies(${t} plcrt)
       # One label a test: gtest_discover_tests (CMake 3.25) loses the escaping of a list of
