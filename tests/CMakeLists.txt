@@ -11,11 +11,12 @@ target_link_libraries(plcrt_test_support PUBLIC plcrt_runtime plcrt_blocks plcrt
 # The tests' own code (set-up, assertions, the independent oracles) is compiled at -O1 in a
 # Release build: the code under test keeps the libraries' -O3, and a test file compiles a third
 # faster (measured: hostile_test.cpp 17.6 -> 11.8 s). GCC takes the last -O, and IEEE arithmetic
-# without -ffast-math gives the same numbers at every level.
+# without -ffast-math gives the same numbers at every level. Under the sanitizers it is -O0
+# (instrumented code at -O0 compiles 40 % faster than at -O1, measured on the CLI).
 # At -O1, -Wmaybe-uninitialized reports false positives inside Eigen, std::regex and
 # std::function (GCC documents it; seen also with -fsanitize=address), so the tests drop it; the
 # libraries keep it.
-set(PLCRT_TEST_OPT $<$<CONFIG:Release>:-O1> $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+set(PLCRT_TEST_OPT $<$<CONFIG:Release>:-O1> $<$<BOOL:${PLCRT_SANITIZE}>:-O0> $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 target_compile_options(plcrt_test_support PRIVATE ${PLCRT_TEST_OPT})
 target_compile_definitions(plcrt_test_support PUBLIC
   PLCRT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PLCRT_BINARY_DIR="${PROJECT_BINARY_DIR}"
@@ -36,8 +37,13 @@ set(PLCRT_ALLOC_TESTS adaptive can contract fuzzy io nn)
 # executor. Left out: numeric tests of fixed matrices and trajectories written in the tests
 # (lqr, kinematics, trajectory, physics, plants, valve, control, adaptive); every block and
 # module type they test is still built and scanned under the sanitizers by the contract tests,
-# and leaving them out saves about a third of the stage's build.
-set(PLCRT_SANITIZE_TESTS blocks_basic can cli contract diagrams fuzzy golden hostile integrator io nn preflight runtime service)
+# and leaving them out saves about a third of the stage's build. Within the folders that are in,
+# the files of the same numeric kind are left out too (PLCRT_SANITIZE_SKIP): the trainer's
+# convergence, the fuzzy oracle comparisons with fuzzylite (135 s under the sanitizers), the
+# closed loop over CAN against the in-process one, and the SocketCAN tests (they need vcan, so
+# they run in the CAN stage's VM from the Release build).
+set(PLCRT_SANITIZE_SKIP nn/lm_train_test.cpp fuzzy/oracle_test.cpp can/one_sync_test.cpp can/socketcan_test.cpp)
+set(PLCRT_SANITIZE_TESTS blocks_basic can cli contract dds diagrams fuzzy golden hostile integrator io nn preflight runtime service)
 add_custom_target(plcrt_sanitize_tests)
 add_dependencies(plcrt_sanitize_tests plcrt)
 
@@ -46,6 +52,11 @@ foreach(child ${children})
   if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${child} AND NOT child STREQUAL "support" AND NOT child STREQUAL "data"
      AND NOT child STREQUAL "install_consumer")
     file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/*.cpp)
+    if(PLCRT_SANITIZE)
+      foreach(skip ${PLCRT_SANITIZE_SKIP})
+        list(REMOVE_ITEM srcs ${CMAKE_CURRENT_SOURCE_DIR}/${skip})
+      endforeach()
+    endif()
     if(srcs)
       set(t plcrt_test_${child})
       add_executable(${t} ${srcs})
