@@ -15,6 +15,7 @@ option(PLCRT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer"
 option(PLCRT_BUILD_TESTS "Build the tests" ON)
 option(PLCRT_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(PLCRT_SOAK "Register long soak and fuzz tests with ctest" OFF)
+option(PLCRT_WITH_DDS "Cyclone DDS: telemetry, remote commands and distributed diagrams (docs/dds.md)" ON)
 
 include(GNUInstallDirs)
 
@@ -55,6 +56,9 @@ add_subdirectory(runtime)
 add_subdirectory(blocks)
 add_subdirectory(diagrams)
 add_subdirectory(io)
+if(PLCRT_WITH_DDS)
+  add_subdirectory(dds)
+endif()
 add_subdirectory(tools)
 
 if(PLCRT_BUILD_TESTS)

@@ -16,6 +16,7 @@ set(PLCRT_RUNTIME_SOURCES
     src/probe.cpp
     src/retain.cpp
     src/registry.cpp
+    src/remote.cpp
     src/scan_loop.cpp
     src/sim.cpp
     src/stats.cpp

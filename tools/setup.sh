@@ -18,6 +18,9 @@ PKGS=(
   libsocketcan-dev can-utils qemu-system-x86 busybox-static cpio
   # clang and its libFuzzer runtime for the CAN decoders' fuzz targets (tools/fuzz_can.sh, soak)
   clang libclang-rt-14-dev
+  # Cyclone DDS (C API, idlc, ddsperf for the command latency benchmark) and openssl for the
+  # certificates of its secure mode
+  cyclonedds-dev cyclonedds-tools openssl
 )
 SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi

@@ -11,7 +11,7 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::vector<std::string>& station_keys() {
-  static const std::vector<std::string> k{"station", "doc", "diagram", "set", "io", "realtime", "stats", "trace", "retain"};
+  static const std::vector<std::string> k{"station", "doc", "diagram", "set", "io", "realtime", "stats", "trace", "retain", "dds"};
   return k;
 }
 const std::vector<std::string>& realtime_keys() {
@@ -191,6 +191,47 @@ bool load_station(const std::string& path, StationSpec& out, Diagnostics& diag) 
       }
       int dec = 1;
       if (const Node* x = n->find("decimate"); x && read_int(*x, 1, 1000000, "'trace.decimate'", dec, diag)) out.trace_decimate = dec;
+    }
+  }
+  if (const Node* n = root.find("dds")) {
+    if (!n->is_map()) {
+      diag.error(n->mark(), "'dds': expected a mapping with 'domain:', 'telemetry:', 'writable:', 'forcible:', 'rate_limit:'");
+    } else {
+      check_keys(*n, {"domain", "telemetry", "writable", "forcible", "rate_limit"}, "'dds'", diag);
+      out.dds.enabled = true;
+      out.dds.mark = n->mark();
+      // DDS domain ids run from 0 to 232 (the RTPS port mapping of the DDSI spec, 9.6.1.1).
+      if (const Node* x = n->find("domain")) read_int(*x, 0, 232, "'dds.domain'", out.dds.domain, diag);
+      auto names = [&](const Node& x, const std::string& what, std::vector<StationSpec::Named>& to) {
+        if (!x.is_list()) {
+          diag.error(x.mark(), what + ": expected a list of names");
+          return;
+        }
+        for (const auto& it : x.items()) {
+          std::string s;
+          if (read_text(it, what, s, diag)) to.push_back({s, it.mark()});
+        }
+      };
+      if (const Node* t = n->find("telemetry")) {
+        if (!t->is_map()) {
+          diag.error(t->mark(), "'dds.telemetry': expected a mapping with 'signals:', optional 'decimate:' and 'batch:'");
+        } else {
+          check_keys(*t, {"signals", "decimate", "batch"}, "'dds.telemetry'", diag);
+          if (const Node* x = t->find("signals")) names(*x, "'dds.telemetry.signals'", out.dds.telemetry);
+          if (const Node* x = t->find("decimate")) read_int(*x, 1, 1000000, "'dds.telemetry.decimate'", out.dds.decimate, diag);
+          if (const Node* x = t->find("batch")) read_int(*x, 1, 10000, "'dds.telemetry.batch'", out.dds.batch, diag);
+        }
+      }
+      if (const Node* x = n->find("writable")) names(*x, "'dds.writable'", out.dds.writable);
+      if (const Node* x = n->find("forcible")) names(*x, "'dds.forcible'", out.dds.forcible);
+      if (const Node* x = n->find("rate_limit")) {
+        double r = 0;
+        if (!x->is_scalar() || !x->as_double(r) || !(r >= 0.1 && r <= 10000))
+          diag.error(x->mark(), "'dds.rate_limit': expected commands per second and client, from 0.1 to 10000; found " +
+                                    (x->is_scalar() ? "'" + x->text() + "'" : std::string("a ") + x->kind_name()));
+        else
+          out.dds.rate_limit = r;
+      }
     }
   }
   return diag.error_count() == before;

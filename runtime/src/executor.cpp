@@ -19,6 +19,9 @@ struct Executor::Mailboxes {
   boost::lockfree::spsc_queue<TunedBlock*, boost::lockfree::capacity<kCapacity>> incoming;
   boost::lockfree::spsc_queue<TunedBlock*, boost::lockfree::capacity<kCapacity>> retired;
   std::atomic<std::uint64_t> applied{0};
+  // Forcing and fault acknowledgement from the service thread (Executor::post(Request)).
+  boost::lockfree::spsc_queue<Request, boost::lockfree::capacity<kCapacity>> requests;
+  std::atomic<std::uint64_t> requests_applied{0};
 };
 
 Executor::Executor(const Diagram& d, IoHost& host) : Executor(d, host.bind(d)) {}
@@ -208,6 +211,28 @@ std::unique_ptr<TunedBlock> Executor::take_retired() {
   return std::unique_ptr<TunedBlock>(p);
 }
 
+bool Executor::post(const Request& r) {
+  if (r.kind != Request::Kind::ClearFault &&
+      (r.signal < 0 || static_cast<std::size_t>(r.signal) >= d_.signals().size() ||
+       r.element >= d_.signals()[static_cast<std::size_t>(r.signal)].size))
+    return false;
+  return mb_->requests.push(r);
+}
+
+std::uint64_t Executor::requests_applied() const { return mb_->requests_applied.load(std::memory_order_acquire); }
+
+void Executor::apply_requests() {
+  Request r;
+  while (mb_->requests.pop(r)) {
+    switch (r.kind) {
+      case Request::Kind::Force: force(r.signal, r.element, r.value); break;
+      case Request::Kind::Unforce: unforce(r.signal, r.element); break;
+      case Request::Kind::ClearFault: clear_fault(); break;
+    }
+    mb_->requests_applied.fetch_add(1, std::memory_order_release);
+  }
+}
+
 std::uint64_t Executor::swaps_applied() const { return mb_->applied.load(std::memory_order_acquire); }
 
 void Executor::apply_swaps() {
@@ -253,6 +278,7 @@ ScanResult Executor::scan() { return run_scan(k_ * period_ns()); }
 ScanResult Executor::scan(std::int64_t t_ns) { return run_scan(t_ns); }
 
 ScanResult Executor::run_scan(std::int64_t t_ns) {
+  if (mb_->requests.read_available() > 0) apply_requests();
   if (mb_->incoming.read_available() > 0) apply_swaps();
   const double base = d_.base_period();
   ScanInfo si{k_, static_cast<double>(k_) * base, base, t_ns};

@@ -17,5 +17,6 @@ void add_kin_commands(CLI::App& app, Env& env);     // kin ik|fk|jacobian|worksp
 void add_preflight_commands(CLI::App& app, Env& env);  // preflight
 void add_retain_commands(CLI::App& app, Env& env);     // retain show
 void add_canopen_commands(CLI::App& app, Env& env);    // canopen-node (cmd_canopen.cpp)
+void add_dds_commands(CLI::App& app, Env& env);        // monitor, set, force, unforce, ack, reload, record
 
 }  // namespace plcrt::cli

@@ -18,6 +18,7 @@
 #include "cli.hpp"
 #include "common.hpp"
 #include "output.hpp"
+#include "run_dds.hpp"
 #include "plcrt/diagrams/station.hpp"
 #include "plcrt/blocks/fuzzy/fis_io.hpp"
 #include "plcrt/io/can/eds.hpp"
@@ -524,6 +525,7 @@ void add_core_commands(CLI::App& app, Env& env) {
           if (load_station(f, st, sd) && load_diagram(st.diagram, env.registry, doc, sd) && apply_station_io(st, doc.spec, sd) &&
               apply_overrides(doc.spec, st.sets, sd))
             d = build_diagram(doc, env.registry, &standard_io(), sd);
+          if (d && !check_station_dds(st, *d, sd)) d.reset();
           if (refused(d != nullptr, sd)) continue;
           env.out << f << ": ok (station '" << st.name << "', " << st.diagram << ": " << summary_counts(*d) << ")\n";
           print_check_notes(env, *d);

@@ -30,6 +30,7 @@
 #include "cli.hpp"
 #include "common.hpp"
 #include "output.hpp"
+#include "run_dds.hpp"
 #include "service_notify.hpp"
 #include "plcrt/diagrams/station.hpp"
 #include "plcrt/runtime/changeover.hpp"
@@ -143,10 +144,13 @@ using FaultQueue = boost::lockfree::spsc_queue<FaultEvent, boost::lockfree::capa
 // offsets), the retain capture, fault events for the log. No allocation.
 class RunHooks final : public ScanHooks {
  public:
-  RunHooks(SnapshotRing* ring, std::vector<int> offsets, RetainCapture* capture, FaultQueue& faults, int generation)
-      : ring_(ring), offsets_(std::move(offsets)), capture_(capture), faults_(faults), generation_(generation) {}
+  RunHooks(SnapshotRing* ring, std::vector<int> offsets, SnapshotRing* telemetry, std::vector<int> telemetry_offsets,
+           RetainCapture* capture, FaultQueue& faults, int generation)
+      : ring_(ring), offsets_(std::move(offsets)), tele_(telemetry), tele_offsets_(std::move(telemetry_offsets)),
+        capture_(capture), faults_(faults), generation_(generation) {}
   void after_scan(Executor& ex, std::int64_t, ScanResult) override {
     if (ring_) ring_->push(ex, offsets_);
+    if (tele_) tele_->push(ex, tele_offsets_);
     if (capture_) capture_->capture(ex);
     if (ex.fault().active && !latched_) {
       latched_ = true;
@@ -159,6 +163,8 @@ class RunHooks final : public ScanHooks {
  private:
   SnapshotRing* ring_;
   std::vector<int> offsets_;
+  SnapshotRing* tele_;  // DDS telemetry (run_dds.hpp)
+  std::vector<int> tele_offsets_;
   RetainCapture* capture_;
   FaultQueue& faults_;
   int generation_;
@@ -386,6 +392,27 @@ int do_run(Env& env, RunOpts o) {
   // 4. Trace selection (before any device is touched: a bad signal name changes nothing).
   std::vector<std::pair<std::string, int>> cols;
   if (!o.trace.empty() && !trace_columns(env, *d, doc, o.signals, cols)) return env.exit_code = 2;
+  // Every asynchronous signal is blocked from here, before any thread starts (DDS's, the
+  // drivers', the scan thread: threads inherit the mask), and taken with sigtimedwait by the
+  // service loop below; the mask is restored on every way out.
+  const sigset_t sigs = async_signals();
+  sigset_t old_mask;
+  pthread_sigmask(SIG_BLOCK, &sigs, &old_mask);
+  struct MaskRestore {
+    sigset_t m;
+    ~MaskRestore() { pthread_sigmask(SIG_SETMASK, &m, nullptr); }
+  } mask_restore{old_mask};
+  // 4b. The station on a DDS domain (its dds: section checked against the diagram first).
+  std::unique_ptr<RunDds> dds;
+  if (station) {
+    Diagnostics dd;
+    dds = RunDds::create(st, *d, dd);
+    if (dd.has_errors()) {
+      print_diagnostics(env, dd);
+      env.err << o.file << ": " << dd.error_count() << " error" << (dd.error_count() == 1 ? "" : "s") << "\n";
+      return env.exit_code = 2;
+    }
+  }
 
   // 5. What this machine gives a real-time scan (before memory is locked or priority raised:
   // the checks try both and undo them). Whole-sentence warnings; --require-rt refuses on a
@@ -475,7 +502,8 @@ int do_run(Env& env, RunOpts o) {
     }
   }
   gen0->capture = std::make_unique<RetainCapture>(*gen0->plan);
-  gen0->hooks = std::make_unique<RunHooks>(ring.get(), offs0, rs.enabled ? gen0->capture.get() : nullptr, fault_queue, 0);
+  gen0->hooks = std::make_unique<RunHooks>(ring.get(), offs0, dds ? dds->ring() : nullptr, dds ? dds->offsets(*d) : std::vector<int>{},
+                                           rs.enabled ? gen0->capture.get() : nullptr, fault_queue, 0);
   Generation* cur = gen0.get();
   std::vector<std::unique_ptr<Generation>> gens;
   gens.push_back(std::move(gen0));
@@ -486,11 +514,7 @@ int do_run(Env& env, RunOpts o) {
   lopt.fault_after = o.fault_after;
   if (duration > 0) lopt.max_time_ns = std::llround(duration * 1e9);
 
-  // 7. Signals: all asynchronous ones blocked here before any thread starts (threads inherit
-  // the mask), taken with sigtimedwait below; fatal ones get the crash handler.
-  const sigset_t sigs = async_signals();
-  sigset_t old_mask;
-  pthread_sigmask(SIG_BLOCK, &sigs, &old_mask);
+  // 7. Signals: the asynchronous ones are blocked since step 4; fatal ones get the crash handler.
   install_fatal_handlers();
   g_crash_host.store(&host);
 
@@ -541,7 +565,6 @@ int do_run(Env& env, RunOpts o) {
     log.error("--require-rt: refusing to start, the real-time setup above failed.");
     stop.store(true);
     scan_thread.join();
-    pthread_sigmask(SIG_SETMASK, &old_mask, nullptr);
     g_crash_host.store(nullptr);
     return env.exit_code = 2;
   }
@@ -640,9 +663,11 @@ int do_run(Env& env, RunOpts o) {
         log.warning("online change: " + r.message);
         continue;
       }
-      r.message += "; outputs driven to their safe values until restart";
+      r.message += dds ? "; outputs driven to their safe values until acknowledged (plcrt ack) or restart"
+                       : "; outputs driven to their safe values until restart";
       log.error(r.message);
       faults.push_back(r);
+      if (dds) dds->fault(true, faults.size(), e.fault.tick, r.message);
     }
   };
   // Retained state: a capture asked for every retain period, written when the scan thread has
@@ -679,10 +704,12 @@ int do_run(Env& env, RunOpts o) {
   };
   // Online change (SIGHUP): compile here, prepare the new executor and its modules, hand it to
   // the scan thread, which swaps it in at the next scan boundary and watches it.
-  auto start_change = [&] {
+  // `cause`: "SIGHUP" or "reload from <client>"; returns false (and why) when refused.
+  auto start_change = [&](const std::string& cause, std::string* refusal) -> bool {
     if (in_flight) {
-      log.warning("SIGHUP: an online change is still in progress; this one is ignored.");
-      return;
+      log.warning(cause + ": an online change is still in progress; this one is ignored.");
+      if (refusal) *refusal = "an online change is still in progress";
+      return false;
     }
     const std::string src = station ? o.file + " -> " + st.diagram : o.file;
     auto g = std::make_unique<Generation>();
@@ -696,26 +723,21 @@ int do_run(Env& env, RunOpts o) {
     if (!g->d) {
       std::string msg = diag.str();
       while (!msg.empty() && msg.back() == '\n') msg.pop_back();
-      log.error("SIGHUP: the new diagram was not taken, the running one goes on unchanged:\n" + msg);
+      log.error(cause + ": the new diagram was not taken, the running one goes on unchanged:\n" + msg);
       changes.push_back({static_cast<double>(cur->ex->tick()) * d->base_period(), src, "refused", "", msg});
-      return;
+      if (refusal) *refusal = "the new diagram was not taken, the running one goes on unchanged: " + msg;
+      return false;
     }
     g->ex = std::move(pc.ex);
     if (!o.no_profile) g->ex->set_profile_clock(&clock);
-    std::vector<int> offs;
-    for (const auto& c : cols) {
-      int sig = -1, elem = -1;
-      std::string why;
-      int off = -1;
-      if (g->d->resolve_signal(c.first, sig, elem, why)) {
-        const auto& si = g->d->signals()[static_cast<std::size_t>(sig)];
-        if (elem >= 0 || si.size == 1) off = si.offset + std::max(elem, 0);
-      }
-      offs.push_back(off);
-    }
+    std::vector<std::string> names;
+    for (const auto& c : cols) names.push_back(c.first);
+    const std::vector<int> offs = column_offsets(*g->d, names);
     g->plan = std::make_unique<RetainPlan>(*g->d);
     g->capture = std::make_unique<RetainCapture>(*g->plan);
-    g->hooks = std::make_unique<RunHooks>(ring.get(), offs, rs.enabled ? g->capture.get() : nullptr, fault_queue, g->id);
+    g->hooks = std::make_unique<RunHooks>(ring.get(), offs, dds ? dds->ring() : nullptr,
+                                          dds ? dds->offsets(*g->d) : std::vector<int>{}, rs.enabled ? g->capture.get() : nullptr,
+                                          fault_queue, g->id);
     change = std::make_unique<Changeover>();
     change->next = g->ex.get();
     change->hooks = g->hooks.get();
@@ -725,10 +747,11 @@ int do_run(Env& env, RunOpts o) {
     change->diff = &next_diff;
     next_gen = std::move(g);
     in_flight = change.get();
-    log.info("SIGHUP: online change prepared (" + summarize(next_diff) + "); swapping at the next scan boundary, rolled back if it "
+    log.info(cause + ": online change prepared (" + summarize(next_diff) + "); swapping at the next scan boundary, rolled back if it "
              "faults within " + std::to_string(o.rollback_scans) + " scans");
-    for (const auto& why : next_diff.reasons) log.info("  re-initialised " + why);
+    for (const auto& r : next_diff.reasons) log.info("  re-initialised " + r);
     change_slot.store(in_flight, std::memory_order_release);
+    return true;
   };
   auto poll_change = [&] {
     if (!in_flight) return;
@@ -764,6 +787,7 @@ int do_run(Env& env, RunOpts o) {
       gens.erase(std::remove_if(gens.begin(), gens.end(), [&](const auto& g) { return g->id == old_id; }), gens.end());
       cur = gens.back().get();
       d = cur->d.get();
+      if (dds) dds->attach(*d, *cur->ex);
     } else {
       FaultRecord r;
       if (status == Changeover::RolledBack && next_gen->ex->fault().active) fault_text(*next_gen, next_gen->ex->fault(), r);
@@ -782,6 +806,10 @@ int do_run(Env& env, RunOpts o) {
     change.reset();
     in_flight = nullptr;
   };
+  RunDds::Hooks dds_hooks;
+  dds_hooks.reload = [&](const std::string& cause, std::string& why) { return start_change(cause, &why); };
+  dds_hooks.log = [&](const std::string& m) { log.info(m); };
+  if (dds) dds->attach(*d, *cur->ex);
   while (!scan_done.load(std::memory_order_acquire)) {
     // 20 ms between looks at the rings, shorter when a retain save is due sooner (a retain
     // period below 20 ms is kept) or a capture is waiting to be written.
@@ -805,7 +833,9 @@ int do_run(Env& env, RunOpts o) {
                  us(static_cast<double>(stats.scan_ns.percentile(0.99))) + " us");
         write_stats(false);
       } else if (sig == SIGHUP) {
-        start_change();
+        start_change("SIGHUP", nullptr);
+      } else if (sig == dds_wake_signal()) {
+        // A remote command arrived (run_dds.hpp): taken below.
       } else if (sig != SIGCHLD && sig != SIGWINCH && sig != SIGURG) {
         log.warning(signal_name(sig) + " received and ignored; stop plcrt with SIGTERM or SIGINT.");
       }
@@ -813,6 +843,7 @@ int do_run(Env& env, RunOpts o) {
     if (ring) ring->drain(observers);
     poll_change();
     pop_faults();
+    if (dds) dds->poll(stats, dds_hooks);
     poll_retain();
     if (stats.overruns() > overruns_logged && std::chrono::steady_clock::now() - last_overrun_log > std::chrono::seconds(1))
       report_overruns();
@@ -862,13 +893,18 @@ int do_run(Env& env, RunOpts o) {
   host.stop(si);
   host.finalize(si);
   g_crash_host.store(nullptr);
-  pthread_sigmask(SIG_SETMASK, &old_mask, nullptr);
+  // (The signal mask is restored when this function returns, after the DDS endpoint has gone:
+  // its wake signal must never reach an unblocked thread.)
   if (ring) {
     ring->drain(observers);
     std::string terr;
     if (!trace.commit(terr)) log.error(terr);
   }
   pop_faults();
+  if (dds) {
+    dds->poll(stats, RunDds::Hooks{});
+    dds->finish();
+  }
   // The last retained state: the scan has stopped, its arenas are read directly.
   if (rs.enabled && !cur->plan->empty()) save_now(snapshot_retain(*cur->plan, ex, rs.generation + 1));
   int code = 0;

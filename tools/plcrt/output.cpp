@@ -2,6 +2,7 @@
 
 #include "common.hpp"
 
+#include <algorithm>
 #include <unistd.h>
 
 #include <charconv>
@@ -16,6 +17,21 @@ std::string fmt_num(double v) {
   char buf[64];
   auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
+}
+
+std::vector<int> column_offsets(const Diagram& d, const std::vector<std::string>& names) {
+  std::vector<int> offs;
+  for (const auto& n : names) {
+    int s = -1, e = -1;
+    std::string why;
+    int off = -1;
+    if (d.resolve_signal(n, s, e, why)) {
+      const auto& si = d.signals()[static_cast<std::size_t>(s)];
+      if (e >= 0 || si.size == 1) off = si.offset + std::max(e, 0);
+    }
+    offs.push_back(off);
+  }
+  return offs;
 }
 
 void make_parent(const std::string& path) {

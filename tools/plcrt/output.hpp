@@ -17,6 +17,9 @@ std::string fmt_num(double v);
 // offset). Prints the errors and returns false on a bad name.
 bool trace_columns(Env& env, const Diagram& d, const DiagramDoc& doc, const std::string& list,
                    std::vector<std::pair<std::string, int>>& cols);
+// The arena offset of each named column ("sig", "sig[i]") in `d`: -1 for a name `d` lacks or a
+// signal of several elements named whole (after an online change, a column may be gone).
+std::vector<int> column_offsets(const Diagram& d, const std::vector<std::string>& names);
 // Creates the parent directory of an output file (out/run1/trace.csv) when it is missing.
 void make_parent(const std::string& path);
 // Writes `text` to `path` as OutputFile does (common.hpp): through a temporary and a rename for

@@ -39,6 +39,24 @@ struct StationSpec {
   std::optional<std::string> trace_file;
   std::vector<std::string> trace_signals;
   int trace_decimate = 1;
+  // `dds:` (docs/dds.md): the runtime on a DDS domain, watched and commanded by `plcrt monitor`,
+  // `set`, `force`, `ack`, `reload`, `record`. Only the parameters under `writable:` and the
+  // signals under `forcible:` may be written remotely; everything else is read-only.
+  struct Named {
+    std::string name;
+    SourceMark mark;
+  };
+  struct Dds {
+    bool enabled = false;
+    int domain = 0;
+    std::vector<Named> telemetry;    // signals published, in order
+    int decimate = 10;               // a snapshot every n-th scan
+    int batch = 10;                  // snapshots per telemetry sample
+    std::vector<Named> writable;     // block.param
+    std::vector<Named> forcible;     // signal names
+    double rate_limit = 20;          // commands per second and client
+    SourceMark mark;
+  } dds;
 };
 
 // True when `path` names a station file (ends in .station.yaml).

@@ -88,6 +88,17 @@ class Executor {
   void unforce_all();
   bool forced(int signal, int element) const;
 
+  // The same from another thread (the service thread taking a remote command): queued without
+  // a lock or an allocation and applied at the start of the next scan, in the order posted,
+  // before the tunable swaps. False when the queue is full (retry after a scan).
+  struct Request {
+    enum class Kind : std::uint8_t { Force, Unforce, ClearFault } kind = Kind::Force;
+    int signal = -1, element = -1;  // element -1: every element of the signal
+    double value = 0;
+  };
+  bool post(const Request& r);
+  std::uint64_t requests_applied() const;
+
   const Fault& fault() const { return fault_; }
   std::string fault_message() const;
   void clear_fault();
@@ -127,6 +138,7 @@ class Executor {
   void init_state();
   void raise(int block, BlockStatus s);
   void apply_swaps();
+  void apply_requests();
   ScanResult run_scan(std::int64_t t_ns);
   std::int64_t period_ns() const;
 

@@ -1,5 +1,5 @@
 #pragma once
-// `plcrt run` as a child process for the service tests: started with its output in files,
+// `plcrt` as a child process (the service and DDS tests): started with its output in files,
 // waited for with a bound, its output searched while it runs.
 #include <signal.h>
 #include <sys/wait.h>

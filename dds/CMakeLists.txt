@@ -1,0 +1,17 @@
+# plcrt_dds: a running station and its clients on a DDS domain (Cyclone DDS, C API from
+# Debian's cyclonedds-dev; include/plcrt/dds/link.hpp). The wire types are compiled from
+# idl/plcrt.idl by idlc (cyclonedds-tools) at build time. Built with -DPLCRT_WITH_DDS=ON (the
+# default).
+find_package(CycloneDDS REQUIRED)
+# Final extensibility written down (idlc's default today, which it says may change).
+idlc_generate(TARGET plcrt_dds_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/idl/plcrt.idl DEFAULT_EXTENSIBILITY final)
+# The generated C on its own: the project's C++ warning flags do not apply to it, and its
+# sources (an interface property of plcrt_dds_idl) are compiled here once.
+add_library(plcrt_dds_wire STATIC)
+target_link_libraries(plcrt_dds_wire PRIVATE plcrt_dds_idl PUBLIC CycloneDDS::ddsc)
+get_target_property(PLCRT_DDS_IDL_INCLUDE plcrt_dds_idl INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(plcrt_dds_wire PUBLIC ${PLCRT_DDS_IDL_INCLUDE})
+
+add_library(plcrt_dds STATIC src/link.cpp)
+target_include_directories(plcrt_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(plcrt_dds PRIVATE plcrt_dds_wire plcrt_options)
