@@ -61,12 +61,21 @@ const char* kBody =
     "  writable: [pid.kp, pid.ki]\n"
     "  forcible: [setpoint.y]\n";
 
+// The last line of `text` that is a JSON object (null when there is none, and a test failure
+// that shows the text).
 nlohmann::json last_json_line(const std::string& text) {
   std::istringstream in(text);
-  std::string line, last;
-  while (std::getline(in, line))
-    if (!line.empty()) last = line;
-  return nlohmann::json::parse(last);
+  std::string line;
+  nlohmann::json last;
+  while (std::getline(in, line)) {
+    auto j = nlohmann::json::parse(line, nullptr, false);
+    if (!j.is_discarded() && j.is_object()) last = j;
+  }
+  if (!last.is_object()) {
+    ADD_FAILURE() << "no JSON object in the output:\n" << text;
+    return nlohmann::json::object();
+  }
+  return last;
 }
 
 }  // namespace
@@ -76,6 +85,7 @@ TEST_F(Dds, MonitorShowsTheStationsTelemetryAndAnUnknownStationIsAClearError) {
   Proc m = client({"monitor", "--once", "--json"});
   ASSERT_EQ(m.code, 0) << m.stderr_text;
   const auto j = last_json_line(m.stdout_text);
+  ASSERT_TRUE(j.contains("values")) << m.stdout_text << m.stderr_text;
   EXPECT_EQ(j["station"], station_);
   EXPECT_EQ(j["generation"], 1);
   ASSERT_TRUE(j["values"].contains("plant.y")) << j.dump();

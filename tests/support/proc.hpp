@@ -22,6 +22,11 @@ namespace fs = std::filesystem;
 inline fs::path tmpdir() {
   static const fs::path p = [] {
     fs::path x = fs::temp_directory_path() / ("plcrt_service_" + std::to_string(::getpid()));
+    // Fresh: a process id is reused, and a folder left by an earlier process of the same id
+    // holds output files whose old text a wait_for_output() would find before the child
+    // truncates them.
+    std::error_code ec;
+    fs::remove_all(x, ec);
     fs::create_directories(x);
     return x;
   }();
