@@ -56,10 +56,6 @@ target_include_directories(plcrt_blocks PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT
 target_link_libraries(plcrt_blocks PUBLIC plcrt_runtime Eigen3::Eigen
                       PRIVATE $<BUILD_INTERFACE:plcrt_options> slicot
                               LAPACK::LAPACK gfortran)
-if(PLCRT_SANITIZE)
-  # Eigen's dense decompositions (Riccati, Levenberg-Marquardt) are not instrumented: they read
-  # no input of their own (sizes are checked before they run, by code that is instrumented), and
-  # instrumenting them triples their compile time (riccati.cpp: 250 s against 88 s, measured),
-  # the longest file of the sanitizer stage by far.
-  set_source_files_properties(src/math/riccati.cpp src/math/lm_train.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=all)
-endif()
+# (riccati.cpp costs 250 s to compile under the sanitizers against 88 s plain, but it cannot be
+# left uninstrumented: Eigen picks its aligned allocator by __SANITIZE_ADDRESS__, so a matrix
+# allocated in an instrumented file and freed in a plain one is a bad free. Measured in CI.)

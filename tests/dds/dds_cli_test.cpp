@@ -92,7 +92,10 @@ TEST_F(Dds, MonitorShowsTheStationsTelemetryAndAnUnknownStationIsAClearError) {
   EXPECT_TRUE(j["values"].contains("setpoint.y"));
   EXPECT_TRUE(j["values"].contains("pid.u"));
   EXPECT_GT(j["tick"].get<std::int64_t>(), 0);
-  EXPECT_FALSE(j["fault"]["active"].get<bool>());
+  // (The fault state is its own topic: the first telemetry may come before it.)
+  if (j.contains("fault")) {
+    EXPECT_FALSE(j["fault"]["active"].get<bool>());
+  }
   Proc t = client({"monitor", "--once", "--signals", "plant.y"});
   ASSERT_EQ(t.code, 0) << t.stderr_text;
   EXPECT_NE(t.stdout_text.find("plant.y = "), std::string::npos) << t.stdout_text;
