@@ -18,9 +18,10 @@ PKGS=(
   libsocketcan-dev can-utils qemu-system-x86 busybox-static cpio
   # clang and its libFuzzer runtime for the CAN decoders' fuzz targets (tools/fuzz_can.sh, soak)
   clang libclang-rt-14-dev
-  # Cyclone DDS (C API, idlc, ddsperf for the command latency benchmark) and openssl for the
-  # certificates of its secure mode
-  cyclonedds-dev cyclonedds-tools openssl
+  # Cyclone DDS (C API, idlc, ddsperf for the command latency benchmark), its DDS Security
+  # plugins (libddsc0debian, which cyclonedds-dev pulls in anyway; named for what the secure mode
+  # loads from it) and openssl for the certificates of that mode (tools/dds_certs.sh)
+  cyclonedds-dev cyclonedds-tools libddsc0debian openssl
 )
 SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi

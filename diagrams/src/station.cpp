@@ -1,5 +1,6 @@
 #include "plcrt/diagrams/station.hpp"
 
+#include <cctype>
 #include <filesystem>
 
 #include "plcrt/diagrams/loader.hpp"
@@ -56,7 +57,106 @@ std::string resolve(const std::string& base, const std::string& p) {
   return (fs::path(base) / p).lexically_normal().string();
 }
 
+// `dds.security` and `dds.identity`: both or neither; the folder and every file of the
+// identity there (a missing one is an error here, at load time, so `plcrt check` finds it
+// without joining a domain).
+void read_dds_security(const Node& dds, const std::string& base, StationSpec::Dds& out, Diagnostics& diag) {
+  const Node* sec = dds.find("security");
+  const Node* id = dds.find("identity");
+  if (!sec && !id) return;
+  if (!sec) {
+    diag.error(id->mark(), "'dds.identity' needs 'dds.security: DIR', the folder tools/dds_certs.sh made (relative to the station file)");
+    return;
+  }
+  if (!id) {
+    diag.error(sec->mark(), "'dds.security' needs 'dds.identity: NAME', this station's identity in that folder (tools/dds_certs.sh DIR NAME makes DIR/NAME/)");
+    return;
+  }
+  std::string dir, name;
+  const bool ok_dir = read_text(*sec, "'dds.security'", dir, diag);
+  const bool ok_name = read_text(*id, "'dds.identity'", name, diag);
+  if (!ok_dir || !ok_name) return;
+  if (!is_dds_identity_name(name)) {
+    diag.error(id->mark(), "'dds.identity': '" + name + "' is not an identity name; expected letters, digits, '_', '-' and '.', "
+                           "starting with a letter or digit (as tools/dds_certs.sh takes them)");
+    return;
+  }
+  // The domain ids a governance or permissions document can name: 0..230 (the XML schema of
+  // DDS-SECURITY 1.1, which Cyclone's parser follows), two fewer than DDS itself has.
+  if (out.domain > 230) {
+    const Node* d = dds.find("domain");
+    diag.error(d ? d->mark() : sec->mark(), "'dds.domain': " + std::to_string(out.domain) +
+                                                " is outside 0..230, the domains DDS Security's governance and permissions documents can name");
+    return;
+  }
+  dir = resolve(base, dir);
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    diag.error(sec->mark(), "'dds.security': " + std::string(fs::exists(dir, ec) ? "'" + dir + "' is not a folder" : "no folder '" + dir + "'") +
+                                "; expected the folder tools/dds_certs.sh makes (tools/dds_certs.sh " + dir + " " + name + ")");
+    return;
+  }
+  const DdsSecurityFiles f = dds_security_files(dir, name);
+  auto listed = [](const std::vector<std::string>& v) {
+    std::string all;
+    for (std::size_t i = 0; i < v.size(); ++i) all += (i == 0 ? "" : i + 1 == v.size() ? " and " : ", ") + v[i];
+    return all;
+  };
+  const auto of_dir = missing_dds_security_files(f, false);
+  if (!of_dir.empty())
+    diag.error(sec->mark(), "'dds.security': '" + dir + "' lacks " + listed(of_dir) + "; expected the output of tools/dds_certs.sh " + dir + " NAME...");
+  const auto of_id = missing_dds_security_files(f, true);
+  if (!of_id.empty())
+    diag.error(id->mark(), "'dds.identity': identity '" + name + "' lacks " + listed(of_id) + "; tools/dds_certs.sh " + dir + " " + name +
+                               " makes it (with the CA already in that folder)");
+  if (!of_dir.empty() || !of_id.empty()) return;
+  // The key is the identity: a key others can read is another's identity too.
+  const auto perms = fs::status(f.private_key, ec).permissions();
+  if (!ec && (perms & (fs::perms::group_read | fs::perms::others_read)) != fs::perms::none)
+    diag.warning(id->mark(), "'dds.identity': the private key " + f.private_key + " is readable by other users; chmod 600 it");
+  out.security = f;
+}
+
 }  // namespace
+
+DdsSecurityFiles dds_security_files(const std::string& dir, const std::string& identity) {
+  const fs::path d(dir), i = d / identity;
+  DdsSecurityFiles f;
+  f.dir = dir;
+  f.identity = identity;
+  f.identity_ca = (d / "identity_ca.pem").string();
+  f.permissions_ca = (d / "permissions_ca.pem").string();
+  f.governance = (d / "governance.p7s").string();
+  f.certificate = (i / "identity.pem").string();
+  f.private_key = (i / "identity.key").string();
+  f.permissions = (i / "permissions.p7s").string();
+  return f;
+}
+
+std::vector<std::string> missing_dds_security_files(const DdsSecurityFiles& f, bool identity) {
+  std::vector<std::string> out;
+  auto need = [&](const char* what, const std::string& p) {
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec)) out.push_back(std::string("the ") + what + " " + p);
+  };
+  if (identity) {
+    need("identity certificate", f.certificate);
+    need("private key", f.private_key);
+    need("signed permissions", f.permissions);
+  } else {
+    need("identity CA certificate", f.identity_ca);
+    need("permissions CA certificate", f.permissions_ca);
+    need("signed governance", f.governance);
+  }
+  return out;
+}
+
+bool is_dds_identity_name(const std::string& name) {
+  if (name.empty() || !std::isalnum(static_cast<unsigned char>(name[0]))) return false;
+  for (const char c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.') return false;
+  return true;
+}
 
 bool is_station_file(const std::string& path) {
   const std::string suffix = ".station.yaml";
@@ -195,9 +295,10 @@ bool load_station(const std::string& path, StationSpec& out, Diagnostics& diag) 
   }
   if (const Node* n = root.find("dds")) {
     if (!n->is_map()) {
-      diag.error(n->mark(), "'dds': expected a mapping with 'domain:', 'telemetry:', 'writable:', 'forcible:', 'rate_limit:'");
+      diag.error(n->mark(), "'dds': expected a mapping with 'domain:', 'telemetry:', 'writable:', 'forcible:', 'rate_limit:', "
+                            "'security:', 'identity:'");
     } else {
-      check_keys(*n, {"domain", "telemetry", "writable", "forcible", "rate_limit"}, "'dds'", diag);
+      check_keys(*n, {"domain", "telemetry", "writable", "forcible", "rate_limit", "security", "identity"}, "'dds'", diag);
       out.dds.enabled = true;
       out.dds.mark = n->mark();
       // DDS domain ids run from 0 to 232 (the RTPS port mapping of the DDSI spec, 9.6.1.1).
@@ -232,6 +333,7 @@ bool load_station(const std::string& path, StationSpec& out, Diagnostics& diag) 
         else
           out.dds.rate_limit = r;
       }
+      read_dds_security(*n, base, out.dds, diag);
     }
   }
   return diag.error_count() == before;

@@ -1,40 +1,23 @@
 // A station on a DDS domain and its clients, as processes on this machine: `plcrt run` started
 // by the test, `plcrt monitor`, `set`, `force`, `unforce`, `ack`, `reload` and `record` against
-// it. Loopback only (no multicast, peer 127.0.0.1), a domain id of the test process's own, and
-// station names that carry the test's pid, so tests running side by side do not meet.
+// it, each apart from tests running beside it (dds_test_env.hpp).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "dds_test_env.hpp"
 #include "proc.hpp"
 
 namespace fs = std::filesystem;
 using namespace plcrt_service;
+using namespace plcrt_dds_test;
 
 namespace {
 
-// Cyclone DDS reads its configuration from CYCLONEDDS_URI; the children inherit it.
-const char* kLoopback =
-    "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
-    "<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
-    "<MaxAutoParticipantIndex>100</MaxAutoParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
-    "</Domain></CycloneDDS>";
-
-class Dds : public ::testing::Test {
+class Dds : public RuntimeTest {
  protected:
-  void SetUp() override {
-    setenv("CYCLONEDDS_URI", kLoopback, 1);
-    domain_ = std::to_string(1 + ::getpid() % 200);
-    station_ = "t" + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  }
-  void TearDown() override {
-    if (runtime_.pid > 0 && runtime_.code < 0) {
-      kill(runtime_.pid, SIGTERM);
-      runtime_.wait(std::chrono::seconds(20));
-    }
-  }
   // Starts `plcrt run` on the PID example with the given dds: section (domain and station added).
   void start_station(const std::string& dds_body, const std::string& duration = "60 s") {
     const std::string diagram = std::string(PLCRT_SOURCE_DIR) + "/diagrams/examples/pid_fopdt.yaml";
@@ -52,31 +35,12 @@ class Dds : public ::testing::Test {
     runtime_.wait(std::chrono::seconds(30));
     return runtime_;
   }
-  std::string domain_, station_;
-  Proc runtime_;
 };
 
 const char* kBody =
     "  telemetry: {signals: [setpoint.y, pid.u, plant.y], decimate: 5, batch: 4}\n"
     "  writable: [pid.kp, pid.ki]\n"
     "  forcible: [setpoint.y]\n";
-
-// The last line of `text` that is a JSON object (null when there is none, and a test failure
-// that shows the text).
-nlohmann::json last_json_line(const std::string& text) {
-  std::istringstream in(text);
-  std::string line;
-  nlohmann::json last;
-  while (std::getline(in, line)) {
-    auto j = nlohmann::json::parse(line, nullptr, false);
-    if (!j.is_discarded() && j.is_object()) last = j;
-  }
-  if (!last.is_object()) {
-    ADD_FAILURE() << "no JSON object in the output:\n" << text;
-    return nlohmann::json::object();
-  }
-  return last;
-}
 
 }  // namespace
 

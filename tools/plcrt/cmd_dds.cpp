@@ -17,8 +17,10 @@
 #include "cli.hpp"
 #include "common.hpp"
 #include "output.hpp"
+#include "plcrt/diagrams/station.hpp"
 #include "plcrt/runtime/diagnostics.hpp"
 #include "plcrt/runtime/units.hpp"
+#include "run_dds.hpp"
 #if PLCRT_WITH_DDS
 #include "plcrt/dds/link.hpp"
 #endif
@@ -30,12 +32,19 @@ struct Target {
   std::string station;
   int domain = 0;
   std::string timeout = "5 s";
+  std::string security, identity;  // the secure mode: a folder of tools/dds_certs.sh and a name in it
 };
 
 void add_target_options(CLI::App* c, Target& t) {
   c->add_option("--station", t.station, "the station's name (default: the only station on the domain)");
   c->add_option("--domain", t.domain, "DDS domain id (default 0; the station file's dds.domain)")->check(CLI::Range(0, 232));
   c->add_option("--timeout", t.timeout, "how long to wait for the station and its answers (default '5 s')");
+  // From the environment too, as CYCLONEDDS_URI is: an operator's shell sets them once, and
+  // every command of that shell speaks to the secure stations (an option given wins).
+  c->add_option("--security", t.security, "DDS Security: the folder tools/dds_certs.sh made (secure mode, docs/dds.md)")
+      ->envname("PLCRT_DDS_SECURITY");
+  c->add_option("--identity", t.identity, "DDS Security: this client's identity in that folder (with --security)")
+      ->envname("PLCRT_DDS_IDENTITY");
 }
 
 struct MonitorOpts {
@@ -75,8 +84,32 @@ std::unique_ptr<Session> open_session(Env& env, const Target& t) {
     env.exit_code = 2;
     return nullptr;
   }
+  dds::Security sec;
+  if (!t.security.empty() || !t.identity.empty()) {
+    auto usage = [&](const std::string& m) {
+      env.err << "error: " << m << "\n";
+      env.exit_code = 2;
+      return nullptr;
+    };
+    if (t.security.empty())
+      return usage("--identity '" + t.identity + "' needs --security DIR (or PLCRT_DDS_SECURITY), the folder tools/dds_certs.sh made");
+    if (t.identity.empty())
+      return usage("--security '" + t.security + "' needs --identity NAME (or PLCRT_DDS_IDENTITY), this client's identity in it");
+    if (!is_dds_identity_name(t.identity))
+      return usage("--identity: '" + t.identity + "' is not an identity name; expected letters, digits, '_', '-' and '.'");
+    const DdsSecurityFiles f = dds_security_files(t.security, t.identity);
+    auto missing = missing_dds_security_files(f, false);
+    for (auto& m : missing_dds_security_files(f, true)) missing.push_back(m);
+    if (!missing.empty()) {
+      std::string all;
+      for (const auto& m : missing) all += "\n  " + m;
+      return usage("--security " + t.security + " --identity " + t.identity + ": missing" + all +
+                   "\n(tools/dds_certs.sh " + t.security + " " + t.identity + " makes them)");
+    }
+    sec = dds_security(f);
+  }
   try {
-    s->ep = std::make_unique<dds::ClientEndpoint>(t.domain, client_name());
+    s->ep = std::make_unique<dds::ClientEndpoint>(t.domain, client_name(), sec);
   } catch (const std::exception& e) {
     env.err << "error: " << e.what() << "\n";
     env.exit_code = 2;
@@ -127,6 +160,86 @@ bool split_assignment(Env& env, const std::string& a, std::string& name, std::st
   name = a.substr(0, eq);
   value = a.substr(eq + 1);
   return true;
+}
+
+// `plcrt set --repeat N`: the command round trip as a client sees it (the command written, the
+// runtime woken, the command validated, staged, audited and answered, the reply taken), N times
+// one after another, each waiting for its reply. One warm-up command goes first and is not
+// counted: it also waits for this client's command writer and reply reader to match the
+// runtime's (discovery), which is not the round trip. Timed with steady_clock around
+// ClientEndpoint::request alone; percentiles by nearest rank (tools/bench_dds.sh compares them
+// with ddsperf's ping-pong).
+int do_set_repeat(Env& env, Session& s, const std::string& name, const std::string& value, int n, bool json) {
+  dds::CommandMsg c;
+  c.station = s.station;
+  c.kind = dds::CommandKind::Set;
+  c.target = name;
+  c.value = value;
+  dds::ReplyMsg r;
+  std::string err;
+  if (!s.ep->request(c, r, s.timeout, err)) {
+    env.err << "error: " << err << "\n";
+    return env.exit_code = 2;
+  }
+  if (!r.accepted) {  // a refused name or value: N more refusals would measure nothing useful
+    env.err << s.station << ": set " << name << " refused: " << r.reason << " (the warm-up command; nothing measured)\n";
+    return env.exit_code = 1;
+  }
+  std::vector<double> us;
+  us.reserve(static_cast<std::size_t>(n));
+  int refused = 0;
+  std::string first_refusal;
+  for (int i = 0; i < n; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool ok = s.ep->request(c, r, s.timeout, err);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (!ok) {
+      env.err << "error: command " << i + 1 << " of " << n << ": " << err << "\n";
+      return env.exit_code = 2;
+    }
+    us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    if (!r.accepted && refused++ == 0) first_refusal = r.reason;
+  }
+  std::vector<double> sorted = us;
+  std::sort(sorted.begin(), sorted.end());
+  // Nearest rank: the smallest round trip with at least q of them at or below it.
+  auto at = [&](double q) {
+    const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(n)));
+    return sorted[std::clamp<std::size_t>(k, 1, sorted.size()) - 1];
+  };
+  double sum = 0;
+  for (double x : us) sum += x;
+  const double q[] = {sorted.front(), at(0.5), at(0.9), at(0.99), sorted.back(), sum / n};
+  if (json) {
+    auto r2 = [](double x) { return std::round(x * 100) / 100; };
+    nlohmann::ordered_json j;
+    j["station"] = s.station;
+    j["command"] = "set";
+    j["target"] = name;
+    j["value"] = value;
+    j["warmup"] = 1;
+    j["n"] = n;
+    j["accepted"] = n - refused;
+    j["refused"] = refused;
+    const char* keys[] = {"min_us", "p50_us", "p90_us", "p99_us", "max_us", "mean_us"};
+    for (int i = 0; i < 6; ++i) j[keys[i]] = r2(q[i]);
+    env.out << j.dump() << "\n";
+  } else {
+    std::ostringstream o;
+    o.setf(std::ios::fixed);
+    o.precision(1);
+    o << s.station << ": set " << name << "=" << value << ", " << n << " times one after another, each waiting for its reply"
+      << " (after 1 warm-up command, not counted: it includes discovery): " << n - refused << " accepted, " << refused
+      << " refused\n"
+      << "round trip [us]: n " << n << ", min " << q[0] << ", p50 " << q[1] << ", p90 " << q[2] << ", p99 " << q[3] << ", max "
+      << q[4] << ", mean " << q[5] << "\n";
+    env.out << o.str();
+  }
+  if (refused > 0) {
+    env.err << s.station << ": " << refused << " of " << n << " refused; the first: " << first_refusal << "\n";
+    if (env.exit_code == 0) env.exit_code = 1;
+  }
+  return env.exit_code;
 }
 
 // The telemetry columns to show: all, or the named ones (each must be published).
@@ -311,8 +424,35 @@ void add_dds_commands(CLI::App& app, Env& env) {
     add_target_options(c, *t);
     c->add_option("assignments", *a, force ? "signal=value (a number, optional unit)" : "block.param=value (diagram syntax)")
         ->required();
+    // set --repeat N [--json]: the command round trip, measured (tools/bench_dds.sh).
+    auto rep = std::make_shared<int>(0);
+    auto rep_json = std::make_shared<bool>(false);
+    if (!force) {
+      auto* ro = c->add_option("--repeat", *rep, "send the one assignment N times, each after the last one's reply, and print "
+                                                 "the round trip's min, p50, p90, p99 and max in us (after one warm-up command)")
+                     ->check(CLI::Validator(
+                         [](std::string& v) {
+                           const bool digits = !v.empty() && v.size() <= 7 && v.find_first_not_of("0123456789") == std::string::npos;
+                           if (digits && std::stoi(v) >= 1 && std::stoi(v) <= 1000000) return std::string();
+                           return "expected a whole number of commands from 1 to 1000000; found '" + v + "'";
+                         },
+                         "N", "repeat count"));
+      c->add_flag("--json", *rep_json, "with --repeat: the summary as one JSON line")->needs(ro);
+    }
 #if PLCRT_WITH_DDS
-    c->callback([&env, t, a, force] {
+    c->callback([&env, t, a, force, rep, rep_json] {
+      if (*rep > 0) {
+        std::string name, value;
+        if (a->size() != 1) {
+          env.err << "error: --repeat sends one assignment; found " << a->size() << "\n";
+          env.exit_code = 2;
+          return;
+        }
+        if (!split_assignment(env, a->front(), name, value)) return;
+        auto s = open_session(env, *t);
+        if (s) do_set_repeat(env, *s, name, value, *rep, *rep_json);
+        return;
+      }
       auto s = open_session(env, *t);
       if (!s) return;
       for (const auto& x : *a) {

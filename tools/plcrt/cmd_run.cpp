@@ -835,7 +835,9 @@ int do_run(Env& env, RunOpts o) {
       } else if (sig == SIGHUP) {
         start_change("SIGHUP", nullptr);
       } else if (sig == dds_wake_signal()) {
-        // A remote command arrived (run_dds.hpp): taken below.
+        // A remote command arrived (run_dds.hpp): answered now, before the rings are drained
+        // (the command round trip, docs/dds.md).
+        if (dds) dds->poll(stats, dds_hooks);
       } else if (sig != SIGCHLD && sig != SIGWINCH && sig != SIGURG) {
         log.warning(signal_name(sig) + " received and ignored; stop plcrt with SIGTERM or SIGINT.");
       }

@@ -54,7 +54,22 @@ bool check_station_dds(const StationSpec& st, const Diagram& d, Diagnostics& dia
 
 #if PLCRT_WITH_DDS
 
+dds::Security dds_security(const DdsSecurityFiles& f) {
+  dds::Security s;
+  s.identity = f.identity;
+  s.identity_ca = f.identity_ca;
+  s.identity_certificate = f.certificate;
+  s.private_key = f.private_key;
+  s.permissions_ca = f.permissions_ca;
+  s.governance = f.governance;
+  s.permissions = f.permissions;
+  return s;
+}
+
 namespace {
+
+// The station's secure mode (its `dds.security` and `dds.identity`, checked when it was loaded).
+dds::Security security_of(const StationSpec::Dds& c) { return c.security ? dds_security(*c.security) : dds::Security{}; }
 
 double mono_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
@@ -129,7 +144,7 @@ std::unique_ptr<RunDds> RunDds::create(const StationSpec& st, const Diagram& d, 
   im->station = st.name;
   if (!check_station_dds(st, d, diag, &im->columns)) return nullptr;
   try {
-    im->ep = std::make_unique<dds::RuntimeEndpoint>(st.dds.domain, st.name, dds_wake_signal());
+    im->ep = std::make_unique<dds::RuntimeEndpoint>(st.dds.domain, st.name, dds_wake_signal(), security_of(st.dds));
   } catch (const std::exception& ex) {
     diag.error(st.dds.mark, std::string("'dds': ") + ex.what());
     return nullptr;
@@ -183,11 +198,8 @@ void RunDds::attach(const Diagram& d, Executor& ex) {
 
 void RunDds::poll(const ScanStats& stats, const Hooks& h) {
   auto& i = *impl_;
-  if (ring()) {
-    Observer* obs[1] = {i.out.get()};
-    i.ring->drain(obs);
-    i.out->batch().dropped = i.ring->dropped();
-  }
+  // Commands first, each answered before its audit line is written: a client waits on the
+  // reply, and neither the telemetry drain nor the log needs to come before it.
   if (i.stager) i.stager->collect();
   for (const auto& c : i.ep->take_commands()) {
     RemoteCommand rc;
@@ -210,7 +222,6 @@ void RunDds::poll(const ScanStats& stats, const Hooks& h) {
       if (o.accepted && rc.kind == RemoteKind::Ack)
         i.ep->publish(dds::FaultInfo{i.station, false, i.fault_count, i.ex->tick(), "acknowledged by " + rc.client});
     }
-    if (h.log) h.log(RemoteGate::audit_line(rc, o));
     dds::ReplyMsg r;
     r.station = i.station;
     r.client = c.client;
@@ -220,6 +231,12 @@ void RunDds::poll(const ScanStats& stats, const Hooks& h) {
     r.old_value = o.old_value;
     r.new_value = o.new_value;
     i.ep->reply(r);
+    if (h.log) h.log(RemoteGate::audit_line(rc, o));
+  }
+  if (ring()) {
+    Observer* obs[1] = {i.out.get()};
+    i.ring->drain(obs);
+    i.out->batch().dropped = i.ring->dropped();
   }
   const double now = mono_s();
   if (now >= i.next_stats) {

@@ -7,7 +7,8 @@
 // the code that uses it. docs/dds.md has the topics and the QoS of each.
 //
 // The network configuration is Cyclone's own: CYCLONEDDS_URI (an XML file or fragment; the tests
-// use loopback only, no multicast, peers 127.0.0.1).
+// use loopback only, no multicast, peers 127.0.0.1). The secure mode (Security below) adds DDS
+// Security to the participant and leaves that configuration as it is.
 //
 // Threading: each endpoint is used from one thread (the service thread of `plcrt run`, or a
 // client's main thread). Nothing here runs on a scan thread.
@@ -80,11 +81,27 @@ struct ReplyMsg {
   std::string reason, old_value, new_value;
 };
 
+// DDS Security (OMG DDS-SECURITY 1.1) for one participant: the files of one identity, as
+// tools/dds_certs.sh makes them (docs/dds.md, "Secure mode"; plcrt::dds_security_files maps a
+// folder and an identity name onto them). Empty, the default: no security. With it, the
+// participant authenticates every remote one against the identity CA (DDS:Auth:PKI-DH, 9.3),
+// checks the remote permissions against the governance (DDS:Access:Permissions, 9.4) and
+// encrypts what the governance says (DDS:Crypto:AES-GCM-GMAC, 9.5); a participant without a
+// certificate of the same CA, or without a grant signed by the same permissions CA, is never
+// matched, so it sees no topic of ours and cannot write one.
+struct Security {
+  std::string identity;                                         // the name, for messages
+  std::string identity_ca, identity_certificate, private_key;  // PEM files (authentication)
+  std::string permissions_ca;                                   // PEM file (access control)
+  std::string governance, permissions;                          // S/MIME signed XML documents
+  bool enabled() const { return !identity_certificate.empty(); }
+};
+
 // A participant and the topics, with the QoS of each topic. Throws std::runtime_error with
 // Cyclone's reason when the domain cannot be joined.
 class Domain {
  public:
-  explicit Domain(int domain_id);
+  explicit Domain(int domain_id, const Security& security = {});
   ~Domain();
   Domain(const Domain&) = delete;
   Domain& operator=(const Domain&) = delete;
@@ -100,7 +117,7 @@ class RuntimeEndpoint {
  public:
   // `wake_signal` (0 = none): raised at the process when a command arrives, so that a service
   // thread waiting in sigtimedwait handles it at once.
-  RuntimeEndpoint(int domain_id, std::string station, int wake_signal = 0);
+  RuntimeEndpoint(int domain_id, std::string station, int wake_signal = 0, const Security& security = {});
   ~RuntimeEndpoint();
   const std::string& station() const { return station_; }
   void publish(const DirectoryInfo& d);
@@ -125,7 +142,7 @@ class RuntimeEndpoint {
 // statistics and faults.
 class ClientEndpoint {
  public:
-  ClientEndpoint(int domain_id, std::string client_name);
+  ClientEndpoint(int domain_id, std::string client_name, const Security& security = {});
   ~ClientEndpoint();
   const std::string& client() const { return client_; }
   // The station's directory (transient-local: there as soon as the runtime is discovered);

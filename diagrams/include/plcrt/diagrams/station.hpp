@@ -15,6 +15,26 @@
 
 namespace plcrt {
 
+// DDS Security (docs/dds.md, "Secure mode"): the files of one identity in a folder that
+// tools/dds_certs.sh made. The one definition of that layout, for the station's check, `plcrt
+// run` and the clients' --security DIR --identity NAME.
+struct DdsSecurityFiles {
+  std::string dir, identity;
+  std::string identity_ca;     // DIR/identity_ca.pem: the CA that signs every identity
+  std::string permissions_ca;  // DIR/permissions_ca.pem: the CA that signs the documents
+  std::string governance;      // DIR/governance.p7s: what the domain protects (signed)
+  std::string certificate;     // DIR/NAME/identity.pem: CN=NAME, signed by the identity CA
+  std::string private_key;     // DIR/NAME/identity.key
+  std::string permissions;     // DIR/NAME/permissions.p7s: NAME's grant (signed)
+};
+DdsSecurityFiles dds_security_files(const std::string& dir, const std::string& identity);
+// The files of `f` that are not there, each as "the <what> <path>"; empty when all are. `identity`
+// true: those of the identity (its folder); false: those of the folder (CAs, governance).
+std::vector<std::string> missing_dds_security_files(const DdsSecurityFiles& f, bool identity);
+// True for a name tools/dds_certs.sh takes: letters, digits, '_', '-', '.', not starting with
+// '_', '-' or '.' (it becomes a certificate subject CN=NAME and a folder).
+bool is_dds_identity_name(const std::string& name);
+
 struct StationSpec {
   std::string path;
   std::string name;                // `station:`; default: the file name without .station.yaml
@@ -55,6 +75,9 @@ struct StationSpec {
     std::vector<Named> writable;     // block.param
     std::vector<Named> forcible;     // signal names
     double rate_limit = 20;          // commands per second and client
+    // `security: DIR` and `identity: NAME` (DIR resolved against the station's folder): the
+    // secure mode; every file checked to be there when the station is loaded.
+    std::optional<DdsSecurityFiles> security;
     SourceMark mark;
   } dds;
 };
