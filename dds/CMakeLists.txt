@@ -12,6 +12,8 @@ target_link_libraries(plcrt_dds_wire PRIVATE plcrt_dds_idl PUBLIC CycloneDDS::dd
 get_target_property(PLCRT_DDS_IDL_INCLUDE plcrt_dds_idl INTERFACE_INCLUDE_DIRECTORIES)
 target_include_directories(plcrt_dds_wire PUBLIC ${PLCRT_DDS_IDL_INCLUDE})
 
-add_library(plcrt_dds STATIC src/link.cpp)
+# link.cpp: a station's telemetry and commands; modules.cpp: the dds.publish / dds.subscribe
+# I/O modules of distributed diagrams.
+add_library(plcrt_dds STATIC src/link.cpp src/modules.cpp)
 target_include_directories(plcrt_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(plcrt_dds PRIVATE plcrt_dds_wire plcrt_options)
+target_link_libraries(plcrt_dds PUBLIC plcrt_runtime PRIVATE plcrt_io plcrt_dds_wire plcrt_options Threads::Threads)

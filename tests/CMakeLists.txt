@@ -29,7 +29,7 @@ target_include_directories(plcrt_test_alloc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/s
 target_link_libraries(plcrt_test_alloc PRIVATE plcrt_options)
 # The replaced operators pair malloc with free themselves; GCC cannot always see that and warns.
 target_compile_options(plcrt_test_alloc PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-mismatched-new-delete>)
-set(PLCRT_ALLOC_TESTS adaptive can contract fuzzy io nn)
+set(PLCRT_ALLOC_TESTS adaptive can contract dds fuzzy io nn)
 # The tests the AddressSanitizer + UndefinedBehaviorSanitizer stage of tools/test.sh builds and
 # runs (label `sanitize`, target plcrt_sanitize_tests): those that feed the code input it did
 # not write itself (diagrams, station, EDS, CSV, weight and retain files, frames, command
@@ -40,9 +40,10 @@ set(PLCRT_ALLOC_TESTS adaptive can contract fuzzy io nn)
 # and leaving them out saves about a third of the stage's build. Within the folders that are in,
 # the files of the same numeric kind are left out too (PLCRT_SANITIZE_SKIP): the trainer's
 # convergence, the fuzzy oracle comparisons with fuzzylite (135 s under the sanitizers), the
-# closed loop over CAN against the in-process one, and the SocketCAN tests (they need vcan, so
-# they run in the CAN stage's VM from the Release build).
-set(PLCRT_SANITIZE_SKIP nn/lm_train_test.cpp fuzzy/oracle_test.cpp can/one_sync_test.cpp can/socketcan_test.cpp)
+# closed loop over CAN against the in-process one (and over DDS, four processes), and the
+# SocketCAN tests (they need vcan, so they run in the CAN stage's VM from the Release build).
+set(PLCRT_SANITIZE_SKIP nn/lm_train_test.cpp fuzzy/oracle_test.cpp can/one_sync_test.cpp can/socketcan_test.cpp
+    dds/distributed_test.cpp)
 set(PLCRT_SANITIZE_TESTS blocks_basic can cli contract dds diagrams fuzzy golden hostile integrator io nn preflight runtime service)
 add_custom_target(plcrt_sanitize_tests)
 add_dependencies(plcrt_sanitize_tests plcrt)
@@ -52,6 +53,11 @@ foreach(child ${children})
   if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${child} AND NOT child STREQUAL "support" AND NOT child STREQUAL "data"
      AND NOT child STREQUAL "install_consumer")
     file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/*.cpp)
+    if(NOT PLCRT_WITH_DDS AND child STREQUAL "dds")
+      # Without Cyclone DDS only the remote-command gate is built (it knows nothing of DDS); the
+      # rest needs a domain.
+      list(FILTER srcs INCLUDE REGEX "/remote_test\\.cpp$")
+    endif()
     if(PLCRT_SANITIZE)
       foreach(skip ${PLCRT_SANITIZE_SKIP})
         list(REMOVE_ITEM srcs ${CMAKE_CURRENT_SOURCE_DIR}/${skip})
@@ -91,6 +97,10 @@ endforeach()
 # fuzzylite is the oracle of the fuzzy tests only (the block library does not use it).
 target_link_libraries(plcrt_test_fuzzy PRIVATE fuzzylite)
 
+if(TARGET plcrt_test_dds AND PLCRT_WITH_DDS)
+  target_link_libraries(plcrt_test_dds PRIVATE plcrt_dds)
+endif()
+
 # Every diagram must pass `plcrt check`, and every diagram test file (*.test.yaml) runs through
 # `plcrt test`, so the examples in the repository cannot rot. Files under a tables/, rules/,
 # data/, fuzzy/ or machines/ folder are fragments included by diagrams (or node files of
@@ -102,6 +112,10 @@ foreach(f ${PLCRT_DIAGRAM_FILES})
     add_test(NAME "diagram_test:${rel}" COMMAND plcrt test ${rel} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties("diagram_test:${rel}" PROPERTIES LABELS diagram TIMEOUT 900)
   elseif(NOT rel MATCHES "/(tables|rules|data|fuzzy|machines)/")
+    file(STRINGS ${f} uses_dds REGEX "type: dds\\.")
+    if(uses_dds AND NOT PLCRT_WITH_DDS)
+      continue()  # a distributed diagram: this build refuses it, saying why
+    endif()
     add_test(NAME "diagram_check:${rel}" COMMAND plcrt check ${rel} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties("diagram_check:${rel}" PROPERTIES LABELS diagram)
   endif()

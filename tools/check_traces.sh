@@ -17,6 +17,9 @@ got="$work/got.txt"
 # Diagrams only: test files, subsystem fragments and data folders are not run on their own.
 while IFS= read -r f; do
   if grep -qE '^(inputs|outputs):' "$f"; then continue; fi
+  # A distributed diagram (dds.subscribe) needs its partner runtimes: tests/dds/distributed_test.cpp
+  # runs those together, against the single-process diagram whose trace is recorded here.
+  if grep -q 'type: dds\.subscribe' "$f"; then continue; fi
   rc=0
   "$PLCRT" sim "$f" -q --trace "$work/t.csv" --metrics-json "$work/m.json" > "$work/out.txt" 2>&1 || rc=$?
   th=$( [ -f "$work/t.csv" ] && sha256sum < "$work/t.csv" | cut -c1-16 || echo none)

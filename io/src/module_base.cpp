@@ -143,7 +143,9 @@ IoStatus ModuleBase::write(const ScanInfo& si) {
 
 IoStatus ModuleBase::write_safe(const ScanInfo& si) {
   std::copy(safe_.begin(), safe_.end(), cmd_.begin());
+  applying_safe_ = true;
   apply(si);
+  applying_safe_ = false;
   return IoStatus::Ok;
 }
 

@@ -291,6 +291,11 @@ bool CompilePhases::modules(CompileState& st) {
       continue;
     }
     const IoModuleType* mt = io_ ? io_->find(ms.type) : nullptr;
+    if (!mt && io_ && io_->missing(ms.type)) {
+      diag.error(ms.type_mark.known() ? ms.type_mark : ms.mark, "I/O module type '" + ms.type + "' is not in this build: " + *io_->missing(ms.type));
+      index[ms.name] = -1;
+      continue;
+    }
     if (!mt) {
       std::vector<std::string> names = io_ ? io_->names() : std::vector<std::string>{};
       std::string sug = closest_match(ms.type, names);

@@ -14,6 +14,9 @@
 #include "plcrt/diagrams/station.hpp"
 #include "plcrt/io/standard.hpp"
 #include "plcrt/runtime/units.hpp"
+#if PLCRT_WITH_DDS
+#include "plcrt/dds/modules.hpp"
+#endif
 
 namespace plcrt::cli {
 namespace fs = std::filesystem;
@@ -214,6 +217,12 @@ const IoRegistry& standard_io() {
   static const IoRegistry r = [] {
     IoRegistry x;
     register_standard_io(x);
+#if PLCRT_WITH_DDS
+    dds::register_dds_modules(x);  // dds.publish, dds.subscribe
+#else
+    for (const char* t : {"dds.publish", "dds.subscribe"})
+      x.add_missing(t, "this plcrt is built without Cyclone DDS (-DPLCRT_WITH_DDS=OFF); distributed diagrams need it");
+#endif
     return x;
   }();
   return r;

@@ -63,6 +63,9 @@ class ModuleBase : public IoModule {
   // Sanitised command of output channel ch, element e (valid in apply()).
   double cmd(int ch, int e = 0) const { return cmd_[static_cast<std::size_t>(off_[static_cast<std::size_t>(ch)] + e)]; }
   double safe_value(int ch, int e = 0) const { return safe_[static_cast<std::size_t>(off_[static_cast<std::size_t>(ch)] + e)]; }
+  // True inside apply() when the values are the safe values because the diagram is faulted or
+  // the watchdog latched an emergency (write_safe()), not the diagram's commands.
+  bool applying_safe() const { return applying_safe_; }
   // Input channel ch's arena slot (write in sample()).
   std::span<double> in(int ch) { return slot(ch); }
   // Health of a channel for this scan (inputs: set in sample(); outputs: set in apply(), merged
@@ -83,6 +86,7 @@ class ModuleBase : public IoModule {
   std::vector<double> cmd_, last_good_, safe_;
   std::vector<Health> health_, device_fault_;
   bool fault_ = false;
+  bool applying_safe_ = false;
   char reason_[192] = {0};
 };
 

@@ -165,9 +165,17 @@ class IoRegistry {
   const IoModuleType* find(const std::string& name) const;
   std::vector<std::string> names() const;
   std::size_t size() const { return types_.size(); }
+  // A type this build leaves out (an optional part built OFF): a diagram that uses it is told
+  // why, not that the type does not exist.
+  void add_missing(const std::string& name, std::string why) { missing_[name] = std::move(why); }
+  const std::string* missing(const std::string& name) const {
+    auto it = missing_.find(name);
+    return it == missing_.end() ? nullptr : &it->second;
+  }
 
  private:
   std::map<std::string, IoModuleType> types_;
+  std::map<std::string, std::string> missing_;
 };
 
 std::unique_ptr<IoModule> build_example(const IoModuleType& t, double period, Diagnostics& diag,
