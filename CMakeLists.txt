@@ -16,6 +16,7 @@ option(PLCRT_BUILD_TESTS "Build the tests" ON)
 option(PLCRT_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(PLCRT_SOAK "Register long soak and fuzz tests with ctest" OFF)
 option(PLCRT_WITH_DDS "Cyclone DDS: telemetry, remote commands and distributed diagrams (docs/dds.md)" ON)
+option(PLCRT_WITH_SOCKETCAN "SocketCAN buses for canopen.master and plcrt canopen-node (libsocketcan); OFF: in-memory buses only" ON)
 
 include(GNUInstallDirs)
 

@@ -53,6 +53,9 @@ foreach(child ${children})
   if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${child} AND NOT child STREQUAL "support" AND NOT child STREQUAL "data"
      AND NOT child STREQUAL "install_consumer")
     file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/*.cpp)
+    if(NOT PLCRT_WITH_SOCKETCAN)
+      list(REMOVE_ITEM srcs ${CMAKE_CURRENT_SOURCE_DIR}/can/socketcan_test.cpp)
+    endif()
     if(NOT PLCRT_WITH_DDS AND child STREQUAL "dds")
       # Without Cyclone DDS only the remote-command gate is built (it knows nothing of DDS); the
       # rest needs a domain.
@@ -132,8 +135,10 @@ endforeach()
 # The CAN stage (tools/check_can_vm.sh): Debian's kernel in qemu with vcan, the SocketCAN tests
 # for real and the PH-LDR star over CAN in two processes with candump as observer. Skips (77)
 # with the reason when qemu or the kernel package cannot be had.
-add_test(NAME can:vm COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_can_vm.sh ${PROJECT_BINARY_DIR})
-set_tests_properties(can:vm PROPERTIES LABELS can TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+if(PLCRT_WITH_SOCKETCAN)
+  add_test(NAME can:vm COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_can_vm.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(can:vm PROPERTIES LABELS can TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+endif()
 
 # The traces of every shipped diagram are byte-identical to the recorded ones
 # (tools/check_traces.sh; a deliberate change of numbers re-records them with --record).

@@ -116,7 +116,9 @@ void add_canopen_commands(CLI::App& app, Env& env) {
         return;
       }
       bind.push_back({nf.map.buses[i], open[i].bus});
+#if PLCRT_WITH_SOCKETCAN
       if (auto* s = dynamic_cast<can::SocketCanBus*>(open[i].bus)) fds.push_back(pollfd{s->fd(), POLLIN, 0});
+#endif
     }
     Diagnostics pd;
     if (!m->plant().configure(pd) || !m->plant().activate(pd)) {

@@ -394,6 +394,7 @@ bool open_bus(const std::string& iface, std::uint32_t bitrate, OpenBus& out, std
     out.bus = &out.hub->endpoint();
     return true;
   }
+#if PLCRT_WITH_SOCKETCAN
   SocketCanOptions o;
   o.iface = iface;
   o.bitrate = bitrate;
@@ -402,6 +403,11 @@ bool open_bus(const std::string& iface, std::uint32_t bitrate, OpenBus& out, std
   out.bus = b.get();
   out.owned = std::move(b);
   return true;
+#else
+  (void)bitrate;
+  error = "interface '" + iface + "': this plcrt is built without SocketCAN (-DPLCRT_WITH_SOCKETCAN=OFF); only in-memory buses (mem:NAME) are there";
+  return false;
+#endif
 }
 
 }  // namespace plcrt::can
