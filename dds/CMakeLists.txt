@@ -16,4 +16,5 @@ target_include_directories(plcrt_dds_wire PUBLIC ${PLCRT_DDS_IDL_INCLUDE})
 # I/O modules of distributed diagrams.
 add_library(plcrt_dds STATIC src/link.cpp src/modules.cpp)
 target_include_directories(plcrt_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(plcrt_dds PUBLIC plcrt_runtime PRIVATE plcrt_io plcrt_dds_wire plcrt_options Threads::Threads)
+# plcrt_diagrams for the one definition of the secure mode's folder layout (station.hpp).
+target_link_libraries(plcrt_dds PUBLIC plcrt_runtime PRIVATE plcrt_io plcrt_diagrams plcrt_dds_wire plcrt_options Threads::Threads)

@@ -4,17 +4,23 @@
 // the fault policy, a publisher that is gone or sends safe values is seen as such, a sample of
 // the wrong width is refused, lockstep takes scan k - lag, and the scan side allocates nothing.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <time.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <sstream>
 #include <string>
 #include <thread>
 
 #include "alloc_counter.hpp"
 #include "dds_test_env.hpp"
+#include "proc.hpp"
 #include "plcrt/dds/modules.hpp"
 
 using namespace plcrt;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -273,4 +279,79 @@ TEST_F(DdsModules, ATopicThatIsNotAnIdentifierIsRefusedWhereItIsWritten) {
   EXPECT_FALSE(build_example(t, kPeriod, diag));
   EXPECT_NE(diag.str().find("topic 'bad topic/x': expected letters, digits and '_'"), std::string::npos) << diag.str();
   EXPECT_NE(diag.str().find(":1:1:"), std::string::npos) << diag.str();
+}
+
+namespace {
+
+// The second column of a `t,signal` trace, every row.
+std::vector<double> column(const fs::path& csv) {
+  std::istringstream in(plcrt_service::slurp(csv));
+  std::string line;
+  std::getline(in, line);
+  std::vector<double> v;
+  while (std::getline(in, line)) v.push_back(std::stod(line.substr(line.find(',') + 1)));
+  return v;
+}
+
+}  // namespace
+
+TEST_F(DdsModules, InSecureModeOnlyParticipantsOfTheSameCaExchangeSamples) {
+  const std::string dir = (plcrt_service::tmpdir() / "pki").string(), other = (plcrt_service::tmpdir() / "other").string();
+  const std::string script = std::string(PLCRT_SOURCE_DIR) + "/tools/dds_certs.sh";
+  ASSERT_EQ(std::system(("bash " + script + " " + dir + " axis coordinator > /dev/null").c_str()), 0);
+  ASSERT_EQ(std::system(("bash " + script + " " + other + " intruder > /dev/null").c_str()), 0);
+  const std::string t = topic(), t2 = topic() + "_2", dom = plcrt_dds_test::test_domain();
+  // Others, each in a process of its own (Cyclone joins a domain in one process either secured
+  // or not, and delivers inside a process without asking): without a certificate, a subscriber
+  // on the secure publisher's topic and a publisher on a topic the secure subscriber listens
+  // to; with a certificate of another CA, a subscriber on the secure topic. Their subscribers'
+  // values are traced.
+  auto other_process = [&](const std::string& name, const std::string& security) {
+    const fs::path f = plcrt_service::write(name + ".yaml", "period: 1 ms\nblocks:\n  c: {type: math.constant, value: [3.5]}\nio:\n"
+                                                           "  tx: {type: dds.publish, topic: " + t2 + "_" + name + ", deadline: 1 s, in: {values: c.y}" + security + "}\n"
+                                                           "  rx: {type: dds.subscribe, topic: " + t + ", deadline: 10 s, startup_timeout: 60 s" +
+                                                           security + "}\n");
+    return plcrt_service::start({"run", f.string(), "--duration", "3 s", "--trace", (plcrt_service::tmpdir() / (name + ".csv")).string(), "--signals",
+                                 "rx.values", "--set", "tx.domain=" + dom, "--set", "rx.domain=" + dom});
+  };
+  plcrt_service::Proc plain = other_process("plain", "");
+  plcrt_service::Proc intruder = other_process("intruder", ", security: " + other + ", identity: intruder");
+  auto pub = make("dds.publish", {{"topic", t}, {"deadline", "1 s"}, {"security", dir}, {"identity", "coordinator"}});
+  auto sub = make("dds.subscribe", {{"topic", t}, {"deadline", "10 s"}, {"security", dir}, {"identity", "axis"}});
+  auto sub2 = make("dds.subscribe", {{"topic", t2 + "_plain"}, {"deadline", "10 s"}, {"security", dir}, {"identity", "axis"}});
+  ASSERT_TRUE(pub && sub && sub2);
+  std::int64_t k = 0;
+  ASSERT_TRUE(read_until(*sub, [&] {
+    publish(*pub, k++, {2.5});
+    return sub->image(0)[0] == 2.5;
+  })) << "the secure pair never met";
+  // Until the other processes end (3 s of publishing on every side), they get nothing, and the
+  // secure subscriber nothing of the plain publisher.
+  while (waitpid(plain.pid, nullptr, WNOHANG) == 0) {
+    publish(*pub, k++, {2.5});
+    sub2->read(scan(k));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  intruder.wait(std::chrono::seconds(30));
+  for (const auto* name : {"plain", "intruder"}) {
+    const auto v = column(plcrt_service::tmpdir() / (std::string(name) + ".csv"));
+    EXPECT_GT(v.size(), 1000u) << name;
+    EXPECT_EQ(std::count(v.begin(), v.end(), 2.5), 0) << name << " got the secure publisher's samples";
+  }
+  EXPECT_NE(intruder.stdout_text.find("0 samples received"), std::string::npos) << intruder.stdout_text << intruder.stderr_text;
+  EXPECT_EQ(sub2->image(0)[0], 0.0);
+  EXPECT_NE(sub2->counters().at(0).second.find("0 samples received"), std::string::npos) << sub2->counters().at(0).second;
+}
+
+TEST_F(DdsModules, SecureModeSettingsAreCheckedWhenTheDiagramIsCompiled) {
+  IoModuleType t = *registry().find("dds.subscribe");
+  t.example = {{"topic", "x"}, {"security", "/nonexistent/pki"}, {"identity", "axis"}};
+  Diagnostics diag;
+  EXPECT_FALSE(build_example(t, kPeriod, diag));
+  EXPECT_NE(diag.str().find("secure mode: the identity CA certificate /nonexistent/pki/identity_ca.pem is not there"), std::string::npos)
+      << diag.str();
+  Diagnostics d2;
+  t.example = {{"topic", "x"}, {"identity", "axis"}};
+  EXPECT_FALSE(build_example(t, kPeriod, d2));
+  EXPECT_NE(d2.str().find("'identity' needs 'security'"), std::string::npos) << d2.str();
 }

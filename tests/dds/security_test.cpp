@@ -250,3 +250,32 @@ TEST_F(Secure, BadSecuritySettingsAreRefusedAtTheirLineWithoutJoiningADomain) {
   EXPECT_NE(none.stderr_text.find("the identity certificate " + (dir_ / "pki" / "nobody" / "identity.pem").string()), std::string::npos)
       << none.stderr_text;
 }
+
+TEST_F(Secure, AStationsModulesJoinAsTheStationAndOthersOfItsCaReadThem) {
+  make_certs();
+  // The PID loop publishing its output over a dds.publish module that names no identity: in a
+  // secure station it joins as the station (a participant without security beside the
+  // station's would be refused by Cyclone, and the module would not start).
+  const fs::path diagram = dir_ / "pid_link.yaml";
+  std::ofstream(diagram) << slurp(std::string(PLCRT_SOURCE_DIR) + "/diagrams/examples/pid_fopdt.yaml")
+                         << "\nio:\n  link: {type: dds.publish, topic: " << station_ << "_u, domain: " << domain_
+                         << ", deadline: 100 ms, in: {values: pid.u}}\n";
+  const fs::path st = dir_ / (station_ + ".station.yaml");
+  std::ofstream(st) << "station: " << station_ << "\ndiagram: pid_link.yaml\ndds:\n  domain: " << domain_
+                    << "\n  security: pki\n  identity: station\n";
+  runtime_ = start({"run", st.string(), "--duration", "60 s"});
+  ASSERT_TRUE(runtime_.wait_for_output("running")) << slurp(runtime_.err);
+  // A reader with the operator's certificate (same CA), in a process of its own.
+  const fs::path reader = dir_ / "reader.yaml";
+  std::ofstream(reader) << "period: 1 ms\nio:\n  rx: {type: dds.subscribe, topic: " << station_ << "_u, domain: " << domain_
+                        << ", deadline: 1 s, security: pki, identity: operator, fault_policy: hold}\n"
+                        << "blocks:\n  g: {type: math.gain, k: 1, in: rx.values}\n";
+  const Proc r = run({"run", reader.string(), "--duration", "2 s"}, std::chrono::seconds(30));
+  EXPECT_EQ(r.code, 0) << r.stdout_text << r.stderr_text;
+  EXPECT_EQ(r.stdout_text.find(" 0 samples received"), std::string::npos) << r.stdout_text;
+  EXPECT_NE(r.stdout_text.find("samples received"), std::string::npos) << r.stdout_text;
+  kill(runtime_.pid, SIGTERM);
+  runtime_.wait(std::chrono::seconds(30));
+  EXPECT_EQ(runtime_.code, 0) << runtime_.stdout_text << runtime_.stderr_text;
+  EXPECT_NE(runtime_.stdout_text.find("samples sent, 0 dropped"), std::string::npos) << runtime_.stdout_text;
+}

@@ -23,6 +23,7 @@
 #include "run_dds.hpp"
 #if PLCRT_WITH_DDS
 #include "plcrt/dds/link.hpp"
+#include "plcrt/dds/modules.hpp"
 #endif
 
 namespace plcrt::cli {
@@ -106,7 +107,7 @@ std::unique_ptr<Session> open_session(Env& env, const Target& t) {
       return usage("--security " + t.security + " --identity " + t.identity + ": missing" + all +
                    "\n(tools/dds_certs.sh " + t.security + " " + t.identity + " makes them)");
     }
-    sec = dds_security(f);
+    sec = dds::security_of(f);
   }
   try {
     s->ep = std::make_unique<dds::ClientEndpoint>(t.domain, client_name(), sec);

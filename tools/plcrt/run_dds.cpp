@@ -11,6 +11,7 @@
 #include "plcrt/runtime/tuning.hpp"
 #if PLCRT_WITH_DDS
 #include "plcrt/dds/link.hpp"
+#include "plcrt/dds/modules.hpp"
 #endif
 
 namespace plcrt::cli {
@@ -54,22 +55,11 @@ bool check_station_dds(const StationSpec& st, const Diagram& d, Diagnostics& dia
 
 #if PLCRT_WITH_DDS
 
-dds::Security dds_security(const DdsSecurityFiles& f) {
-  dds::Security s;
-  s.identity = f.identity;
-  s.identity_ca = f.identity_ca;
-  s.identity_certificate = f.certificate;
-  s.private_key = f.private_key;
-  s.permissions_ca = f.permissions_ca;
-  s.governance = f.governance;
-  s.permissions = f.permissions;
-  return s;
-}
 
 namespace {
 
 // The station's secure mode (its `dds.security` and `dds.identity`, checked when it was loaded).
-dds::Security security_of(const StationSpec::Dds& c) { return c.security ? dds_security(*c.security) : dds::Security{}; }
+dds::Security security_of(const StationSpec::Dds& c) { return c.security ? dds::security_of(*c.security) : dds::Security{}; }
 
 double mono_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
@@ -145,6 +135,8 @@ std::unique_ptr<RunDds> RunDds::create(const StationSpec& st, const Diagram& d, 
   if (!check_station_dds(st, d, diag, &im->columns)) return nullptr;
   try {
     im->ep = std::make_unique<dds::RuntimeEndpoint>(st.dds.domain, st.name, dds_wake_signal(), security_of(st.dds));
+    // The diagram's dds.publish / dds.subscribe modules that name no identity join as the station.
+    dds::set_default_module_security(security_of(st.dds));
   } catch (const std::exception& ex) {
     diag.error(st.dds.mark, std::string("'dds': ") + ex.what());
     return nullptr;

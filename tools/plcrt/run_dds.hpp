@@ -23,11 +23,6 @@ struct Security;
 
 namespace plcrt::cli {
 
-#if PLCRT_WITH_DDS
-// The secure mode's files (tools/dds_certs.sh's layout, StationSpec) as the DDS link takes them.
-dds::Security dds_security(const DdsSecurityFiles& f);
-#endif
-
 // Checks a station's `dds:` section against its compiled diagram, without joining a domain
 // (`plcrt check` and `plcrt run`): every telemetry signal, writable parameter (tunable) and
 // forcible signal must exist; errors at the station's file:line:col. `columns`, when given, gets
