@@ -42,8 +42,10 @@ set(PLCRT_ALLOC_TESTS adaptive can contract dds fuzzy io nn)
 # convergence, the fuzzy oracle comparisons with fuzzylite (135 s under the sanitizers), the
 # closed loop over CAN against the in-process one (and over DDS, four processes), and the
 # SocketCAN tests (they need vcan, so they run in the CAN stage's VM from the Release build).
+# Of the DDS process tests the sanitized plcrt runs the station's (dds_cli_test.cpp); the
+# secure mode's and the benchmark's run the same code with certificates or in a loop.
 set(PLCRT_SANITIZE_SKIP nn/lm_train_test.cpp fuzzy/oracle_test.cpp can/one_sync_test.cpp can/socketcan_test.cpp
-    dds/distributed_test.cpp)
+    dds/distributed_test.cpp dds/security_test.cpp dds/bench_cli_test.cpp)
 set(PLCRT_SANITIZE_TESTS blocks_basic can cli contract dds diagrams fuzzy golden hostile integrator io nn preflight runtime service)
 add_custom_target(plcrt_sanitize_tests)
 add_dependencies(plcrt_sanitize_tests plcrt)
