@@ -5,8 +5,8 @@
 //   resolution 1000;
 // - seed 002's position controller (diagrams/examples/fuzzy/seed002_position.fis: 49 rules, zmf /
 //   pimf / smf inputs, zmf / trimf / smf outputs): plcrt in MATLAB mode (evalfis' 101 samples,
-//   what `auto` gives a .fis file) and in exact mode (sampled at 1001 points, no closed form for
-//   the spline outputs yet; the rod-less stage diagram runs this) against fuzzylite's Centroid at 1000. fuzzylite has
+//   what `auto` gives a .fis file) and in exact mode (the closed form for piecewise-quadratic
+//   outputs; the rod-less stage diagram runs this) against fuzzylite's Centroid at 1000. fuzzylite has
 //   no pimf; its PiShape is a different spline, so its numbers here are a cost, not an oracle.
 // Goals: <= 250 ns and <= 300 ns, >= 100x fuzzylite.
 #include <benchmark/benchmark.h>

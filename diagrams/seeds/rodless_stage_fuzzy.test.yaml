@@ -31,7 +31,7 @@ cases:
     expect:
       - {always: stage.true_position, max: 0.55, from: 4.5 s, to: 5 s}
   - name: "FLC alone (extension off): the paper's move within 4 s, overshoot below 10 mm"
-    # Measured: 3.117 s, 2.74 mm (the diagram before the extension).
+    # Measured: 3.110 s, 2.74 mm (the diagram before the extension).
     set: {casc.value: 0}
     expect:
       - {metric: settle_1mm, min: 0, max: 4.0}

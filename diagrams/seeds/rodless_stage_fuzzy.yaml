@@ -55,7 +55,7 @@ blocks:
   vel:   {type: discrete.filter1, tau: 15 ms, in: vraw.y, doc: "velocity estimate (20 um encoder: 20 mm/s per count per ms)"}
   ke:    {type: math.gain, k: 9.456, in: err.y, doc: "K_erropos [1/m] (paper: 1/1.2 m, see header)"}
   kde:   {type: math.gain, k: -7.41, in: vel.y, doc: "K_varerropos [s/m]: varerropos = K de/dt = -K v"}
-  flc:   {type: fuzzy.system, file: ../examples/fuzzy/seed002_position.fis, defuzz_mode: exact, in: {erropos: ke.y, varerropos: kde.y}, doc: "plcrt's own rendering of seed 002 §3.3, tuned with the continuous centroid: exact mode (sampled at 1001 points for its spline outputs), not MATLAB's 101 samples"}
+  flc:   {type: fuzzy.system, file: ../examples/fuzzy/seed002_position.fis, defuzz_mode: exact, in: {erropos: ke.y, varerropos: kde.y}, doc: "plcrt's own rendering of seed 002 §3.3, tuned with the continuous centroid: exact mode (the closed form of its spline and triangle outputs), not MATLAB's 101 samples"}
   mid:   {type: math.constant, value: 2048}
   urel:  {type: math.sum, signs: +-, in: [flc.command, mid.y], doc: "counts about no-flow, + = drive +x"}
   dzc:   {type: valve.deadzone_comp, DZl: -230, DZr: 230, v_th: 0.049, u_tol: 1, in: {u: urel.y, v: vel.y}, doc: "DZl/DZr of seed 002 §3.2 (measured dead zone, see header)"}

@@ -23,6 +23,11 @@ inline fl::Term* fl_term(const Term& t, fl::Engine* e) {
     case MfType::Sigmf: return new fl::Sigmoid(t.name, p[1], p[0]);
     case MfType::Dsigmf: return new fl::SigmoidDifference(t.name, p[1], p[0], p[2], p[3]);
     case MfType::Psigmf: return new fl::SigmoidProduct(t.name, p[1], p[0], p[2], p[3]);
+    // SShape / ZShape are smf.m / zmf.m (fl/term/SShape.h: 2 ((x - s)/(e - s))^2 up to the
+    // midpoint, 1 - 2 ((x - e)/(e - s))^2 above it) for s < e; fuzzylite's PiShape is another
+    // spline, so pimf has no twin.
+    case MfType::Smf: return new fl::SShape(t.name, p[0], p[1]);
+    case MfType::Zmf: return new fl::ZShape(t.name, p[0], p[1]);
     case MfType::Constant: return new fl::Constant(t.name, p[0]);
     case MfType::Linear: return new fl::Linear(t.name, std::vector<fl::scalar>(p.begin(), p.end()), e);
     default: throw std::logic_error("no fuzzylite twin with MATLAB semantics");

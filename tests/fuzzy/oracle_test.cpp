@@ -19,6 +19,24 @@ using namespace plcrt::fuzzy;
 namespace {
 constexpr int kFlRes = 20000;
 
+// Output terms with quadratic splines: zmf at the left end, smf at the right, triangles and
+// trapezoids between (the closed form's kinds that fuzzylite shares).
+Variable spline_out(std::mt19937& rng, const std::string& name, double lo, double hi) {
+  Variable v{name, lo, hi, {}, {}};
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = 4 + static_cast<int>(rng() % 3);
+  const double step = (hi - lo) / (n - 1);
+  for (int k = 0; k < n; ++k) {
+    const double c = lo + k * step + 0.2 * step * (u(rng) - 0.5), wl = step * (0.5 + u(rng)), wr = step * (0.5 + u(rng));
+    Term t{"T" + std::to_string(k), MfType::Trimf, {c - wl, c, c + wr}, {}};
+    if (k == 0) t.type = MfType::Zmf, t.params = {c, c + wr};
+    else if (k == n - 1) t.type = MfType::Smf, t.params = {c - wl, c};
+    else if (rng() % 2) t.type = MfType::Trapmf, t.params = {c - wl, c - 0.1 * step, c + 0.1 * step, c + wr};
+    v.terms.push_back(std::move(t));
+  }
+  return v;
+}
+
 Variable random_var(std::mt19937& rng, const std::string& name, bool pwl_only, double lo, double hi) {
   Variable v;
   v.name = name;
@@ -145,6 +163,26 @@ TEST(FuzzyOracle, MamdaniExactEveryOperatorCombination) {
                                   rng);
             }
   EXPECT_GT(compared, 2000);  // most inputs fire some rule
+}
+
+// Outputs with smf / zmf terms take the piecewise-quadratic closed form.
+TEST(FuzzyOracle, MamdaniExactSplineOutputs) {
+  std::mt19937 rng(2027);
+  int compared = 0;
+  for (auto im : {ImpMethod::Min, ImpMethod::Prod})
+    for (auto ag : {AggMethod::Max, AggMethod::Sum})
+      for (auto df : {Defuzz::Centroid, Defuzz::Bisector})
+        for (int rep = 0; rep < 4; ++rep) {
+          FisSpec f = random_fis(rng, true);
+          f.outputs = {spline_out(rng, "y", -2, 3), spline_out(rng, "z", 0, 1)};
+          for (auto& r : f.rules)
+            for (std::size_t o = 0; o < 2; ++o)
+              if (r.cons[o] != 0) r.cons[o] = 1 + static_cast<int>(rng() % f.outputs[o].terms.size());
+          f.imp_method = im, f.agg_method = ag, f.defuzz = df;
+          ASSERT_TRUE(Engine(f).exact(0) && Engine(f).exact(1));
+          compared += compare(f, 1001, 1e-7, std::string("spline ") + name_of(im) + "/" + name_of(ag) + "/" + name_of(df), rng);
+        }
+  EXPECT_GT(compared, 500);
 }
 
 TEST(FuzzyOracle, MamdaniSampledSmoothTermsAndProbor) {

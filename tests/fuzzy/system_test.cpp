@@ -146,7 +146,13 @@ TEST(FuzzySeed002, SurfaceIsAntisymmetricAndSensible) {
   ASSERT_TRUE(read_rule_base_file(std::string(PLCRT_SOURCE_DIR) + "/diagrams/examples/fuzzy/seed002_position.fis", f, d))
       << d.str();
   Engine e(f, 2001);
-  EXPECT_FALSE(e.exact(0));  // S/Z output terms: the sampled path
+  EXPECT_TRUE(e.exact(0));  // S/Z output terms and triangles: the piecewise-quadratic closed form
+  // The closed form against the sampled path at 200,001 points (MATLAB's discrete formulas
+  // converge to the integral at O(h): 1e-4 of the range bounds it).
+  const Engine sampled(f, 200001, Engine::Mode::Matlab);
+  for (int i = -8; i <= 8; i += 3)
+    for (int j = -8; j <= 8; j += 2)
+      EXPECT_NEAR(e({i / 8.0, j / 8.0})[0], sampled({i / 8.0, j / 8.0})[0], 1e-4 * 4096) << i << "," << j;
   double lo = 1e9, hi = -1e9;
   for (int i = -10; i <= 10; ++i)
     for (int j = -10; j <= 10; ++j) {

@@ -79,6 +79,19 @@ int mf_param_count(MfType t, int n_inputs) {
   return 0;
 }
 bool mf_piecewise_linear(MfType t) { return t == MfType::Trimf || t == MfType::Trapmf; }
+bool mf_piecewise_quadratic(MfType t, const std::vector<double>& p) {
+  switch (t) {
+    case MfType::Trimf:
+    case MfType::Trapmf:
+    case MfType::Smf:
+    case MfType::Zmf: return true;
+    case MfType::Pimf:
+      // smf(a, b) * zmf(c, d): quadratic where at most one half is in transition; where the open
+      // intervals (a, b) and (c, d) overlap it is a quartic.
+      return !(p[0] < p[1] && p[2] < p[3] && std::max(p[0], p[2]) < std::min(p[1], p[3]));
+    default: return false;
+  }
+}
 
 double mf_eval(MfType t, const double* p, double x) {
   switch (t) {
@@ -324,6 +337,10 @@ Engine::Engine(const FisSpec& fis, int resolution, Mode mode)
       in_type_.push_back(t.type);
       in_par_off_.push_back(static_cast<int>(in_par_.size()));
       in_of_term_.push_back(i);
+      double slo = 0.0, shi = 0.0;
+      mf_support(t.type, t.params, slo, shi);
+      in_sup_lo_.push_back(slo);
+      in_sup_hi_.push_back(shi);
       in_par_.insert(in_par_.end(), t.params.begin(), t.params.end());
     }
   }
@@ -357,6 +374,22 @@ Engine::Engine(const FisSpec& fis, int resolution, Mode mode)
     }
     term_rule_begin_.push_back(static_cast<int>(term_rules_.size()));
   }
+  // The rule table of two inputs (every rule an AND of a positive clause on each): the rules of
+  // each pair of terms, so that only the pairs with both memberships non-zero are visited.
+  bool grid = n_in_ == 2 && n_rules_ > 0;
+  for (const auto& r : fis.rules) grid = grid && !r.use_or && r.ante[0] > 0 && r.ante[1] > 0;
+  if (grid) {
+    const auto n1 = fis.inputs[1].terms.size();
+    grid_n1_ = static_cast<int>(n1);
+    for (std::size_t cell = 0; cell < fis.inputs[0].terms.size() * n1; ++cell) {
+      grid_begin_.push_back(static_cast<int>(grid_rules_.size()));
+      for (int r = 0; r < n_rules_; ++r) {
+        const auto& a = fis.rules[static_cast<std::size_t>(r)].ante;
+        if (static_cast<std::size_t>(a[0] - 1) * n1 + static_cast<std::size_t>(a[1] - 1) == cell) grid_rules_.push_back(r);
+      }
+    }
+    grid_begin_.push_back(static_cast<int>(grid_rules_.size()));
+  }
   std::size_t max_terms = 0, max_cons = 0;
   cons_of_rule_.assign(static_cast<std::size_t>(n_rules_) * static_cast<std::size_t>(n_out_), -1);
   for (int o = 0; o < n_out_; ++o) {
@@ -376,6 +409,7 @@ Engine::Engine(const FisSpec& fis, int resolution, Mode mode)
     max_cons = std::max(max_cons, ncons);
     out_term_off_.push_back(static_cast<int>(out_type_.size()));
     bool pwl = agg_ != AggMethod::Probor && !has_not;
+    bool quad = pwl;  // every term piecewise quadratic (walk_quadratic)
     for (int copy = 0; copy < (has_not ? 2 : 1); ++copy)
       for (const auto& t : v.terms) {
         out_type_.push_back(t.type);
@@ -388,23 +422,29 @@ Engine::Engine(const FisSpec& fis, int resolution, Mode mode)
         out_sup_lo_.push_back(slo);
         out_sup_hi_.push_back(shi);
         pwl = pwl && mf_piecewise_linear(t.type);
+        quad = quad && mf_piecewise_quadratic(t.type, t.params);
       }
     max_terms = std::max(max_terms, static_cast<std::size_t>(has_not ? 2 * nt : nt));
     out_lo_.push_back(v.lo);
     out_hi_.push_back(v.hi);
-    exact_.push_back(mode_ == Mode::Exact && type_ == FisType::Mamdani && pwl ? 1 : 0);
+    const bool analytic = mode_ == Mode::Exact && type_ == FisType::Mamdani;
+    exact_.push_back(analytic && pwl ? 1 : analytic && quad ? 2 : 0);
   }
   out_term_off_.push_back(static_cast<int>(out_type_.size()));
   reduce_per_term_ = agg_ == AggMethod::Max || (agg_ == AggMethod::Sum && imp_ == ImpMethod::Prod);
   max_imp_ = std::max<std::size_t>(1, reduce_per_term_ ? max_terms : max_cons);
   const std::size_t m = max_imp_;
-  const std::size_t exact_scratch = (6 * m + 2) + 2 * m + (m * (m - 1)) / 2 + 2;
+  // Linear path: breakpoints (6 per set + 2), two values per set, a crossing per pair. Quadratic
+  // path: breakpoints (10 per set + 2), three values per set, up to two crossings per pair.
+  const std::size_t exact_scratch =
+      std::max((6 * m + 2) + 2 * m + (m * (m - 1)) / 2 + 2, (10 * m + 2) + 3 * m + m * (m - 1) + 2);
   bool all_exact = true;
   for (auto e : exact_) all_exact = all_exact && e != 0;
   if (type_ == FisType::Sugeno) all_exact = true;  // no set to sample
   const std::size_t scratch = all_exact ? exact_scratch : std::max(exact_scratch, static_cast<std::size_t>(resolution_));
-  // mu, fired weights, fired rule indices, lev, tid, scratch.
-  work_size_ = n_mu_ + 2 * static_cast<std::size_t>(n_rules_) + 2 * m + scratch;
+  // mu, fired weights, fired rule indices, lev, tid, scratch, the non-zero input terms.
+  scratch_size_ = scratch;
+  work_size_ = n_mu_ + 2 * static_cast<std::size_t>(n_rules_) + 2 * m + scratch + n_mu_;
 }
 
 std::vector<double> Engine::operator()(const std::vector<double>& in) const {
@@ -421,7 +461,7 @@ double Engine::out_mf(std::size_t t, double x) const {
 double Engine::aggregate_at(const Implied& s, double x) const {
   double acc = 0.0;
   for (int k = 0; k < s.n; ++k) {
-    const auto t = static_cast<std::size_t>(s.tid[k]);
+    const auto t = static_cast<std::size_t>(static_cast<int>(s.tid[k]));
     const double mu = out_mf(t, x);
     const double v = imp_ == ImpMethod::Min ? std::min(s.lev[k], mu) : s.lev[k] * mu;
     switch (agg_) {
@@ -442,7 +482,8 @@ bool Engine::singletons(int o, const Implied& s, double& y) const {
   double lom = 0.0, lom_abs = -1.0;
   int tn = 0;
   for (int k = 0; k < s.n; ++k) {
-    const auto t = static_cast<std::size_t>(s.tid[k]);
+    const auto t = static_cast<std::size_t>(static_cast<int>(s.tid[k]));
+    if (!mf_piecewise_linear(out_type_[t])) continue;  // a spline has area or is a step
     const double* p = &out_par_[static_cast<std::size_t>(out_par_off_[t])];
     const int np = out_type_[t] == MfType::Trimf ? 3 : 4;
     if (p[0] != p[np - 1] || p[0] < lo || p[0] > hi) continue;
@@ -486,13 +527,82 @@ inline double pwl_mf(MfType t, const double* p, double x) {
   else if (x <= d && c != d) y2 = (d - x) / (d - c);
   return std::min(y1, y2);
 }
+
+// MATLAB's maximisers (defuzz.m: mom, and som / lom by absolute value) of a set walked piece by
+// piece from left to right: a piece at the maximum fmax (within 1e-12 of it) all along is a
+// plateau; otherwise its ends, and an inner peak, count as points where they reach it. A
+// maximiser at a piece's left end is counted there unless the previous piece ended at it at the
+// maximum (then it was counted as that piece's right end); after a vertical edge it was not.
+// mom is the middle of the plateaus when there are any, else the mean of the points.
+struct Maxima {
+  double fmax, tol;
+  double plat_len = 0.0, plat_mom = 0.0, pt_sum = 0.0;
+  int pt_n = 0;
+  double som = 0.0, som_abs = std::numeric_limits<double>::infinity();
+  double lom = 0.0, lom_abs = -1.0;
+  bool prev_a1 = false;
+  explicit Maxima(double m) : fmax(m), tol(1e-12 * m) {}
+  bool at_max(double f) const { return f >= fmax - tol; }
+  void point(double x) {
+    if (std::abs(x) < som_abs) som_abs = std::abs(x), som = x;
+    if (std::abs(x) > lom_abs) lom_abs = std::abs(x), lom = x;
+  }
+  void piece(double x0, double x1, bool a0, bool a1, bool plateau, bool inner, double x_inner) {
+    if (plateau) {
+      plat_len += x1 - x0;
+      plat_mom += (x1 - x0) * 0.5 * (x0 + x1);
+      point(std::clamp(0.0, x0, x1));
+      point(x0);
+      point(x1);
+    } else {
+      if (a0 && !prev_a1) pt_sum += x0, ++pt_n, point(x0);
+      if (inner) pt_sum += x_inner, ++pt_n, point(x_inner);
+      if (a1) pt_sum += x1, ++pt_n, point(x1);
+    }
+    prev_a1 = a1 && !plateau;
+  }
+  double result(Defuzz d) const {
+    if (d == Defuzz::Som) return som;
+    if (d == Defuzz::Lom) return lom;
+    return plat_len > 0.0 ? plat_mom / plat_len : pt_sum / std::max(1, pt_n);
+  }
+};
+
+// Sorts n values in place and drops repeats; returns the new count. Insertion sort: a few dozen
+// breakpoints, mostly in order already (terms are listed by position), where std::sort's setup
+// costs more than the sorting.
+int sort_unique(double* v, int n) {
+  for (int i = 1; i < n; ++i) {
+    const double x = v[i];
+    int j = i - 1;
+    for (; j >= 0 && v[j] > x; --j) v[j + 1] = v[j];
+    v[j + 1] = x;
+  }
+  return static_cast<int>(std::unique(v, v + n) - v);
+}
 }  // namespace
+
+// The part of output o's range where some implied set can be non-zero: the hull of their
+// supports within [lo, hi]. The walks start and end there: outside it every piece is 0 and adds
+// exactly 0 to every sum. False when it is empty.
+bool Engine::support_hull(int o, const Implied& s, double& lo, double& hi) const {
+  double a = std::numeric_limits<double>::infinity(), b = -a;
+  for (int k = 0; k < s.n; ++k) {
+    const auto t = static_cast<std::size_t>(static_cast<int>(s.tid[k]));
+    a = std::min(a, out_sup_lo_[t]);
+    b = std::max(b, out_sup_hi_[t]);
+  }
+  lo = std::max(a, out_lo_[static_cast<std::size_t>(o)]);
+  hi = std::min(b, out_hi_[static_cast<std::size_t>(o)]);
+  return lo < hi;
+}
 
 // Walks the aggregated set of output o from lo to hi as linear pieces emit(x0, x1, f0, f1). Valid
 // only for piecewise-linear terms with max or sum aggregation (exact_[o]).
 template <class F>
 void Engine::walk_pieces(int o, const Implied& s, double* scratch, F&& emit) const {
-  const double lo = out_lo_[static_cast<std::size_t>(o)], hi = out_hi_[static_cast<std::size_t>(o)];
+  double lo = 0.0, hi = 0.0;
+  if (!support_hull(o, s, lo, hi)) return;
   double* bp = scratch;
   int nb = 0;
   bp[nb++] = lo;
@@ -501,25 +611,19 @@ void Engine::walk_pieces(int o, const Implied& s, double* scratch, F&& emit) con
     if (x > lo && x < hi) bp[nb++] = x;
   };
   for (int k = 0; k < s.n; ++k) {
-    const auto t = static_cast<std::size_t>(s.tid[k]);
+    const auto t = static_cast<std::size_t>(static_cast<int>(s.tid[k]));
     const double* p = &out_par_[static_cast<std::size_t>(out_par_off_[t])];
     const int np = out_type_[t] == MfType::Trimf ? 3 : 4;
-    for (int j = 0; j < np; ++j) add(p[j]);
     const double L = s.lev[k];
-    if (imp_ == ImpMethod::Min && L < 1.0) {  // where the clip level meets the slopes
-      add(p[0] + L * (p[1] - p[0]));
-      add(p[np - 1] - L * (p[np - 1] - p[np - 2]));
-    }
+    const bool cl = imp_ == ImpMethod::Min && L < 1.0;  // where the clip level meets the slopes
+    // In ascending order, so that the insertion sort below has little to move.
+    add(p[0]);
+    if (cl) add(p[0] + L * (p[1] - p[0]));
+    for (int j = 1; j < np - 1; ++j) add(p[j]);
+    if (cl) add(p[np - 1] - L * (p[np - 1] - p[np - 2]));
+    add(p[np - 1]);
   }
-  // Insertion sort: a few dozen breakpoints, mostly in order already (terms are listed by
-  // position), where std::sort's setup costs more than the sorting.
-  for (int i = 1; i < nb; ++i) {
-    const double v = bp[i];
-    int j = i - 1;
-    for (; j >= 0 && bp[j] > v; --j) bp[j + 1] = bp[j];
-    bp[j + 1] = v;
-  }
-  nb = static_cast<int>(std::unique(bp, bp + nb) - bp);
+  nb = sort_unique(bp, nb);
   double* la = bp + (6 * max_imp_ + 2);  // line values at the left end of an interval
   double* lb = la + max_imp_;            // ... and at the right end
   double* cr = lb + max_imp_;            // crossings of pairs of lines (fractions of the interval)
@@ -532,7 +636,7 @@ void Engine::walk_pieces(int o, const Implied& s, double* scratch, F&& emit) con
     int nl = 0;
     double sa = 0.0, sb = 0.0;
     for (int k = 0; k < s.n; ++k) {
-      const auto t = static_cast<std::size_t>(s.tid[k]);
+      const auto t = static_cast<std::size_t>(static_cast<int>(s.tid[k]));
       const double* p = &out_par_[static_cast<std::size_t>(out_par_off_[t])];
       // Outside the term's support both samples are 0 and the set is skipped below anyway.
       if (xb <= out_sup_lo_[t] || xa >= out_sup_hi_[t]) continue;
@@ -612,33 +716,301 @@ bool Engine::defuzz_exact(int o, const Implied& s, double* scratch, double& y) c
     case Defuzz::Mom:
     case Defuzz::Som:
     case Defuzz::Lom: {
-      const double tol = 1e-12 * fmax;
-      double plat_len = 0.0, plat_mom = 0.0, pt_sum = 0.0;
-      int pt_n = 0;
-      double som = 0.0, som_abs = std::numeric_limits<double>::infinity();
-      double lom = 0.0, lom_abs = -1.0;
-      bool first = true;
-      auto point = [&](double x) {
-        if (std::abs(x) < som_abs) som_abs = std::abs(x), som = x;
-        if (std::abs(x) > lom_abs) lom_abs = std::abs(x), lom = x;
-      };
+      Maxima mx(fmax);
       walk_pieces(o, s, scratch, [&](double x0, double x1, double f0, double f1) {
-        const bool a0 = f0 >= fmax - tol, a1 = f1 >= fmax - tol;
-        if (a0 && a1) {
-          plat_len += x1 - x0;
-          plat_mom += (x1 - x0) * 0.5 * (x0 + x1);
-          point(std::clamp(0.0, x0, x1));
-          point(x0);
-          point(x1);
-        } else {
-          if (a0 && first) pt_sum += x0, ++pt_n, point(x0);
-          if (a1) pt_sum += x1, ++pt_n, point(x1);
-        }
-        first = false;
+        const bool a0 = mx.at_max(f0), a1 = mx.at_max(f1);
+        mx.piece(x0, x1, a0, a1, a0 && a1, false, 0.0);
       });
-      if (defuzz_ == Defuzz::Som) y = som;
-      else if (defuzz_ == Defuzz::Lom) y = lom;
-      else y = plat_len > 0.0 ? plat_mom / plat_len : pt_sum / std::max(1, pt_n);
+      y = mx.result(defuzz_);
+      return true;
+    }
+    default: return false;
+  }
+}
+
+namespace {
+// Where a spline meets a clip level 0 < L < 1, solved from its halves (smf.m: 2 t^2 below the
+// joint (a+b)/2 with t = (x - a)/(b - a), 1 - 2 t^2 above it with t = (x - b)/(b - a)); a < b.
+inline double smf_at(double a, double b, double L) {
+  return L <= 0.5 ? a + (b - a) * std::sqrt(0.5 * L) : b - (b - a) * std::sqrt(0.5 * (1.0 - L));
+}
+// zmf.m, the mirror image: 1 - 2 t^2 below the joint, 2 t^2 above it.
+inline double zmf_at(double a, double b, double L) {
+  return L >= 0.5 ? a + (b - a) * std::sqrt(0.5 * (1.0 - L)) : b - (b - a) * std::sqrt(0.5 * L);
+}
+// One piece of smf(a, b) (rising = true) or zmf(a, b): the polynomial of the knot interval that
+// holds xm, evaluated at x (smf.m / zmf.m: 2 t^2 and 1 - 2 t^2, t from a resp. b in units of
+// b - a; a >= b is a step at the joint). The walk's breakpoints include every knot, so one piece
+// covers the whole interval, and its ends take the one-sided limits from inside.
+struct SplinePiece {
+  int kind;  // 0: 0, 1: 1, 2: 2 ((x - a) k)^2, 3: 1 - 2 ((x - a) k)^2, 4: 2 ((x - b) k)^2, 5: 1 - 2 ((x - b) k)^2
+  double a, b, k;
+  SplinePiece(bool rising, double a_, double b_, double xm) : kind(0), a(a_), b(b_), k(0.0) {
+    const double mid = 0.5 * (a + b);
+    if (a >= b) kind = (xm >= mid) == rising ? 1 : 0;
+    else if (xm <= a) kind = rising ? 0 : 1;
+    else if (xm >= b) kind = rising ? 1 : 0;
+    else {
+      k = 1.0 / (b - a);
+      kind = xm <= mid ? (rising ? 2 : 3) : (rising ? 5 : 4);
+    }
+  }
+  double at(double x) const {
+    switch (kind) {
+      case 0: return 0.0;
+      case 1: return 1.0;
+      case 2: { const double t = (x - a) * k; return 2.0 * t * t; }
+      case 3: { const double t = (x - a) * k; return 1.0 - 2.0 * t * t; }
+      case 4: { const double t = (x - b) * k; return 2.0 * t * t; }
+      default: { const double t = (x - b) * k; return 1.0 - 2.0 * t * t; }
+    }
+  }
+};
+// A piecewise-quadratic term on an interval inside one of its knot intervals (chosen by the
+// midpoint xm): its values at the ends and the midpoint, v[0..2].
+inline void term_piece(MfType t, const double* p, double xa, double xm, double xb, double* v) {
+  auto lin = [&](double x0, double k, double sign) {  // sign (x - x0) k
+    v[0] = sign * (xa - x0) * k, v[1] = sign * (xm - x0) * k, v[2] = sign * (xb - x0) * k;
+  };
+  auto konst = [&](double c) { v[0] = v[1] = v[2] = c; };
+  switch (t) {
+    case MfType::Trimf:  // trimf.m
+      if (xm <= p[0] || xm >= p[2]) konst(0.0);
+      else if (xm < p[1]) lin(p[0], 1.0 / (p[1] - p[0]), 1.0);
+      else lin(p[2], 1.0 / (p[2] - p[1]), -1.0);
+      return;
+    case MfType::Trapmf:  // trapmf.m
+      if (xm <= p[0] || xm >= p[3]) konst(0.0);
+      else if (xm < p[1]) lin(p[0], 1.0 / (p[1] - p[0]), 1.0);
+      else if (xm <= p[2]) konst(1.0);
+      else lin(p[3], 1.0 / (p[3] - p[2]), -1.0);
+      return;
+    case MfType::Smf:
+    case MfType::Zmf: {
+      const SplinePiece sp(t == MfType::Smf, p[0], p[1], xm);
+      v[0] = sp.at(xa), v[1] = sp.at(xm), v[2] = sp.at(xb);
+      return;
+    }
+    default: {  // Pimf = smf .* zmf (pimf.m); one factor is constant where the halves do not overlap
+      const SplinePiece s(true, p[0], p[1], xm), z(false, p[2], p[3], xm);
+      v[0] = s.at(xa) * z.at(xa), v[1] = s.at(xm) * z.at(xm), v[2] = s.at(xb) * z.at(xb);
+      return;
+    }
+  }
+}
+// The quadratic on u in [0, 1] through (0, f0), (1/2, fm), (1, f1), as f0 + B u + A u^2.
+struct Quad {
+  double a, b, c;
+  Quad(double f0, double fm, double f1) : a(2.0 * (f0 + f1 - 2.0 * fm)), b(f1 - f0 - a), c(f0) {}
+  double at(double u) const { return c + u * (b + u * a); }
+  // integral over [0, u]
+  double area(double u) const { return u * (c + u * (0.5 * b + u * a / 3.0)); }
+};
+// Roots in the open interval (0, 1) of c + b u + a u^2, written to r; returns their number
+// (0..2). A quadratic term below 1e-12 of the others is rounding of a straight line.
+inline int roots01(double a, double b, double c, double* r) {
+  int n = 0;
+  auto keep = [&](double u) {
+    if (u > 0.0 && u < 1.0) r[n++] = u;
+  };
+  if (std::abs(a) <= 1e-12 * (std::abs(b) + std::abs(c))) {
+    if (b != 0.0) keep(-c / b);
+    return n;
+  }
+  const double disc = b * b - 4.0 * a * c;
+  if (disc < 0.0) return 0;
+  // The stable pair of roots (Numerical Recipes, 3rd ed., eq. 5.6.4-5.6.5).
+  const double m = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+  if (m == 0.0) return 0;  // b = c = 0: a double root at u = 0
+  keep(m / a);
+  keep(c / m);
+  return n;
+}
+// The largest value of a piece strictly inside it (a concave piece's vertex), else 0.
+inline double inner_peak(double f0, double fm, double f1, double& u) {
+  const Quad q(f0, fm, f1);
+  if (!(q.a < 0.0)) return 0.0;
+  u = -q.b / (2.0 * q.a);
+  return u > 0.0 && u < 1.0 ? q.at(u) : 0.0;
+}
+}  // namespace
+
+// Walks the aggregated set of output o from lo to hi as quadratic pieces emit(x0, x1, f0, fm, f1)
+// (values at the ends and the midpoint). Valid for piecewise-quadratic terms with max or sum
+// aggregation (exact_[o] == 2). Between consecutive breakpoints (the terms' knots and the points
+// where a clip level meets a slope) every implied set is one polynomial of degree <= 2, the
+// term's piece there (term_piece).
+template <class F>
+void Engine::walk_quadratic(int o, const Implied& s, double* scratch, F&& emit) const {
+  double lo = 0.0, hi = 0.0;
+  if (!support_hull(o, s, lo, hi)) return;
+  double* bp = scratch;
+  int nb = 0;
+  bp[nb++] = lo;
+  bp[nb++] = hi;
+  auto add = [&](double x) {
+    if (x > lo && x < hi) bp[nb++] = x;
+  };
+  const bool clip = imp_ == ImpMethod::Min;
+  for (int k = 0; k < s.n; ++k) {
+    const auto t = static_cast<std::size_t>(static_cast<int>(s.tid[k]));
+    const double* p = &out_par_[static_cast<std::size_t>(out_par_off_[t])];
+    const double L = s.lev[k];
+    const bool cl = clip && L < 1.0;
+    switch (out_type_[t]) {
+      // In ascending order, so that the insertion sort below has little to move.
+      case MfType::Trimf:
+        add(p[0]);
+        if (cl) add(p[0] + L * (p[1] - p[0]));
+        add(p[1]);
+        if (cl) add(p[2] - L * (p[2] - p[1]));
+        add(p[2]);
+        break;
+      case MfType::Trapmf:
+        add(p[0]);
+        if (cl) add(p[0] + L * (p[1] - p[0]));
+        add(p[1]), add(p[2]);
+        if (cl) add(p[3] - L * (p[3] - p[2]));
+        add(p[3]);
+        break;
+      case MfType::Smf:
+      case MfType::Zmf:
+        add(p[0]), add(0.5 * (p[0] + p[1])), add(p[1]);
+        if (cl && p[0] < p[1]) add(out_type_[t] == MfType::Smf ? smf_at(p[0], p[1], L) : zmf_at(p[0], p[1], L));
+        break;
+      default:  // Pimf
+        add(p[0]), add(0.5 * (p[0] + p[1])), add(p[1]);
+        if (cl && p[0] < p[1]) add(smf_at(p[0], p[1], L));
+        add(p[2]), add(0.5 * (p[2] + p[3])), add(p[3]);
+        if (cl && p[2] < p[3]) add(zmf_at(p[2], p[3], L));
+        break;
+    }
+  }
+  nb = sort_unique(bp, nb);
+  const std::size_t m = max_imp_;
+  double* qa = bp + (10 * m + 2);  // each set on the interval as qc + qb u + qa u^2 (Quad)
+  double* qb = qa + m;
+  double* qc = qb + m;
+  double* cr = qc + m;  // crossings of pairs of sets (fractions of the interval)
+  for (int j = 0; j + 1 < nb; ++j) {
+    const double xa = bp[j], xb = bp[j + 1], h = xb - xa;
+    if (!(h > 0.0)) continue;
+    const double xm = xa + 0.5 * h;
+    int nl = 0;
+    double s0 = 0.0, sm = 0.0, s1 = 0.0;
+    for (int k = 0; k < s.n; ++k) {
+      const auto t = static_cast<std::size_t>(static_cast<int>(s.tid[k]));
+      if (xb <= out_sup_lo_[t] || xa >= out_sup_hi_[t]) continue;
+      double v[3];
+      term_piece(out_type_[t], &out_par_[static_cast<std::size_t>(out_par_off_[t])], xa, xm, xb, v);
+      const double L = s.lev[k];
+      // The clip points are breakpoints, so min(L, mu) is L or mu on the whole interval.
+      if (clip) v[0] = std::min(L, v[0]), v[1] = std::min(L, v[1]), v[2] = std::min(L, v[2]);
+      else v[0] *= L, v[1] *= L, v[2] *= L;
+      if (v[0] <= 0.0 && v[1] <= 0.0 && v[2] <= 0.0) continue;
+      s0 += v[0];
+      sm += v[1];
+      s1 += v[2];
+      const Quad q(v[0], v[1], v[2]);
+      qa[nl] = q.a;
+      qb[nl] = q.b;
+      qc[nl] = q.c;
+      ++nl;
+    }
+    if (agg_ == AggMethod::Sum || nl <= 1) {
+      emit(xa, xb, s0, sm, s1);
+      continue;
+    }
+    // Max of quadratics: one of them between consecutive pairwise crossings (the order changes
+    // only there), so the envelope is exact from its values at three points of each such piece.
+    int nc = 0;
+    for (int i = 0; i < nl; ++i)
+      for (int k = i + 1; k < nl; ++k) nc += roots01(qa[i] - qa[k], qb[i] - qb[k], qc[i] - qc[k], cr + nc);
+    nc = sort_unique(cr, nc);
+    auto env = [&](double u) {
+      double e = 0.0;
+      for (int i = 0; i < nl; ++i) e = std::max(e, qc[i] + u * (qb[i] + u * qa[i]));
+      return e;
+    };
+    double u0 = 0.0, e0 = env(0.0);
+    for (int c = 0; c <= nc; ++c) {
+      const double u1 = c < nc ? cr[c] : 1.0;
+      if (u1 <= u0) continue;
+      const double e1 = env(u1);
+      emit(xa + u0 * h, c < nc ? xa + u1 * h : xb, e0, env(0.5 * (u0 + u1)), e1);
+      u0 = u1;
+      e0 = e1;
+    }
+  }
+}
+
+bool Engine::defuzz_quadratic(int o, const Implied& s, double* scratch, double& y) const {
+  // Simpson's rule, exact for the quadratic piece (area) and for x times it, a cubic (moment);
+  // both sums are kept times 6, which cancels in the centroid. The peak is only looked for when
+  // a maximum is asked for.
+  const bool maxima = defuzz_ == Defuzz::Mom || defuzz_ == Defuzz::Som || defuzz_ == Defuzz::Lom;
+  double area6 = 0.0, moment6 = 0.0, fmax = 0.0;
+  walk_quadratic(o, s, scratch, [&](double x0, double x1, double f0, double fm, double f1) {
+    const double h = x1 - x0;
+    area6 += h * (f0 + 4.0 * fm + f1);
+    moment6 += h * (x0 * f0 + 2.0 * (x0 + x1) * fm + x1 * f1);
+    if (maxima) {
+      double u = 0.0;
+      fmax = std::max({fmax, f0, f1, inner_peak(f0, fm, f1, u)});
+    }
+  });
+  if (!(area6 > 0.0)) return false;
+  const double area = area6 / 6.0;
+  switch (defuzz_) {
+    case Defuzz::Centroid: y = moment6 / area6; return true;
+    case Defuzz::Bisector: {
+      // On the piece where the running area reaches A/2, solve h G(u) = r for u in [0, 1], G the
+      // cubic integral of the piece, increasing (the set is >= 0): Newton's method kept inside a
+      // shrinking bracket, bisecting when a step would leave it; 100 steps bound it (each
+      // bisection halves the bracket, so 1e-15 of the piece is reached in about 50).
+      const double half = 0.5 * area;
+      double run = 0.0;
+      bool done = false;
+      y = out_hi_[static_cast<std::size_t>(o)];
+      walk_quadratic(o, s, scratch, [&](double x0, double x1, double f0, double fm, double f1) {
+        if (done) return;
+        const double h = x1 - x0, pa = h * (f0 + 4.0 * fm + f1) / 6.0;
+        if (run + pa >= half && pa > 0.0) {
+          const Quad q(f0, fm, f1);
+          const double r = (half - run) / h;
+          double ulo = 0.0, uhi = 1.0, u = std::clamp(r * h / pa, 0.0, 1.0);
+          for (int it = 0; it < 100 && uhi - ulo > 1e-15; ++it) {
+            const double g = q.area(u) - r;
+            if (g == 0.0) break;
+            (g > 0.0 ? uhi : ulo) = u;
+            const double d = q.at(u);
+            double next = d > 0.0 ? u - g / d : 0.5 * (ulo + uhi);
+            if (!(next > ulo && next < uhi)) next = 0.5 * (ulo + uhi);
+            if (std::abs(next - u) <= 1e-16) {
+              u = next;
+              break;
+            }
+            u = next;
+          }
+          y = x0 + std::clamp(u, 0.0, 1.0) * h;
+          done = true;
+        }
+        run += pa;
+      });
+      return true;
+    }
+    case Defuzz::Mom:
+    case Defuzz::Som:
+    case Defuzz::Lom: {
+      // As defuzz_exact, with a concave piece's vertex as one more candidate maximiser.
+      Maxima mx(fmax);
+      walk_quadratic(o, s, scratch, [&](double x0, double x1, double f0, double fm, double f1) {
+        const bool a0 = mx.at_max(f0), a1 = mx.at_max(f1);
+        double u = 0.0;
+        const bool inner = mx.at_max(inner_peak(f0, fm, f1, u));
+        mx.piece(x0, x1, a0, a1, a0 && mx.at_max(fm) && a1, inner, x0 + u * (x1 - x0));
+      });
+      y = mx.result(defuzz_);
       return true;
     }
     default: return false;
@@ -678,7 +1050,7 @@ bool Engine::defuzz_sampled(int o, const Implied& s, double* mu, double& y) cons
   if (jlo > jhi) return false;
   for (int j = jlo; j <= jhi; ++j) mu[j] = 0.0;
   for (int k = 0; k < s.n; ++k) {
-    const auto t = static_cast<std::size_t>(s.tid[k]);
+    const auto t = static_cast<std::size_t>(static_cast<int>(s.tid[k]));
     int j0 = 0, j1 = 0;
     span_of(t, j0, j1);
     const double L = s.lev[k];
@@ -754,10 +1126,25 @@ std::uint32_t Engine::evaluate(const double* in, double* out, std::span<double> 
   double* lev = fr + n_rules_;
   double* tid = lev + max_imp_;
   double* scratch = tid + max_imp_;
-  // Fuzzify: membership of every input in every one of its terms.
-  for (std::size_t t = 0; t < n_mu_; ++t)
-    mu[t] = mf_eval(in_type_[t], &in_par_[static_cast<std::size_t>(in_par_off_[t])],
-                    in[in_of_term_[t]]);
+  // Fuzzify: membership of every input in every one of its terms. With rule pruning only the
+  // pruning input's terms are needed up front; the others are computed when a candidate rule
+  // first reads them (NaN marks "not yet"; a NaN input recomputes to NaN, the same value).
+  // Outside a term's support the membership is an exact 0 (mf_support), without evaluating it.
+  auto fuzzify = [&](std::size_t t) {
+    const double x = in[in_of_term_[t]];
+    if (x < in_sup_lo_[t] || x > in_sup_hi_[t]) return mu[t] = 0.0;
+    return mu[t] = mf_eval(in_type_[t], &in_par_[static_cast<std::size_t>(in_par_off_[t])], x);
+  };
+  if (grid_n1_ > 0) {
+    // fuzzified below, with the list of the non-zero terms
+  } else if (prune_input_ >= 0) {
+    for (std::size_t t = 0; t < n_mu_; ++t) mu[t] = std::numeric_limits<double>::quiet_NaN();
+    const auto ui = static_cast<std::size_t>(prune_input_);
+    for (auto t = static_cast<std::size_t>(in_term_off_[ui]); t < static_cast<std::size_t>(in_term_off_[ui + 1]); ++t)
+      fuzzify(t);
+  } else {
+    for (std::size_t t = 0; t < n_mu_; ++t) fuzzify(t);
+  }
   // Firing strengths of the rules that can fire; rules with strength 0 contribute nothing
   // (max(l, 0) = l, l + 0 = l, and the Sugeno sums skip them), so they are left out.
   int nf = 0;
@@ -765,10 +1152,17 @@ std::uint32_t Engine::evaluate(const double* in, double* out, std::span<double> 
     const bool use_or = rule_or_[static_cast<std::size_t>(r)] != 0;
     double acc = use_or ? 0.0 : 1.0;
     for (int c = rule_begin_[static_cast<std::size_t>(r)]; c < rule_begin_[static_cast<std::size_t>(r) + 1]; ++c) {
-      double m = mu[clause_term_[static_cast<std::size_t>(c)]];
+      const auto t = static_cast<std::size_t>(clause_term_[static_cast<std::size_t>(c)]);
+      double m = mu[t];
+      if (std::isnan(m)) m = fuzzify(t);
       if (clause_neg_[static_cast<std::size_t>(c)]) m = 1.0 - m;
       if (use_or) acc = or_ == OrMethod::Max ? std::max(acc, m) : acc + m - acc * m;
-      else acc = and_ == AndMethod::Min ? std::min(acc, m) : acc * m;
+      else {
+        acc = and_ == AndMethod::Min ? std::min(acc, m) : acc * m;
+        // An AND at 0 stays 0 (or becomes NaN with a NaN clause): the rule does not fire either
+        // way, and the clauses after it need not be fuzzified.
+        if (!(acc > 0.0)) return;
+      }
     }
     const double wr = rule_weight_[static_cast<std::size_t>(r)] * acc;
     if (wr > 0.0) {
@@ -777,16 +1171,9 @@ std::uint32_t Engine::evaluate(const double* in, double* out, std::span<double> 
       ++nf;
     }
   };
-  if (prune_input_ >= 0) {
-    const int t0 = in_term_off_[static_cast<std::size_t>(prune_input_)];
-    const int nt = in_term_off_[static_cast<std::size_t>(prune_input_) + 1] - t0;
-    for (int t = 0; t < nt; ++t) {
-      if (!(mu[t0 + t] > 0.0)) continue;
-      for (int k = term_rule_begin_[static_cast<std::size_t>(t)]; k < term_rule_begin_[static_cast<std::size_t>(t) + 1]; ++k)
-        fire(term_rules_[static_cast<std::size_t>(k)]);
-    }
-    // Ascending rule order, so sums run in the order of a full evaluation (insertion sort: a
-    // handful of entries).
+  // Ascending rule order, so sums run in the order of a full evaluation (insertion sort: a
+  // handful of entries).
+  auto sort_fired = [&] {
     for (int i = 1; i < nf; ++i) {
       const double r = fr[i], v = fw[i];
       int j = i - 1;
@@ -794,6 +1181,45 @@ std::uint32_t Engine::evaluate(const double* in, double* out, std::span<double> 
       fr[j + 1] = r;
       fw[j + 1] = v;
     }
+  };
+  if (grid_n1_ > 0) {
+    // Two inputs: strength and(mu_a, mu_b) * weight, as fire() computes it (min(1, m) = m and
+    // 1 * m = m exactly), for the rules of the pairs of non-zero terms. The non-zero terms of
+    // both inputs are listed in nz (flat term indices, as doubles: work is one double arena).
+    double* nz = scratch + scratch_size_;
+    const int na = in_term_off_[1], nb = in_term_off_[2] - na;
+    int nza = 0, nzb = 0;
+    for (int t = 0; t < na + nb; ++t) {
+      const auto ut = static_cast<std::size_t>(t);
+      const double x = in[in_of_term_[ut]];
+      const double m = x < in_sup_lo_[ut] || x > in_sup_hi_[ut]
+                           ? 0.0
+                           : mf_eval(in_type_[ut], &in_par_[static_cast<std::size_t>(in_par_off_[ut])], x);
+      mu[ut] = m;
+      if (m > 0.0) nz[t < na ? nza++ : na + nzb++] = t;  // a NaN membership fires nothing
+    }
+    for (int i = 0; i < nza; ++i)
+      for (int j = 0; j < nzb; ++j) {
+        const int ta = static_cast<int>(nz[i]), tb = static_cast<int>(nz[na + j]);
+        const double ma = mu[ta], mb = mu[tb];
+        const double acc = and_ == AndMethod::Min ? std::min(ma, mb) : ma * mb;
+        const auto cell = static_cast<std::size_t>(ta * grid_n1_ + (tb - na));
+        for (int k = grid_begin_[cell]; k < grid_begin_[cell + 1]; ++k) {
+          const int r = grid_rules_[static_cast<std::size_t>(k)];
+          const double wr = rule_weight_[static_cast<std::size_t>(r)] * acc;
+          if (wr > 0.0) fw[nf] = wr, fr[nf] = r, ++nf;
+        }
+      }
+    sort_fired();
+  } else if (prune_input_ >= 0) {
+    const int t0 = in_term_off_[static_cast<std::size_t>(prune_input_)];
+    const int nt = in_term_off_[static_cast<std::size_t>(prune_input_) + 1] - t0;
+    for (int t = 0; t < nt; ++t) {
+      if (!(mu[t0 + t] > 0.0)) continue;
+      for (int k = term_rule_begin_[static_cast<std::size_t>(t)]; k < term_rule_begin_[static_cast<std::size_t>(t) + 1]; ++k)
+        fire(term_rules_[static_cast<std::size_t>(k)]);
+    }
+    sort_fired();
   } else {
     for (int r = 0; r < n_rules_; ++r) fire(r);
   }
@@ -848,7 +1274,8 @@ std::uint32_t Engine::evaluate(const double* in, double* out, std::span<double> 
       }
       if (n > 0) {
         const Implied s{lev, tid, n};
-        if (exact_[uo]) fired = defuzz_exact(o, s, scratch, y) || singletons(o, s, y);
+        if (exact_[uo] == 1) fired = defuzz_exact(o, s, scratch, y) || singletons(o, s, y);
+        else if (exact_[uo] == 2) fired = defuzz_quadratic(o, s, scratch, y) || singletons(o, s, y);
         else fired = defuzz_sampled(o, s, scratch, y);
         if (!fired) y = mid;
       }

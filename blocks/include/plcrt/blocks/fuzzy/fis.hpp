@@ -26,10 +26,18 @@
 //     term of an output is piecewise linear (trimf, trapmf), aggregation is max or sum and no
 //     consequent is negated, they are computed analytically from the linear pieces of the
 //     aggregated set (breakpoints: term vertices, clip points and the crossings of the clipped
-//     sets). Zero-width terms are singletons: when the aggregated set has no area, the result is
+//     sets). When the output also has quadratic splines (smf, zmf, and pimf whose rising and
+//     falling halves do not overlap), the aggregated set is piecewise quadratic: the breakpoints
+//     add the splines' knots and the points where a clip level meets them (a square root), the
+//     crossings of two pieces are the roots of a quadratic, and the integrals are Simpson's rule
+//     on each piece, exact for the quadratic (area) and the cubic x mu (moment); the bisector
+//     solves a cubic per piece by safeguarded Newton iteration (bounded, to 1e-15 of the piece).
+//     Zero-width terms are singletons: when the aggregated set has no area, the result is
 //     the strength-weighted mean of the fired singletons (mom/som/lom: of those at the highest
-//     strength), the limit of ever narrower triangles. Other outputs are sampled as in Matlab
-//     mode at `resolution` points (an approximation; exact(o) says which outputs are analytic).
+//     strength), the limit of ever narrower triangles. Other outputs (Gaussian, bell and sigmoid
+//     terms, overlapping pimf halves, probor aggregation, NOT consequents) are sampled as in
+//     Matlab mode at `resolution` points (an approximation; exact(o) says which outputs are
+//     analytic).
 // - Sugeno: constant or linear consequents z_r; output sum(w z)/sum(w) (wtaver) or sum(w z)
 //   (wtsum); the same in both modes.
 // - No rule fires (all strengths 0, or a zero-area aggregated set): the output is the midpoint of
@@ -37,10 +45,15 @@
 //   output value set to its mean range value."); Engine::evaluate reports it in its return value.
 // - Inputs are not clamped to their ranges (MATLAB evaluates the MFs at the given value; it only
 //   warns). Blocks that want saturation (fuzzy.pid_gains) clamp before.
-// - Speed: only the rules that can fire are evaluated (when every rule is an AND with a positive
-//   clause on one input, the candidates are the rules of that input's terms with non-zero
-//   membership, a handful of 49 for a 7 x 7 table); sampled sets are accumulated over each term's
-//   support only. Both skip exact zeros, so results are the same bits as a full evaluation.
+// - Speed: only the rules that can fire are evaluated: with two inputs and every rule an AND of
+//   positive clauses on both (a rule table), the rules of the pairs of terms with non-zero
+//   membership (4 of 49 for a 7 x 7 table of overlapping terms); else, when every rule ANDs a
+//   positive clause on one input, the rules of that input's non-zero terms. A membership outside
+//   its term's support is 0 without evaluating it, an input's other terms are fuzzified when a
+//   candidate rule first needs them, and an AND stops at its first zero. Sampled sets are
+//   accumulated over each term's support only, and the exact walks run over the hull of the
+//   fired sets' supports. All of this skips exact zeros, so results are the same bits as a full
+//   evaluation.
 #include <cstdint>
 #include <span>
 #include <string>
@@ -60,6 +73,9 @@ std::vector<std::string> mf_names();
 // Number of parameters; Linear: n_inputs + 1 (coefficients then constant, MATLAB order).
 int mf_param_count(MfType t, int n_inputs);
 bool mf_piecewise_linear(MfType t);  // trimf, trapmf
+// trimf, trapmf, smf, zmf, and pimf whose rising and falling halves do not overlap (validated
+// parameters).
+bool mf_piecewise_quadratic(MfType t, const std::vector<double>& params);
 
 // Membership of x in a term with MATLAB's definition (trimf.m, trapmf.m, ... of the Fuzzy Logic
 // Toolbox). Constant/Linear are not memberships: use sugeno_value.
@@ -172,8 +188,14 @@ class Engine {
   double aggregate_at(const Implied& s, double x) const;
   bool singletons(int o, const Implied& s, double& y) const;
   double out_mf(std::size_t t, double x) const;
+  bool support_hull(int o, const Implied& s, double& lo, double& hi) const;
   template <class F>
   void walk_pieces(int o, const Implied& s, double* scratch, F&& emit) const;
+  // The piecewise-quadratic path (outputs with smf / zmf / pimf terms): pieces emit(x0, x1, f0,
+  // fm, f1) with the values at both ends and the midpoint.
+  template <class F>
+  void walk_quadratic(int o, const Implied& s, double* scratch, F&& emit) const;
+  bool defuzz_quadratic(int o, const Implied& s, double* scratch, double& y) const;
 
   FisType type_ = FisType::Mamdani;
   AndMethod and_ = AndMethod::Min;
@@ -187,6 +209,7 @@ class Engine {
   std::vector<MfType> in_type_;
   std::vector<int> in_par_off_;
   std::vector<int> in_of_term_;  // input index of each flat term
+  std::vector<double> in_sup_lo_, in_sup_hi_;  // where each input term can be non-zero (mf_support)
   std::vector<double> in_par_;
   // Rule clauses: rule r has clauses [rule_begin_[r], rule_begin_[r+1]).
   std::vector<int> rule_begin_, clause_term_;
@@ -202,16 +225,21 @@ class Engine {
   // (non-negated) membership is exactly 0 (+-inf for unbounded support).
   std::vector<std::uint8_t> out_neg_;
   std::vector<double> out_sup_lo_, out_sup_hi_;
+  // Per output: 0 sampled, 1 piecewise linear (walk_pieces), 2 piecewise quadratic (walk_quadratic).
   std::vector<std::uint8_t> exact_;
   // Rule pruning: when prune_input_ >= 0, every rule is an AND with a positive clause on that
   // input; the rules of flat input term t are term_rules_[term_rule_begin_[t] .. [t+1]).
   int prune_input_ = -1;
   std::vector<int> term_rule_begin_, term_rules_;
+  // Two-input rule table (grid_n1_ > 0: every rule an AND of positive clauses on both inputs):
+  // the rules of term pair (a, b) are grid_rules_[grid_begin_[a * grid_n1_ + b] .. [+1]).
+  int grid_n1_ = 0;
+  std::vector<int> grid_begin_, grid_rules_;
   // Consequents by rule: cons_of_rule_[r * n_out + o] = flat output term (of output o) or -1.
   std::vector<int> cons_of_rule_;
   Mode mode_ = Mode::Exact;
   bool reduce_per_term_ = true;  // implied sets collapse to one per term (max agg, or sum+prod)
-  std::size_t work_size_ = 0, max_imp_ = 0, n_mu_ = 0;
+  std::size_t work_size_ = 0, max_imp_ = 0, n_mu_ = 0, scratch_size_ = 0;
   std::size_t max_fired_ = 0;
 };
 
