@@ -39,14 +39,15 @@ set(PLCRT_ALLOC_TESTS adaptive can contract dds fuzzy io nn)
 # module type they test is still built and scanned under the sanitizers by the contract tests,
 # and leaving them out saves about a third of the stage's build. Within the folders that are in,
 # the files of the same numeric kind are left out too (PLCRT_SANITIZE_SKIP): the trainer's
-# convergence, the fuzzy oracle comparisons with fuzzylite (135 s under the sanitizers), the
+# convergence, the fuzzy oracle comparisons with fuzzylite (135 s under the sanitizers) and with
+# the brute-force integration of the spline closed form, the
 # closed loop over CAN against the in-process one (and over DDS, four processes), and the
 # SocketCAN tests (they need vcan, so they run in the CAN stage's VM from the Release build).
 # Of the DDS process tests the sanitized plcrt runs the station's (dds_cli_test.cpp); the
 # secure mode's and the benchmark's run the same code with certificates or in a loop. (A secure
 # station with a secured module also makes LeakSanitizer report 4 KB that libddsc allocated
 # and did not free by the exit; Debian's libddsc has no frames to say where.)
-set(PLCRT_SANITIZE_SKIP nn/lm_train_test.cpp fuzzy/oracle_test.cpp can/one_sync_test.cpp can/socketcan_test.cpp
+set(PLCRT_SANITIZE_SKIP nn/lm_train_test.cpp fuzzy/oracle_test.cpp fuzzy/quadratic_test.cpp can/one_sync_test.cpp can/socketcan_test.cpp
     dds/distributed_test.cpp dds/security_test.cpp dds/bench_cli_test.cpp)
 set(PLCRT_SANITIZE_TESTS blocks_basic can cli contract dds diagrams fuzzy golden hostile integrator io nn preflight runtime service)
 add_custom_target(plcrt_sanitize_tests)

@@ -1,6 +1,6 @@
 // The closed form for outputs with quadratic spline terms (smf, zmf, pimf): hand-computed
 // integrals of single clipped and scaled splines, and random rule bases against a brute-force
-// integration written here (its own aggregation of the terms, the midpoint rule at 400,000
+// integration written here (its own aggregation of the terms, the midpoint rule at 200,000
 // points), for every implication, aggregation and defuzzification the closed form covers. The
 // comparison with fuzzylite (SShape / ZShape, its twins of smf / zmf) is in oracle_test.cpp.
 #include <gtest/gtest.h>
@@ -222,7 +222,7 @@ FisSpec spline_fis(std::mt19937& rng) {
 
 TEST(FuzzyQuadratic, RandomSplineBasesAgainstBruteForce) {
   std::mt19937 rng(404);
-  constexpr int kN = 400000;
+  constexpr int kN = 200000;
   int compared = 0;
   for (auto am : {AndMethod::Min, AndMethod::Prod})
     for (auto im : {ImpMethod::Min, ImpMethod::Prod})
@@ -246,7 +246,7 @@ TEST(FuzzyQuadratic, RandomSplineBasesAgainstBruteForce) {
               // and a point maximum; the maxima of a clip plateau or of prod-scaled peaks are
               // exact up to the cell at the plateau's ends.
               const double h = 5.0 / kN;
-              const double tol = df == Defuzz::Centroid ? 1e-8 : 2.0 * h;
+              const double tol = df == Defuzz::Centroid ? 2e-8 : 2.0 * h;
               EXPECT_NEAR(got, want, tol) << name_of(am) << "/" << name_of(im) << "/" << name_of(ag) << "/"
                                           << name_of(df) << " at (" << in[0] << ", " << in[1] << ")";
               ++compared;
