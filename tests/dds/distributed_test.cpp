@@ -139,7 +139,9 @@ TEST_F(Distributed, FourRealTimeRuntimesCloseTheLoopOverDds) {
   EXPECT_EQ(coord.stdout_text.find("fault:"), std::string::npos) << coord.stdout_text;
   for (auto& a : axes) EXPECT_NE(a.stdout_text.find("samples received"), std::string::npos) << a.stdout_text << a.stderr_text;
   // The approach (home to P1, 11 cm in 3 s) followed over DDS: with the loop open the platform
-  // would stay at home, 11 cm from the end of the approach.
+  // would stay at home, 11 cm from the end of the approach. On a quiet machine the error stays
+  // below 7 mm (docs/dds.md); with both cores loaded (load average 3-6) the scans wake late and
+  // it was seen at 24 mm, so the bound is what tells a closed loop from an open one: 50 mm.
   std::ifstream in(trace);
   std::string line;
   std::getline(in, line);
@@ -153,7 +155,7 @@ TEST_F(Distributed, FourRealTimeRuntimesCloseTheLoopOverDds) {
     if (t >= 1.0) worst = std::max(worst, e);
   }
   EXPECT_GT(rows, 3000);
-  EXPECT_LT(worst, 0.02) << "e_3D over 1..4 s";
+  EXPECT_LT(worst, 0.05) << "e_3D over 1..4 s";
 }
 
 TEST_F(Distributed, AFrozenAxisRuntimeFaultsTheCoordinatorByItsDeadline) {
