@@ -53,7 +53,7 @@
 //   candidate rule first needs them, and an AND stops at its first zero. Sampled sets are
 //   accumulated over each term's support only, and the exact walks run over the hull of the
 //   fired sets' supports. All of this skips exact zeros, so results are the same bits as a full
-//   evaluation.
+//   evaluation (for finite inputs: the blocks refuse others before evaluating, NonFiniteInput).
 #include <cstdint>
 #include <span>
 #include <string>
