@@ -368,6 +368,7 @@ ScanResult Executor::run_scan(std::int64_t t_ns) {
         const auto task = static_cast<std::size_t>(cb.task);
         if (!due_[task]) continue;
         const Block& blk = *active_[bi];
+        if (blk.state_reals() == 0 && blk.state_words() == 0) continue;  // nothing to update (block.hpp)
         const Slot& s = slots_[bi];
         si.dt = task_dt_[task];
         In u(in_spans_.data() + s.in_begin, static_cast<std::size_t>(s.in_count));

@@ -99,6 +99,8 @@ class Block {
   virtual BlockStatus output(const ScanInfo& si, In u, ConstState x, Out y,
                              std::span<double> work) const = 0;
   // x_{k+1} = f(x_k, u_k); called after every block of the scan has produced its outputs.
+  // Only for a block with state: being const, a block without state has nothing update() could
+  // change, so the executor does not call it (half of a typical diagram's virtual calls).
   virtual void update(const ScanInfo& si, In u, State x) const;
 
   // What the block derived at compile time (a Riccati gain, a compiled rule count), for
