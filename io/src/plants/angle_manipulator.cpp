@@ -47,12 +47,13 @@ void AngleManipulatorPlant::derivative(const State& x, State& dx) const {
   // Damping sized for the large reflected mass J/l^2 (~1400 kg with the defaults): zeta ~ 0.7.
   EndStops stops{0.0, c.stroke, 2e6, 5e4};
   double torque = 0.0;
+  const double T = cfg_.temperature;
+  const double sq = std::sqrt(phys::kRefTemperature / T);  // once, not in each of the 8 flows
   for (int j = 0; j < 2; ++j) {
     const double pA = x[2 + 2 * j], pB = x[3 + 2 * j];
     const auto paths = cfg_.valve.paths(u_[j]);
-    const double T = cfg_.temperature;
-    const double mA = chamber_net_flow(paths.supply_a, paths.a_exhaust, cfg_.valve.b, cfg_.supply_abs, cfg_.atmosphere, pA, T);
-    const double mB = chamber_net_flow(paths.supply_b, paths.b_exhaust, cfg_.valve.b, cfg_.supply_abs, cfg_.atmosphere, pB, T);
+    const double mA = chamber_net_flow_at(paths.supply_a, paths.a_exhaust, cfg_.valve.b, cfg_.supply_abs, cfg_.atmosphere, pA, sq);
+    const double mB = chamber_net_flow_at(paths.supply_b, paths.b_exhaust, cfg_.valve.b, cfg_.supply_abs, cfg_.atmosphere, pB, sq);
     dx[2 + 2 * j] = phys::chamber_pressure_rate(pA, c.volume_a(s), c.area * sdot, mA, T, cfg_.poly);
     dx[3 + 2 * j] = phys::chamber_pressure_rate(pB, c.volume_b(s), -c.area * sdot, mB, T, cfg_.poly);
     torque += l * ((pA - pB) * c.area + stops.force(s, sdot));

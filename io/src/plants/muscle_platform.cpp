@@ -11,12 +11,15 @@ namespace plcrt::plants {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-double MuscleModel::force(double p, double L) const {
+MuscleModel::Coefficients MuscleModel::coefficients() const {
   const double ta = std::tan(alpha0), sa = std::sin(alpha0);
-  const double a = 3.0 / (ta * ta), b = 1.0 / (sa * sa);
+  return {3.0 / (ta * ta), 1.0 / (sa * sa)};
+}
+
+double MuscleModel::force(double p, double L, const Coefficients& c) const {
   const double eps = (length0 - L) / length0;
   const double s = 1.0 - k * eps;
-  return std::max(0.0, std::numbers::pi * r0 * r0 * std::max(p, 0.0) * (a * s * s - b));
+  return std::max(0.0, std::numbers::pi * r0 * r0 * std::max(p, 0.0) * (c.a * s * s - c.b));
 }
 
 double MuscleModel::potential(double p, double L) const {
@@ -30,6 +33,17 @@ namespace {
 // The hand constructor's unused Diagnostics: a temporary living until the delegated constructor
 // returns (ModuleBase reports nothing into it).
 Diagnostics& scratch(Diagnostics&& d) { return d; }
+
+// Directions of the three muscle attachments (0, 120, 240 deg), computed once: muscle_geometry()
+// runs in every RK stage.
+const std::array<Vector3d, 3> kMuscleDirections = [] {
+  std::array<Vector3d, 3> u;
+  for (int i = 0; i < 3; ++i) {
+    const double ang = static_cast<double>(i) * 2.0 * std::numbers::pi / 3.0;
+    u[static_cast<std::size_t>(i)] = Vector3d(std::cos(ang), std::sin(ang), 0.0);
+  }
+  return u;
+}();
 }  // namespace
 
 MusclePlatformPlant::MusclePlatformPlant(std::string name, const MusclePlatformConfig& cfg, double base_period)
@@ -64,8 +78,7 @@ void MusclePlatformPlant::muscle_geometry(const Vector3d& X, Vector3d& L, Matrix
   dRx << 0, 0, 0, 0, -sx, -cx, 0, cx, -sx;
   dRy << -sy, 0, cy, 0, 0, 0, -cy, 0, -sy;
   for (int i = 0; i < 3; ++i) {
-    const double ang = static_cast<double>(i) * 2.0 * std::numbers::pi / 3.0;
-    const Vector3d u(std::cos(ang), std::sin(ang), 0.0);
+    const Vector3d& u = kMuscleDirections[static_cast<std::size_t>(i)];
     const Vector3d r = cfg_.plate_radius * u, A = cfg_.base_radius * u;
     const Vector3d d = Vector3d(0.0, 0.0, X[2]) + Rx * Ry * r - A;
     L[i] = d.norm();
@@ -83,8 +96,9 @@ void MusclePlatformPlant::derivative(const State& x, State& dx) const {
   muscle_geometry(X, L, dL);
   const Vector3d Ldot = dL * V;
   Vector3d Q = Vector3d::Zero();
+  const MuscleModel::Coefficients mc = cfg_.muscle.coefficients();
   for (int i = 0; i < 3; ++i) {
-    double F = cfg_.muscle.force(x[6 + i], L[i]);
+    double F = cfg_.muscle.force(x[6 + i], L[i], mc);
     if (F > 0.0) F = std::max(0.0, F + cfg_.muscle_damping * Ldot[i]);  // damping only while taut
     Q -= F * dL.row(i).transpose();
   }

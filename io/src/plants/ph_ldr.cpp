@@ -66,12 +66,13 @@ bool PhLdrPlant::generalized_force(const State& x, const Vec3& u, Vec3& F, Vec3&
                                    Vec3& mB) const {
   const CylinderGeometry& c = cfg_.cylinder;
   EndStops stops{cfg_.q_min, c.stroke, 2e6, 2e3};
+  const double T = cfg_.temperature;
+  const double sq = std::sqrt(phys::kRefTemperature / T);  // once, not in each of the 12 flows
   for (int i = 0; i < 3; ++i) {
     const double s = x[i], v = x[3 + i], pA = x[6 + i], pB = x[9 + i];
     const auto paths = cfg_.valve.paths(u[i]);
-    const double T = cfg_.temperature;
-    mA[i] = chamber_net_flow(paths.supply_a, paths.a_exhaust, cfg_.valve.b, cfg_.supply_abs, cfg_.atmosphere, pA, T);
-    mB[i] = chamber_net_flow(paths.supply_b, paths.b_exhaust, cfg_.valve.b, cfg_.supply_abs, cfg_.atmosphere, pB, T);
+    mA[i] = chamber_net_flow_at(paths.supply_a, paths.a_exhaust, cfg_.valve.b, cfg_.supply_abs, cfg_.atmosphere, pA, sq);
+    mB[i] = chamber_net_flow_at(paths.supply_b, paths.b_exhaust, cfg_.valve.b, cfg_.supply_abs, cfg_.atmosphere, pB, sq);
     // The slider may travel into the penalty zone of an end stop; the chamber volumes are kept
     // positive there (the dead volume is much larger than the penetration).
     const double VA = c.volume_a(s), VB = c.volume_b(s);

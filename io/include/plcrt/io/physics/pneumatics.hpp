@@ -41,9 +41,12 @@ struct Iso6358 {
 //   choked   (p_down/p_up <= b):  mdot = C p_up rho0 sqrt(T0/T_up)                 [S8], [S9]
 //   subsonic (b < r <= beta_lam): mdot = C p_up rho0 sqrt(T0/T_up) sqrt(1 - ((r-b)/(1-b))^2)
 //   laminar  (beta_lam < r <= 1): the subsonic value at beta_lam, scaled by (1-r)/(1-beta_lam) [S8]
-inline double iso6358_mass_flow(double C, double b, double beta_lam, double p_up, double p_down, double T_up) {
+// The temperature enters only through sqrt(T0/T_up): iso6358_mass_flow_at() takes that factor
+// precomputed (a plant at one fixed gas temperature evaluates a dozen flows per RK stage), with
+// the same result bit for bit.
+inline double iso6358_mass_flow_at(double C, double b, double beta_lam, double p_up, double p_down, double sqrt_t0_t) {
   if (!(C > 0.0) || !(p_up > p_down) || !(p_up > 0.0)) return 0.0;
-  const double choked = C * p_up * kRefDensity * std::sqrt(kRefTemperature / T_up);
+  const double choked = C * p_up * kRefDensity * sqrt_t0_t;
   const double r = std::max(p_down, 0.0) / p_up;
   if (r <= b) return choked;
   const auto subsonic = [&](double ratio) {
@@ -54,6 +57,10 @@ inline double iso6358_mass_flow(double C, double b, double beta_lam, double p_up
   return choked * subsonic(beta_lam) * (1.0 - r) / (1.0 - beta_lam);
 }
 
+inline double iso6358_mass_flow(double C, double b, double beta_lam, double p_up, double p_down, double T_up) {
+  return iso6358_mass_flow_at(C, b, beta_lam, p_up, p_down, std::sqrt(kRefTemperature / T_up));
+}
+
 inline double iso6358_mass_flow(const Iso6358& o, double p_up, double p_down, double T_up) {
   return iso6358_mass_flow(o.C, o.b, o.beta_lam, p_up, p_down, T_up);
 }
@@ -62,6 +69,11 @@ inline double iso6358_mass_flow(const Iso6358& o, double p_up, double p_down, do
 // same temperature T here (see the note on Richer & Hurmuzlu above).
 inline double orifice_flow(const Iso6358& o, double p1, double p2, double T) {
   return p1 >= p2 ? iso6358_mass_flow(o, p1, p2, T) : -iso6358_mass_flow(o, p2, p1, T);
+}
+// Same, with sqrt(T0/T) given (see iso6358_mass_flow_at).
+inline double orifice_flow_at(const Iso6358& o, double p1, double p2, double sqrt_t0_t) {
+  return p1 >= p2 ? iso6358_mass_flow_at(o.C, o.b, o.beta_lam, p1, p2, sqrt_t0_t)
+                  : -iso6358_mass_flow_at(o.C, o.b, o.beta_lam, p2, p1, sqrt_t0_t);
 }
 
 // Two restrictions in series (a cushion throttle behind a valve port): the ISO 6358 series rule

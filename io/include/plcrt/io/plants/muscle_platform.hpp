@@ -29,7 +29,14 @@ struct MuscleModel {
   double alpha0 = 0.4416;     // [rad] 25.3 deg, fitted (see above)
   double k = 1.446;           // end-effect factor, fitted (see above)
   double length0 = 0.6;       // [m] seed 003 §5
-  double force(double p_gauge, double length) const;
+  // a = 3/tan^2 alpha0 and b = 1/sin^2 alpha0 of the force law, for a caller that evaluates
+  // force() several times with the same alpha0 (the plant: three muscles per RK stage).
+  struct Coefficients {
+    double a, b;
+  };
+  Coefficients coefficients() const;
+  double force(double p_gauge, double length) const { return force(p_gauge, length, coefficients()); }
+  double force(double p_gauge, double length, const Coefficients& c) const;
   // Potential of the force at constant pressure, U(L) = integral of F dL (taut region only).
   double potential(double p_gauge, double length) const;
 };

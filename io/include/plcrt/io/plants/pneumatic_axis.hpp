@@ -36,9 +36,13 @@ struct MpyeValve {
 
 // Net mass flow [kg/s] into a chamber at p fed from supply ps through C_in and vented to pa
 // through C_out (signed ISO 6358 flows, so backflow into the supply is possible).
-inline double chamber_net_flow(double C_in, double C_out, double b, double ps, double pa, double p, double T) {
+// chamber_net_flow_at takes sqrt(T0/T) precomputed (phys::iso6358_mass_flow_at), the same value.
+inline double chamber_net_flow_at(double C_in, double C_out, double b, double ps, double pa, double p, double sqrt_t0_t) {
   const phys::Iso6358 in{C_in, b, 0.999}, out{C_out, b, 0.999};
-  return phys::orifice_flow(in, ps, p, T) - phys::orifice_flow(out, p, pa, T);
+  return phys::orifice_flow_at(in, ps, p, sqrt_t0_t) - phys::orifice_flow_at(out, p, pa, sqrt_t0_t);
+}
+inline double chamber_net_flow(double C_in, double C_out, double b, double ps, double pa, double p, double T) {
+  return chamber_net_flow_at(C_in, C_out, b, ps, pa, p, std::sqrt(phys::kRefTemperature / T));
 }
 
 // Rod-less double-acting cylinder geometry: chamber A grows with the slider position s.
