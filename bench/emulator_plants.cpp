@@ -1,4 +1,5 @@
-// Real-time factor of the plant emulators: the PH-LDR module stepped at 1 kHz (5 RK4 substeps by default, 10 for comparison)
+// Real-time factor of the plant emulators: the PH-LDR module stepped at 1 kHz (Heun x 4 by
+// default, RK4 x 5 as before, for comparison; args: substeps, order)
 // through its I/O interface (read -> P controller per axis -> write), the way the executor runs
 // it. Real-time factor = simulated time / wall time = 1 ms / (time per iteration); reported as
 // the counter "rt_factor". The issue asks for >= 100 on one core.
@@ -42,6 +43,7 @@ std::vector<std::vector<double>> bind_all(M& m) {
 void BM_PhLdrWithPController(benchmark::State& state) {
   PhLdrConfig cfg;
   cfg.substeps = static_cast<int>(state.range(0));
+  cfg.order = static_cast<int>(state.range(1));
   PhLdrPlant plant("ldr", cfg, 1e-3);
   auto buf = bind_all(plant);
   const auto cmd = static_cast<std::size_t>(plant.channel_index("valve_cmd"));
@@ -65,7 +67,7 @@ void BM_PhLdrWithPController(benchmark::State& state) {
   state.counters["rt_factor"] = benchmark::Counter(1e-3 * static_cast<double>(state.iterations()),
                                                    benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_PhLdrWithPController)->Arg(5)->Arg(10);
+BENCHMARK(BM_PhLdrWithPController)->Args({4, 2})->Args({5, 4})->ArgNames({"substeps", "order"});
 
 void BM_AngleManipulator(benchmark::State& state) {
   AngleManipulatorPlant plant("am", AngleManipulatorConfig{}, 1e-3);
@@ -80,7 +82,9 @@ void BM_AngleManipulator(benchmark::State& state) {
 BENCHMARK(BM_AngleManipulator);
 
 void BM_MusclePlatform(benchmark::State& state) {
-  MusclePlatformPlant plant("mp", MusclePlatformConfig{}, 1e-3);
+  MusclePlatformConfig cfg;
+  cfg.substeps = static_cast<int>(state.range(0));
+  MusclePlatformPlant plant("mp", cfg, 1e-3);
   auto buf = bind_all(plant);
   const auto cmd = static_cast<std::size_t>(plant.channel_index("pressure_cmd"));
   buf[cmd] = {1e5, 1e5, 1e5, 3.5e5};
@@ -91,7 +95,7 @@ void BM_MusclePlatform(benchmark::State& state) {
   state.counters["rt_factor"] = benchmark::Counter(1e-3 * static_cast<double>(state.iterations()),
                                                    benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_MusclePlatform);
+BENCHMARK(BM_MusclePlatform)->Arg(5)->Arg(10)->ArgName("substeps");
 
 }  // namespace
 

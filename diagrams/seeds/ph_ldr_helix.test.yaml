@@ -1,6 +1,6 @@
 # Diagram tests of the PH-LDR helix (seed 000 §5.2). Bands: the paper's measured figures
 # (e_3D <= 6.1 mm, axes within 6 / 7 / 7 mm), on the emulator's ground truth.
-# Measured (24 degC): e3D 5.46, axes 4.89 / 4.32 / 4.60 mm; 28 degC: 5.63, 4.74 / 4.16 / 4.38 mm.
+# Measured (24 degC): e3D 5.58, axes 4.79 / 4.27 / 4.65 mm; 28 degC: 5.99, 4.69 / 3.90 / 4.32 mm.
 diagram: ph_ldr_helix.yaml
 cases:
   - name: fuzzy-PID + NNPC at 24 degC within the paper's figures

@@ -1,6 +1,6 @@
 # Diagram tests of the PH-LDR star loop (seed 000 §5.1). Bands: the paper's measured figures
 # (e_3D <= 6.5 mm, axes within 6.0 / 5.8 / 6.0 mm, §5.1), on the emulator's ground truth.
-# Measured (24 degC): e3D 4.17, axes 4.63 / 5.45 / 4.87 mm; 28 degC: 4.55, 4.35 / 4.11 / 3.56 mm.
+# Measured (24 degC): e3D 4.18, axes 4.82 / 4.76 / 5.19 mm; 28 degC: 4.54, 4.34 / 4.11 / 4.66 mm.
 diagram: ph_ldr_star.yaml
 cases:
   - name: fuzzy-PID + NNPC at 24 degC within the paper's figures

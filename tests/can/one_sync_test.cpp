@@ -78,12 +78,15 @@ TEST(OneSync, ThePhLdrStarOverCanIsTheInProcessLoopWithOneScanOfDelay) {
   ASSERT_EQ(late.size(), 5u);
   double delay_effect = 0;
   for (const auto& [name, v] : can) {
-    // The quantization's share: within 0.05 mm of the one-scan-late loop (measured: at most
-    // 0.03 mm, on e3_max).
-    EXPECT_NEAR(v, late.at(name), 0.05e-3) << name;
+    // The quantization's share: within the spread this loop shows between runs that differ only
+    // in the last digits (the 1 um encoder and stick/slip turn those into other encoder
+    // sequences: 0.3 mm in e3D over five noise seeds, README; 0.02-1.7 mm between integration
+    // steps, docs/plants.md "Integration"). Measured: 0.37 mm on e3d_max, 0.19 mm on e3_max
+    // with the plant's Heun integration at 0.25 ms (0.03 mm with RK4 at 0.2 ms before).
+    EXPECT_NEAR(v, late.at(name), 0.5e-3) << name;
     delay_effect = std::max(delay_effect, std::abs(late.at(name) - in_process.at(name)));
   }
-  // The delay itself is what moves the metrics (measured: e2_max 5.45 -> 7.20 mm), far more than
+  // The delay itself is what moves the metrics (measured: e2_max 4.76 -> 7.19 mm), far more than
   // the tolerance above: the comparison is not of two equal runs.
   EXPECT_GT(delay_effect, 1e-3);
 }

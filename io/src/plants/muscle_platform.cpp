@@ -205,7 +205,7 @@ IoModuleType muscle_platform_type() {
       real_param("muscle_damping", "N*s/m", "viscous damping along each muscle (assumed)").def("200").at_least(0),
       real_param("supply_pressure_gauge", "Pa(g)", "supply pressure, gauge (muscles rated 0-6 bar [S40])").def("6 bar").range(1e5, 1e6),
       vector_param("initial_pose", "1", "initial roll [rad], pitch [rad], height [m]").def("[0, 0, 0.40]"),
-      int_param("substeps", "fixed RK4 substeps per base period").def("10").range(1, 1000),
+      int_param("substeps", "fixed RK4 substeps per base period (docs/plants.md: error of the default)").def("5").range(1, 1000),
   };
   // Default "fault": a plant whose state became non-finite cannot be continued meaningfully.
   for (auto& c : ModuleBase::common_params("fault")) t.params.push_back(std::move(c));

@@ -165,12 +165,19 @@ bool PhLdrPlant::advance(double dt) {
   Vec3 p;
   for (int s = 0; s < n; ++s) {
     update_stick(x_);
-    // Classical RK4 on (q, qdot, pA, pB, mass counters), commands held over the period.
-    if (!derivative(x_, u_, k1, p)) return false;
-    if (!derivative(x_ + 0.5 * h * k1, u_, k2, p)) return false;
-    if (!derivative(x_ + 0.5 * h * k2, u_, k3, p)) return false;
-    if (!derivative(x_ + h * k3, u_, k4, p)) return false;
-    x_ += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    if (cfg_.order == 4) {
+      // Classical RK4 on (q, qdot, pA, pB, mass counters), commands held over the period.
+      if (!derivative(x_, u_, k1, p)) return false;
+      if (!derivative(x_ + 0.5 * h * k1, u_, k2, p)) return false;
+      if (!derivative(x_ + 0.5 * h * k2, u_, k3, p)) return false;
+      if (!derivative(x_ + h * k3, u_, k4, p)) return false;
+      x_ += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    } else {
+      // Heun's method (explicit trapezoidal rule, second order), the default: see PhLdrConfig.
+      if (!derivative(x_, u_, k1, p)) return false;
+      if (!derivative(x_ + h * k1, u_, k2, p)) return false;
+      x_ += (0.5 * h) * (k1 + k2);
+    }
     for (int i = 0; i < 3; ++i) {
       auto& st = stuck_[static_cast<std::size_t>(i)];
       const double dir = slide_dir_[static_cast<std::size_t>(i)];
@@ -183,6 +190,17 @@ bool PhLdrPlant::advance(double dt) {
   }
   if (!ldr_fk(cfg_.geometry, x_.segment<3>(0), p_) || !x_.allFinite()) return false;
   return true;
+}
+
+void PhLdrPlant::set_state(const State& x) {
+  x_ = x;
+  const bool can_stick = cfg_.friction.static_force * friction_scale_ > 0.0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double v = x_[3 + static_cast<int>(i)];
+    stuck_[i] = can_stick && v == 0.0;
+    slide_dir_[i] = v > 0.0 ? 1.0 : v < 0.0 ? -1.0 : 0.0;
+  }
+  ldr_fk(cfg_.geometry, x_.segment<3>(0), p_);
 }
 
 Vec3 PhLdrPlant::platform_velocity() const {

@@ -8,7 +8,7 @@ phys::Polytropic polytropic_from(const std::string& s) {
   return {};  // richer_hurmuzlu: 1.4 charging / 1.0 discharging / 1.2 motion
 }
 
-std::vector<ParamSpec> pneumatic_params(const char* substeps_default) {
+std::vector<ParamSpec> pneumatic_params(const char* substeps_default, const char* scheme) {
   return {
       real_param("supply_pressure_gauge", "Pa(g)", "supply pressure, gauge (seed 000 §2: six bar)").def("6 bar").range(1e5, 1e6),
       real_param("valve_conductance", "m^3/s*Pa",
@@ -24,13 +24,13 @@ std::vector<ParamSpec> pneumatic_params(const char* substeps_default) {
       enum_param("polytropic", {"richer_hurmuzlu", "isothermal", "adiabatic"},
                  "chamber exponents: Richer & Hurmuzlu 2000 (1.4 in, 1.0 out, 1.2 motion), all 1, or all 1.4")
           .def("richer_hurmuzlu"),
-      int_param("substeps", "fixed RK4 substeps per base period").def(substeps_default).range(1, 1000),
+      int_param("substeps", std::string("fixed ") + scheme + " substeps per base period").def(substeps_default).range(1, 1000),
       int_param("seed", "seed of the sensor noise (seeded, deterministic)").def("1").at_least(0),
   };
 }
 
-void append_params(std::vector<ParamSpec>& to, const char* substeps_default) {
-  for (auto& s : pneumatic_params(substeps_default)) to.push_back(std::move(s));
+void append_params(std::vector<ParamSpec>& to, const char* substeps_default, const char* scheme) {
+  for (auto& s : pneumatic_params(substeps_default, scheme)) to.push_back(std::move(s));
 }
 
 void read_pneumatic_params(const ParamSet& p, double& supply_abs, MpyeValve& valve, phys::Polytropic& poly,

@@ -50,7 +50,8 @@ IoModuleType ph_ldr_type() {
       "eqs 1-23, h32 of eq 20 corrected): (m_c I + m_P K^T K) q'' = F - m_P K^T (K' q' + g e_z), K = dp/dq, "
       "half of each arm's mass lumped to its carriage and half to the platform. Chambers: Richer & Hurmuzlu "
       "2000 energy equation, ISO 6358 valve flow, Stribeck friction with stick/slip, penalty end stops. "
-      "read() integrates one base period in fixed RK4 substeps with the commands latched at the previous write().";
+      "read() integrates one base period in fixed substeps of Heun's method (default 4: 0.25 ms at 1 kHz; the "
+      "error against a reference integration is in docs/plants.md) with the commands latched at the previous write().";
   t.reference =
       "seed 000 (PH-LDR, Table 1: r = 60 mm, l = 670 mm, stroke 500 mm); E. Richer, Y. Hurmuzlu, ASME JDSMC "
       "122(3):416-425, 2000; ISO 6358 (C, b); devices-facts §1, §2, §6";
@@ -67,7 +68,7 @@ IoModuleType ph_ldr_type() {
       real_param("temperature_noise", "K", "std dev of the temperature reading (assumed, Pt100 class A band)").def("0.05").at_least(0),
   };
   append(t.params, friction_params("50 N", "35 N"));
-  plants::append_params(t.params, "5");
+  plants::append_params(t.params, "4", "Heun");
   // Default "fault": a plant whose state became non-finite cannot be continued meaningfully.
   append(t.params, ModuleBase::common_params("fault"));
   t.example = {{"temperature", "24 degC"}, {"payload", "0.5 kg"}};

@@ -59,7 +59,13 @@ struct MusclePlatformConfig {
   double supply_gauge = 6e5;
   double gravity = 9.80665;
   Eigen::Vector3d initial_pose{0.0, 0.0, 0.40};
-  int substeps = 10;
+  // RK4 steps per base period. The model is smooth, so RK4's order pays (its error falls as h^4):
+  // replaying the parallel platform seed's commands, the largest pose error against RK4 at 50 us
+  // is 3e-3 / 0.027 urad (roll / pitch) and 0.019 um (height) at 5 substeps (0.2 ms), below a
+  // thousandth of the quantization (tests/plants/integration_error_test.cpp, docs/plants.md).
+  // 2 substeps would still be 0.9 urad and 0.57 um, but that is enough to flip a quantized pose
+  // reading somewhere in the 50 s and move the seed's metrics by 2 urad; at 5 they move by 1e-14.
+  int substeps = 5;
   double angle_resolution = 1e-4, height_resolution = 1e-5;  // sensor quantization (assumed)
 };
 

@@ -3,7 +3,8 @@
 // cylinders on MPYE valves drive the carriages of a linear delta robot (ldr_mechanics.hpp); the
 // chamber pressures follow Richer & Hurmuzlu 2000 with ISO 6358 valve flow
 // (plcrt/io/physics/pneumatics.hpp); friction is Stribeck with stick/slip. read() integrates one
-// base period in fixed RK4 substeps with the valve commands latched by the previous write().
+// base period in fixed substeps (Heun, see PhLdrConfig::order) with the valve commands latched by
+// the previous write().
 // A ModuleBase: `health` (1 + N elements), `fault_policy` on valve_cmd (safe value 5 V = closed
 // centre); a non-finite state marks valve_cmd's device lost (health 4), and the policy acts on it.
 #include <Eigen/Dense>
@@ -29,7 +30,18 @@ struct PhLdrConfig {
   double atmosphere = phys::kAtmosphere;
   double q_min = 0.065;               // [m] seed 000 §3.3: minimum q from the 130 mm chain
   Vec3 initial_p{0.0, 0.0, -0.6425};
-  int substeps = 5;  // 0.2 ms at a 1 kHz scan: RK4 stable for the end stops (h w ~ 0.3) and chambers
+  // Integration: `substeps` fixed steps per base period of Heun's method (order 2) or classical
+  // RK4 (order 4). The error of one 1 ms period against RK4 at 10 us, from the states of the
+  // star seed run (tests/plants/integration_error_test.cpp, docs/plants.md "Integration"), is
+  // the stick/slip switching's, decided once per step: first order in h for the velocity, and
+  // the same for both schemes at the same step (h = 0.25 ms: q 0.171 / 0.177 um, 0.68 / 0.71 Pa).
+  // So the cheaper Heun, at h = 0.25 ms: q 0.17 um (a sixth of the 1 um encoder step), qdot
+  // 0.18 mm/s, 0.68 Pa, for 8 evaluations per period where RK4 x 5 took 20 for q 0.15 um.
+  // Stable: h lambda ~ 0.5 for the stiffest chamber (laminar flow, smallest volume, lambda ~
+  // 1.9e3 1/s; Heun's bound is 2), and h w = 0.34 for the end stops (w ~ 1.35e3 rad/s, damping
+  // ratio 0.67).
+  int order = 2;
+  int substeps = 4;
   double encoder_resolution = 1e-6;   // [m] seed 000 §2
   double temperature_noise = 0.05;    // [K] std dev of the reading (assumed, Pt100 class A band)
   unsigned long long seed = 1;
@@ -51,9 +63,13 @@ class PhLdrPlant final : public ModuleBase {
   // physics, inspect the truth.
   void set_commands(const Vec3& u) { u_ = u; }
   const Vec3& commands() const { return u_; }  // what the valve models get (after policy, clamp)
-  bool advance(double dt);  // integrates dt in cfg.substeps RK4 steps; false on a numerical fault
+  bool advance(double dt);  // integrates dt in cfg.substeps steps; false on a numerical fault
   const State& state() const { return x_; }
   State& mutable_state() { return x_; }
+  // Puts the plant in state x as advance() would have left it: an axis at exactly zero speed
+  // sticks (when it can), a moving one slides in its direction of motion. Platform from the FK.
+  // For measuring the integration against a reference from the states of a recorded run.
+  void set_state(const State& x);
   Vec3 q() const { return x_.segment<3>(0); }
   Vec3 qdot() const { return x_.segment<3>(3); }
   Vec3 platform() const { return p_; }

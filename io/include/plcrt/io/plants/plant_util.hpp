@@ -30,8 +30,9 @@ namespace plcrt::plants {
 
 // Parameters every valve-driven plant shares (supply, valve, exponents, substeps, seed), and
 // their reading into the config structs. Registration time only.
-std::vector<ParamSpec> pneumatic_params(const char* substeps_default = "10");
-void append_params(std::vector<ParamSpec>& to, const char* substeps_default = "10");
+// `scheme` names the plant's integration method in the parameter's description.
+std::vector<ParamSpec> pneumatic_params(const char* substeps_default = "10", const char* scheme = "RK4");
+void append_params(std::vector<ParamSpec>& to, const char* substeps_default = "10", const char* scheme = "RK4");
 phys::Polytropic polytropic_from(const std::string& name);
 void read_pneumatic_params(const ParamSet& p, double& supply_abs, MpyeValve& valve, phys::Polytropic& poly,
                            int& substeps, unsigned long long& seed);

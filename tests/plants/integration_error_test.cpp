@@ -1,0 +1,162 @@
+// The fixed-step integration of the plant emulators against a reference integration of the same
+// model, along their seed runs (docs/plants.md "Integration"); the measured errors are written
+// down there and next to each plant's default step.
+// emulator.ph_ldr: the seed's closed loop (ph_ldr_star.yaml, 13 s) is simulated once and traced;
+// from the state of every 4th scan and the valve commands of that scan, one base period is
+// integrated with the default scheme and with RK4 at 100 substeps (10 us, the reference), and the
+// largest difference over the run is the error of one period. Over a whole run the closed loop
+// does not add these errors up: the encoder feedback pulls the state back every scan; what it
+// does instead is diverge from any other run by the sensitivity of stick-slip to the 1 um
+// quantization (docs/plants.md).
+// emulator.muscle_platform: see replay_error().
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#include "harness.hpp"
+#include "plcrt/io/plants/muscle_platform.hpp"
+#include "plcrt/io/plants/ph_ldr.hpp"
+
+using namespace plcrt;
+using namespace plcrt::plants;
+
+namespace {
+
+struct Errors {
+  double q = 0, qdot = 0, pressure = 0;
+};
+
+// One period from each traced state with `substeps` against the reference; rows: t, cmd.y (3),
+// robot.true_q (3), robot.true_qdot (3), robot.pressure (6, gauge).
+Errors one_period_errors(const std::vector<std::vector<double>>& rows, int substeps, int order = 4) {
+  PhLdrConfig cfg;
+  // The seed diagram's friction (ph_ldr_star.yaml), 24 degC (the module's default).
+  cfg.friction.static_force = 30.0;
+  cfg.friction.coulomb_force = 25.0;
+  cfg.friction.viscous = 50.0;
+  PhLdrConfig ref_cfg = cfg;
+  cfg.substeps = substeps;
+  cfg.order = order;
+  ref_cfg.substeps = 100;
+  PhLdrPlant plant("p", cfg, 1e-3), ref("r", ref_cfg, 1e-3);
+  Errors e;
+  for (std::size_t k = 0; k < rows.size(); k += 4) {
+    const auto& r = rows[k];
+    PhLdrPlant::State x = PhLdrPlant::State::Zero();
+    for (int i = 0; i < 3; ++i) {
+      x[i] = r[4 + static_cast<std::size_t>(i)];
+      x[3 + i] = r[7 + static_cast<std::size_t>(i)];
+      x[6 + i] = r[10 + 2 * static_cast<std::size_t>(i)] + cfg.atmosphere;
+      x[9 + i] = r[11 + 2 * static_cast<std::size_t>(i)] + cfg.atmosphere;
+    }
+    const Vec3 u(std::clamp(r[1], 0.0, 10.0), std::clamp(r[2], 0.0, 10.0), std::clamp(r[3], 0.0, 10.0));
+    plant.set_state(x);
+    ref.set_state(x);
+    plant.set_commands(u);
+    ref.set_commands(u);
+    EXPECT_TRUE(plant.advance(1e-3));
+    EXPECT_TRUE(ref.advance(1e-3));
+    const PhLdrPlant::State d = plant.state() - ref.state();
+    e.q = std::max(e.q, d.segment<3>(0).cwiseAbs().maxCoeff());
+    e.qdot = std::max(e.qdot, d.segment<3>(3).cwiseAbs().maxCoeff());
+    e.pressure = std::max(e.pressure, d.segment<6>(6).cwiseAbs().maxCoeff());
+  }
+  return e;
+}
+
+// The trace of a seed diagram's closed-loop run, rows of numbers (t first), header dropped.
+std::vector<std::vector<double>> seed_trace(const std::string& seed, const std::string& signals) {
+  const std::string src = std::string(PLCRT_SOURCE_DIR) + "/diagrams/seeds/" + seed + ".yaml";
+  const auto out = std::filesystem::temp_directory_path() / ("plcrt_int_err_" + std::to_string(::getpid()) + ".csv");
+  const auto r = plcrt::testing::cli({"sim", src, "-q", "--trace", out.string(), "--signals", signals});
+  EXPECT_EQ(r.code, 0) << r.err;
+  std::vector<std::vector<double>> rows;
+  std::ifstream in(out);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) row.push_back(std::stod(c));
+    rows.push_back(std::move(row));
+  }
+  std::filesystem::remove(out);
+  std::filesystem::remove(out.string() + ".meta.json");
+  return rows;
+}
+
+// The muscle platform is smooth (no stick/slip; its Coulomb friction is a tanh) and publishes no
+// velocities, so its error is that of the whole run: the seed's pressure commands replayed open
+// loop from its initial pose, `substeps` RK4 steps per period against 20 (50 us; RK4's error
+// falls as h^4 here: 5 -> 10 substeps divided it by 13..16, so 20 is ~1e-10 off). Largest
+// deviation of roll, pitch [rad] and height [m] over the 50 s.
+Eigen::Vector3d replay_error(const std::vector<std::vector<double>>& rows, int substeps) {
+  MusclePlatformConfig cfg;
+  cfg.initial_pose = {0.0, 0.13962634, 0.55};  // parallel_platform_cciarc.yaml
+  MusclePlatformConfig ref_cfg = cfg;
+  cfg.substeps = substeps;
+  ref_cfg.substeps = 20;
+  MusclePlatformPlant plant("p", cfg, 1e-3), ref("r", ref_cfg, 1e-3);
+  Eigen::Vector3d e = Eigen::Vector3d::Zero();
+  for (const auto& r : rows) {
+    Eigen::Vector4d u;
+    for (int i = 0; i < 4; ++i) u[i] = std::clamp(r[1 + static_cast<std::size_t>(i)], 0.0, cfg.supply_gauge);
+    plant.set_commands(u);
+    ref.set_commands(u);
+    EXPECT_TRUE(plant.advance(1e-3));
+    EXPECT_TRUE(ref.advance(1e-3));
+    e = e.cwiseMax((plant.state().head<3>() - ref.state().head<3>()).cwiseAbs());
+  }
+  return e;
+}
+
+}  // namespace
+
+TEST(PhLdrIntegration, DefaultStepIsWellWithinTheEncoderResolutionOfTheReference) {
+  const auto rows = seed_trace("ph_ldr_star", "cmd.y,robot.true_q,robot.true_qdot,robot.pressure");
+  ASSERT_EQ(rows.size(), 13000u);
+  ASSERT_EQ(rows[0].size(), 16u);
+  const PhLdrConfig def;
+  Errors heun, rk4;
+  for (int o : {2, 4}) {
+    const Errors e = one_period_errors(rows, def.substeps, o);
+    std::cout << "order " << o << ", " << def.substeps << " substeps: one-period error q " << e.q << " m, qdot " << e.qdot
+              << " m/s, pressure " << e.pressure << " Pa\n";
+    (o == 2 ? heun : rk4) = e;
+  }
+  // Measured: q 0.171 um, qdot 0.18 mm/s, 0.68 Pa (docs/plants.md). A sixth of the 1 um encoder
+  // step; the pressure channel is unquantized, and 0.68 Pa is 1e-6 of the chamber pressure.
+  ASSERT_EQ(def.order, 2);
+  EXPECT_LT(heun.q, 0.25e-6);
+  EXPECT_LT(heun.pressure, 2.0);
+  // Why not RK4: at the same step its error is the same (the stick/slip switching, once per
+  // step, dominates both), at twice the evaluations.
+  EXPECT_NEAR(rk4.q, heun.q, 0.1 * heun.q);
+  EXPECT_NEAR(rk4.pressure, heun.pressure, 0.1 * heun.pressure);
+  // And the step matters: half of it halves the position error at least (first order or better).
+  const Errors half = one_period_errors(rows, 2 * def.substeps, 2);
+  EXPECT_LT(half.q, 0.5 * heun.q);
+}
+
+TEST(MusclePlatformIntegration, DefaultStepIsWellWithinTheSensorResolutionOfTheReference) {
+  const auto rows = seed_trace("parallel_platform_cciarc", "p_cmd.y");
+  ASSERT_EQ(rows.size(), 50000u);
+  ASSERT_EQ(rows[0].size(), 5u);
+  const MusclePlatformConfig def;
+  // Measured (docs/plants.md): 2 substeps 0.11 / 0.90 urad, 0.57 um; 5 substeps (the default)
+  // 3e-3 / 0.027 urad, 0.019 um, below a thousandth of the angle and height quantization.
+  for (int n : {2, def.substeps}) {
+    const Eigen::Vector3d e = replay_error(rows, n);
+    std::cout << "RK4, " << n << " substeps: largest error roll " << e[0] << " rad, pitch " << e[1] << " rad, height " << e[2]
+              << " m\n";
+    if (n == def.substeps) {
+      EXPECT_LT(e[0], 1e-3 * def.angle_resolution);
+      EXPECT_LT(e[1], 1e-3 * def.angle_resolution);
+      EXPECT_LT(e[2], 1e-2 * def.height_resolution);
+    }
+  }
+}
