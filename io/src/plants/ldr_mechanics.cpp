@@ -5,16 +5,6 @@
 
 namespace plcrt::plants {
 
-Vec3 ldr_rail(int i) {
-  // cos/sin of 0, 120, 240 degrees as constants: this is called in every RK4 stage.
-  constexpr double h = 0.86602540378443864676;  // sqrt(3)/2
-  switch (i) {
-    case 0: return Vec3(1.0, 0.0, 0.0);
-    case 1: return Vec3(-0.5, h, 0.0);
-    default: return Vec3(-0.5, -h, 0.0);
-  }
-}
-
 bool ldr_ik(const LdrGeometry& g, const Vec3& p, Vec3& q) {
   for (int i = 0; i < 3; ++i) {
     const double up = ldr_rail(i).dot(p);

@@ -98,7 +98,7 @@ inline double friction_force(const StribeckFriction& f, double v, double f_appli
   const double fc = s * (fwd ? f.coulomb_fwd : f.coulomb_bwd);
   const double b = s * (fwd ? f.viscous_fwd : f.viscous_bwd);
   const double r = v / f.stribeck_velocity;
-  const double mag = fc + (fs - fc) * std::exp(-r * r);
+  const double mag = fc + (fs - fc) * stribeck_decay(r * r);
   return -(fwd ? mag : -mag) - b * v;
 }
 

@@ -105,6 +105,12 @@ inline double chamber_pressure_rate(double p, double V, double dVdt, double mdot
                          : chamber_pressure_rate(p, V, dVdt, 0.0, -mdot_net, T, n);
 }
 
+// exp(-x2) for x2 >= 0, the Stribeck curve's decay exp(-(v/v_s)^2): the same value as std::exp,
+// but without entering libm's underflow path where the result is exactly 0 (x2 > 745.14, i.e.
+// beyond ~27 Stribeck speeds, where every moving slider is). That path was 5 % of the PH-LDR
+// plant's time.
+inline double stribeck_decay(double x2) { return x2 > 745.2 ? 0.0 : std::exp(-x2); }
+
 // Ideal-gas mass [kg] in a chamber (for mass-balance checks).
 inline double chamber_mass(double p, double V, double T) { return p * V / (kGasConstantAir * T); }
 

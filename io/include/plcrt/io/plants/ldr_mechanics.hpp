@@ -28,8 +28,16 @@ struct LdrGeometry {
   double l = 0.670;  // arm length [m], seed 000 Table 1
 };
 
-// Unit vector of rail i (0-based), seed 000 eq (1).
-Vec3 ldr_rail(int i);
+// Unit vector of rail i (0-based), seed 000 eq (1). cos/sin of 0, 120, 240 degrees as constants,
+// inline: it is called several times in every RK stage.
+inline Vec3 ldr_rail(int i) {
+  constexpr double h = 0.86602540378443864676;  // sqrt(3)/2
+  switch (i) {
+    case 0: return Vec3(1.0, 0.0, 0.0);
+    case 1: return Vec3(-0.5, h, 0.0);
+    default: return Vec3(-0.5, -h, 0.0);
+  }
+}
 
 // Inverse kinematics; false when p is out of reach (negative root argument).
 bool ldr_ik(const LdrGeometry& g, const Vec3& p, Vec3& q);

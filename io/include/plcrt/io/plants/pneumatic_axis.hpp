@@ -65,7 +65,7 @@ struct Stribeck {
   double sliding(double v) const {
     const double av = std::abs(v);
     const double e = av / stribeck_speed;
-    return coulomb_force + (static_force - coulomb_force) * std::exp(-e * e) + viscous * av;
+    return coulomb_force + (static_force - coulomb_force) * phys::stribeck_decay(e * e) + viscous * av;
   }
 };
 
