@@ -8,16 +8,19 @@
 // does not add these errors up: the encoder feedback pulls the state back every scan; what it
 // does instead is diverge from any other run by the sensitivity of stick-slip to the 1 um
 // quantization (docs/plants.md).
+// emulator.angle_manipulator: as the PH-LDR, one period from the states of its seed run.
 // emulator.muscle_platform: see replay_error().
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <unistd.h>
 
 #include "harness.hpp"
+#include "plcrt/io/plants/angle_manipulator.hpp"
 #include "plcrt/io/plants/muscle_platform.hpp"
 #include "plcrt/io/plants/ph_ldr.hpp"
 
@@ -114,6 +117,32 @@ Eigen::Vector3d replay_error(const std::vector<std::vector<double>>& rows, int s
   return e;
 }
 
+// One period of the angle manipulator from each traced state with `substeps` RK4 steps against
+// RK4 at 100 (10 us); rows: t, cmd.y (2), true_angle, true_rate, pressure (4, gauge). Largest
+// error of angle [rad], rate [rad/s], pressure [Pa].
+Eigen::Vector3d angle_period_error(const std::vector<std::vector<double>>& rows, int substeps) {
+  AngleManipulatorConfig cfg;
+  cfg.cylinder.area = std::numbers::pi * 0.032 * 0.032 / 4.0;  // the module's, from its 32 mm bore
+  AngleManipulatorConfig ref_cfg = cfg;
+  cfg.substeps = substeps;
+  ref_cfg.substeps = 100;
+  AngleManipulatorPlant plant("p", cfg, 1e-3), ref("r", ref_cfg, 1e-3);
+  Eigen::Vector3d e = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const auto& r = rows[k];
+    AngleManipulatorPlant::State x;
+    x << r[3], r[4], r[5] + cfg.atmosphere, r[6] + cfg.atmosphere, r[7] + cfg.atmosphere, r[8] + cfg.atmosphere;
+    for (AngleManipulatorPlant* m : {&plant, &ref}) {
+      m->mutable_state() = x;
+      m->set_commands(std::clamp(r[1], 0.0, 10.0), std::clamp(r[2], 0.0, 10.0));
+      EXPECT_TRUE(m->advance(1e-3));
+    }
+    const AngleManipulatorPlant::State d = (plant.state() - ref.state()).cwiseAbs();
+    e = e.cwiseMax(Eigen::Vector3d(d[0], d[1], d.tail<4>().maxCoeff()));
+  }
+  return e;
+}
+
 }  // namespace
 
 TEST(PhLdrIntegration, DefaultStepIsWellWithinTheEncoderResolutionOfTheReference) {
@@ -157,6 +186,25 @@ TEST(MusclePlatformIntegration, DefaultStepIsWellWithinTheSensorResolutionOfTheR
       EXPECT_LT(e[0], 1e-3 * def.angle_resolution);
       EXPECT_LT(e[1], 1e-3 * def.angle_resolution);
       EXPECT_LT(e[2], 1e-2 * def.height_resolution);
+    }
+  }
+}
+
+TEST(AngleManipulatorIntegration, DefaultStepIsWellWithinTheEncoderResolutionOfTheReference) {
+  const auto rows = seed_trace("angle_manipulator_lqr", "cmd.y,plant.true_angle,plant.true_rate,plant.pressure");
+  ASSERT_EQ(rows.size(), 4000u);
+  ASSERT_EQ(rows[0].size(), 9u);
+  const AngleManipulatorConfig def;
+  const double encoder_step = 2.0 * std::numbers::pi / def.encoder_counts;
+  // Measured (docs/plants.md): 2 substeps 1.5e-10 rad, 13.5 Pa (h lambda near RK4's bound in the
+  // laminar region of the smallest chamber); 5 substeps 4.9e-12 rad, 0.19 Pa; 10 (the default)
+  // 5.6e-13 rad, 7.6e-10 rad/s, 0.010 Pa: the encoder step is 1.6e-4 rad.
+  for (int n : {2, 5, def.substeps}) {
+    const Eigen::Vector3d e = angle_period_error(rows, n);
+    std::cout << "RK4, " << n << " substeps: one-period error angle " << e[0] << " rad, rate " << e[1] << " rad/s, pressure "
+              << e[2] << " Pa\n";
+    if (n == def.substeps) {
+      EXPECT_LT(e[0], 1e-3 * encoder_step);
     }
   }
 }
