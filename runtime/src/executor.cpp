@@ -92,6 +92,7 @@ void Executor::build() {
     for (std::size_t i = 0; i < cb.output_signal.size(); ++i) {
       const auto& si = d.signals()[static_cast<std::size_t>(cb.output_signal[i])];
       out_spans_.emplace_back(arena_.data() + si.offset, static_cast<std::size_t>(si.size));
+      out_cspans_.emplace_back(arena_.data() + si.offset, static_cast<std::size_t>(si.size));
       if (i == 0) s.out_offset = si.offset;
       s.out_size += si.size;  // outputs of one block are contiguous (laid out together)
     }
@@ -374,7 +375,8 @@ ScanResult Executor::run_scan(std::int64_t t_ns) {
         In u(in_spans_.data() + s.in_begin, static_cast<std::size_t>(s.in_count));
         State x{std::span<double>(xs_.data() + cb.state_real_offset, static_cast<std::size_t>(blk.state_reals())),
                 std::span<std::uint64_t>(xw_.data() + cb.state_word_offset, static_cast<std::size_t>(blk.state_words()))};
-        blk.update(si, u, x);
+        In y(out_cspans_.data() + s.out_begin, static_cast<std::size_t>(s.out_count));
+        blk.update_with_outputs(si, u, y, x);
         if (pc) {
           const std::int64_t t = pc->now_ns();
           block_ns_[bi] += t - t_prev;

@@ -111,8 +111,10 @@ BlockStatus BlockHarness::step() {
   BlockStatus s = output_only();
   std::vector<std::span<const double>> in;
   for (auto& v : ins_) in.emplace_back(v);
+  std::vector<std::span<const double>> out;
+  for (auto& v : outs_) out.emplace_back(v);
   ScanInfo si{k_, static_cast<double>(k_) * dt_, dt_};
-  block_->update(si, In(in), State{xs_, xw_});
+  block_->update_with_outputs(si, In(in), In(out), State{xs_, xw_});
   ++k_;
   return s;
 }

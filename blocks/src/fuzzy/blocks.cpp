@@ -129,8 +129,6 @@ class PidGains final : public Block {
     add_output("kd", 1, {}, "derivative gain");
     declare_state({{"gains", 3}});  // kp, ki, kd of the last scan (incremental mode)
     declare_work(static_cast<int>(engine_.work_size()));
-    if (engine_.work_size() > kWork)  // a programming error (the rule base is fixed), caught by the tests
-      d.error(c.mark, blk::where(c) + ": internal: scheduler scratch exceeds its buffer");
   }
   void initialize(State s) const override {
     for (std::size_t k = 0; k < 3; ++k) s.x[k] = k0_[k];
@@ -141,21 +139,18 @@ class PidGains final : public Block {
     for (std::size_t k = 0; k < 3; ++k) y[k][0] = ok ? g[k] : (incremental_ ? x.x[k] : k0_[k]);
     return ok ? BlockStatus::Ok : BlockStatus::NonFiniteInput;
   }
-  void update(const ScanInfo&, In u, State x) const override {
+  // Incremental mode (seed 000 eq 28): the next scan starts from the gains this one output, so
+  // they are taken from the outputs rather than evaluated a second time (a forced gain included:
+  // releasing the force is bumpless).
+  void update_with_outputs(const ScanInfo&, In, In y, State x) const override {
     if (!incremental_) return;
-    // The work span is not available in update(); the engine needs its scratch, kept as a member
-    // arena would break const-correctness, so recompute into a stack buffer sized at compile time.
-    double buf[kWork];
-    double g[3];
-    if (gains(u, x.x, std::span<double>(buf, kWork), g))
-      for (std::size_t k = 0; k < 3; ++k) x.x[k] = g[k];
+    for (std::size_t k = 0; k < 3; ++k) x.x[k] = y[k][0];
   }
   std::vector<std::pair<std::string, std::string>> derived() const override {
     return {{"rules", "49"}, {"mode", incremental_ ? "incremental (seed 000 eq 28)" : "absolute"}};
   }
 
  private:
-  static constexpr std::size_t kWork = 512;
   bool gains(In u, std::span<const double> prev, std::span<double> work, double g[3]) const {
     const double e = u[0][0], de = u[1][0];
     if (!std::isfinite(e) || !std::isfinite(de)) return false;
@@ -216,7 +211,8 @@ void register_fuzzy_system_blocks(Registry& r) {
          .doc = "e_n = clamp(ge e, -3, 3), de_n = clamp(gde de, -3, 3); (dKp, dKi, dKd) = Mamdani min/max/centroid "
                 "(exact) of the 49-rule tables of seed 000 Tables 2-4 (defective cells decided as documented in "
                 "blocks/src/fuzzy/pid_gains.cpp), on a [-1, 1] universe scaled by dkp_max, dki_max, dkd_max. "
-                "mode incremental (seed 000 eq 28): K(t) = clamp(K(t-1) + dK(t)), K(-1) = K0, gains kept as state; "
+                "mode incremental (seed 000 eq 28): K(t) = clamp(K(t-1) + dK(t)), K(-1) = K0, gains kept as state "
+                "(K(t-1) is the gain output, a forced one included, so releasing a force is bumpless); "
                 "mode absolute: K = clamp(K0 + dK). Feed kp/ki/kd into control.pid's gain ports; de is an input "
                 "(differentiate e upstream, e.g. with a filtered difference). A non-finite input raises "
                 "NonFiniteInput and holds the previous gains. The tables export as a MATLAB .fis file and draw as "

@@ -102,6 +102,11 @@ class Block {
   // Only for a block with state: being const, a block without state has nothing update() could
   // change, so the executor does not call it (half of a typical diagram's virtual calls).
   virtual void update(const ScanInfo& si, In u, State x) const;
+  // The same step given also y_k, the outputs this block produced in this scan (forced values
+  // included): x_{k+1} = f(x_k, u_k, y_k). The executor calls this one; by default it is
+  // update(si, u, x). A block whose next state is its own output (a gain scheduler that
+  // integrates what it output) overrides it rather than computing the output a second time.
+  virtual void update_with_outputs(const ScanInfo& si, In u, In /*y*/, State x) const { update(si, u, x); }
 
   // What the block derived at compile time (a Riccati gain, a compiled rule count), for
   // `plcrt inspect`: key -> value in diagram syntax.

@@ -152,6 +152,7 @@ class Executor {
   // Per block, precomputed spans (no allocation per scan).
   std::vector<std::span<const double>> in_spans_;
   std::vector<std::span<double>> out_spans_;
+  std::vector<std::span<const double>> out_cspans_;  // the same, read-only, for update_with_outputs
   struct Slot {
     int in_begin, in_count, out_begin, out_count;
     int out_offset, out_size;  // contiguous arena range of its outputs
