@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <unordered_set>
 #include <vector>
 
 namespace plcrt {
@@ -60,6 +62,344 @@ std::size_t first_non_text(const std::string& s) {
   return std::string::npos;
 }
 
+// The document as yaml-cpp's parser reports it, in three flat arrays, built from the parser's
+// events instead of with YAML::Load. Load builds a YAML::Node graph that costs several hundred
+// bytes and a handful of allocations a node (a node, its node_ref and node_data, shared
+// pointers into one memory_holder, a tag string); for a 100,000-block diagram that graph was
+// most of `plcrt check`'s memory, and it was alive while the plcrt::Node tree was built from it.
+// yaml-cpp's own event interface (YAML::Parser::HandleNextDocument with a YAML::EventHandler,
+// the one NodeBuilder uses for Load) gives the same events; kept here they cost 24 bytes a node
+// and the scalar's bytes, and are dropped as soon as the tree is converted.
+//
+// It is the graph Load builds, not a copy of it: an alias is the index of its anchored node
+// (NodeBuilder pushes the anchored node itself), so an alias bomb stays small here and is
+// charged, node by node, when it is converted, exactly as before; a map keeps its key/value
+// pairs in document order, duplicates included (NodeBuilder::Pop, node_data::insert_map_pair),
+// for the converter to report.
+struct RawDoc {
+  enum class Kind : std::uint8_t { Null, Scalar, Sequence, Map };
+  struct Item {
+    Kind kind = Kind::Null;
+    bool quoted = false;      // a scalar's tag is "!": a quoted (non-plain) scalar
+    int line = -1, col = -1;  // YAML::Mark, 0-based; -1 for an absent document (Mark::null_mark)
+    std::uint32_t first = 0;  // Scalar: offset into `text`; Sequence, Map: offset into `kids`
+    std::uint32_t count = 0;  // Scalar: bytes; Sequence: items; Map: 2 x pairs (key, value, ...)
+  };
+  std::vector<Item> items;
+  std::vector<std::uint32_t> kids;
+  std::string text;
+  std::uint32_t root = 0;
+
+  const Item& at(std::uint32_t i) const { return items[i]; }
+  std::string scalar(std::uint32_t i) const { return text.substr(items[i].first, items[i].count); }
+  bool scalar_is(std::uint32_t i, const char* s) const {
+    const Item& it = items[i];
+    return it.kind == Kind::Scalar && text.compare(it.first, it.count, s) == 0;
+  }
+  std::uint32_t kid(std::uint32_t i, std::uint32_t k) const { return kids[items[i].first + k]; }
+};
+
+// Builds a RawDoc from the parser's events, as NodeBuilder builds a YAML::Node.
+class RawBuilder final : public YAML::EventHandler {
+ public:
+  explicit RawBuilder(RawDoc& doc) : doc_(doc) { anchors_.push_back(0); }  // anchors start at 1
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t a) override { done(create(RawDoc::Kind::Null, m, a)); }
+  void OnAlias(const YAML::Mark&, YAML::anchor_t a) override { done(anchors_[a]); }
+  void OnScalar(const YAML::Mark& m, const std::string& tag, YAML::anchor_t a, const std::string& value) override {
+    const std::uint32_t i = create(RawDoc::Kind::Scalar, m, a);
+    auto& it = doc_.items[i];
+    it.quoted = tag == "!";
+    it.first = static_cast<std::uint32_t>(doc_.text.size());
+    it.count = static_cast<std::uint32_t>(value.size());
+    doc_.text += value;
+    done(i);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t a, YAML::EmitterStyle::value) override {
+    open(create(RawDoc::Kind::Sequence, m, a));
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t a, YAML::EmitterStyle::value) override {
+    open(create(RawDoc::Kind::Map, m, a));
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  std::uint32_t create(RawDoc::Kind k, const YAML::Mark& m, YAML::anchor_t a) {
+    const auto i = static_cast<std::uint32_t>(doc_.items.size());
+    RawDoc::Item it;
+    it.kind = k;
+    it.line = m.line;
+    it.col = m.column;
+    doc_.items.push_back(it);
+    if (a) anchors_.push_back(i);  // registered before its children, as NodeBuilder does
+    return i;
+  }
+  // An open collection's children wait in `pending_` (one vector for all levels) and move to
+  // `kids` in one run when it closes, so each collection's children are contiguous.
+  void open(std::uint32_t i) { open_.push_back({i, pending_.size()}); }
+  void close() {
+    const auto [i, from] = open_.back();
+    open_.pop_back();
+    auto& it = doc_.items[i];
+    it.first = static_cast<std::uint32_t>(doc_.kids.size());
+    it.count = static_cast<std::uint32_t>(pending_.size() - from);
+    doc_.kids.insert(doc_.kids.end(), pending_.begin() + static_cast<long>(from), pending_.end());
+    pending_.resize(from);
+    done(i);
+  }
+  void done(std::uint32_t i) {
+    if (open_.empty()) doc_.root = i;
+    else pending_.push_back(i);
+  }
+
+  RawDoc& doc_;
+  std::vector<std::uint32_t> anchors_;
+  std::vector<std::pair<std::uint32_t, std::size_t>> open_;
+  std::vector<std::uint32_t> pending_;
+};
+
+// The subset of YAML that generated and most hand-written diagrams are written in, read
+// without yaml-cpp's scanner: block mappings of plain keys, each value on its key's line (a
+// plain or simply quoted scalar, or a flow mapping or list of those) or a block mapping below
+// it, and comments. yaml-cpp's scanner matches each character against trees of regular
+// expressions (YAML::RegEx::Match) and costs about 2,000 instructions a byte (callgrind, a
+// chain of 10,000 blocks: 1.0 of 1.8 billion instructions of `plcrt check`), which alone put a
+// 100,000-block file over a second.
+//
+// It feeds the events yaml-cpp's parser would send for the same text, with the same marks, to
+// the same RawBuilder; tests/diagrams/plain_yaml_test.cpp compares the two on every YAML file
+// of the repository. At the first thing outside the subset (a block list, a multi-line or
+// escaped scalar, an anchor, a tag, a tab, a key without a value, a null, anything malformed)
+// it gives up, and the text is parsed by yaml-cpp, which also reports every error: the subset
+// is only ever a faster way to the same tree, never another reading of a file.
+class PlainReader {
+ public:
+  PlainReader(const std::string& text, RawBuilder& out) : s_(text), out_(out) {}
+
+  bool read() {
+    if (s_.compare(0, 3, "\xEF\xBB\xBF") == 0) return false;  // a byte-order mark
+    struct Level { int indent; };
+    std::vector<Level> open;  // the block mappings, outermost first
+    bool pending = false;     // the last key has no value on its line: a mapping follows
+    bool any = false;
+    for (std::size_t at = 0; at < s_.size(); ++line_) {
+      std::size_t eol = s_.find('\n', at);
+      if (eol == std::string::npos) eol = s_.size();
+      begin_ = at;
+      end_ = eol;
+      at = eol + 1;
+      std::size_t i = begin_;
+      while (i < end_ && s_[i] == ' ') ++i;
+      if (i == end_ || s_[i] == '#') {
+        if (!text_only(i)) return false;
+        continue;
+      }
+      for (std::size_t k = i; k < end_; ++k)
+        if (s_[k] == '\t' || s_[k] == '\r') return false;
+      const int indent = static_cast<int>(i - begin_);
+      if (pending) {
+        if (!open.empty() && indent <= open.back().indent) return false;  // `key:` with no value: a null
+        if (open.size() >= kMaxDepth) return false;
+        out_.OnMapStart(mark(i), "?", YAML::NullAnchor, YAML::EmitterStyle::Block);
+        open.push_back({indent});
+        pending = false;
+      } else {
+        while (!open.empty() && indent < open.back().indent) {
+          out_.OnMapEnd();
+          open.pop_back();
+        }
+        if (open.empty()) {
+          if (any || indent != 0) return false;
+          out_.OnMapStart(mark(i), "?", YAML::NullAnchor, YAML::EmitterStyle::Block);
+          open.push_back({indent});
+        }
+        if (indent != open.back().indent) return false;  // deeper without a key before it: a continuation
+      }
+      any = true;
+      if (!key(i)) return false;
+      if (i >= end_ || s_[i] != ':') return false;
+      ++i;
+      if (i < end_ && s_[i] != ' ') return false;
+      while (i < end_ && s_[i] == ' ') ++i;
+      if (i == end_ || s_[i] == '#') {
+        if (!text_only(i)) return false;
+        pending = true;
+        continue;
+      }
+      if (s_[i] == '{' || s_[i] == '[') {
+        if (!flow(i, 1)) return false;
+      } else if (s_[i] == '"' || s_[i] == '\'') {
+        if (!quoted(i)) return false;
+      } else if (!plain(i, false)) {
+        return false;
+      }
+      // Only a comment may follow a value, after a blank.
+      const std::size_t v = i;
+      while (i < end_ && s_[i] == ' ') ++i;
+      if (i < end_ && (s_[i] != '#' || i == v || !text_only(i))) return false;
+    }
+    if (pending || !any) return false;
+    while (!open.empty()) {
+      out_.OnMapEnd();
+      open.pop_back();
+    }
+    return true;
+  }
+
+ private:
+  // Deeper nesting is left to yaml-cpp, whose depth guard (YAML::DeepRecursion) has its own message.
+  static constexpr std::size_t kMaxDepth = 64;
+  // yaml-cpp refuses implicit keys longer than 1024 characters (YAML 1.2 [154]); such a key is
+  // left to it.
+  static constexpr std::size_t kMaxKey = 1000;
+
+  YAML::Mark mark(std::size_t i) const {
+    YAML::Mark m;
+    m.pos = static_cast<int>(i);
+    m.line = line_;
+    m.column = static_cast<int>(i - begin_);
+    return m;
+  }
+  // A comment: printable text to the end of the line (UTF-8 included: first_non_text checked it).
+  bool text_only(std::size_t i) const {
+    for (; i < end_; ++i)
+      if (s_[i] == '\t' || s_[i] == '\r') return false;
+    return true;
+  }
+  static bool key_char(char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.' || c == '/' || c == '$';
+  }
+  // The names "~", "null", "Null", "NULL" read as null (yaml-cpp IsNullString), and the words
+  // that a YAML 1.1 reader takes for booleans stay text for yaml-cpp too; only the nulls differ.
+  static bool is_null(const std::string& t) { return t == "~" || t == "null" || t == "Null" || t == "NULL"; }
+
+  bool key(std::size_t& i) {
+    const std::size_t b = i;
+    if (i >= end_ || !(std::isalnum(static_cast<unsigned char>(s_[i])) || s_[i] == '_' || s_[i] == '$')) return false;
+    while (i < end_ && key_char(s_[i])) ++i;
+    if (i - b > kMaxKey) return false;
+    std::string k = s_.substr(b, i - b);
+    if (is_null(k)) return false;
+    out_.OnScalar(mark(b), "?", YAML::NullAnchor, k);
+    return true;
+  }
+  // A plain scalar: in a block (to the end of the line or a comment) or in a flow collection
+  // (to ',', ']' or '}'). Its first character is no indicator, and it holds no ": " or " #"
+  // and no flow indicator, so it is the same scalar in YAML 1.1 and 1.2 and for every reader.
+  bool plain(std::size_t& i, bool in_flow) {
+    const std::size_t b = i;
+    const char c0 = s_[i];
+    if (!(std::isalnum(static_cast<unsigned char>(c0)) || c0 == '_' || c0 == '.' || c0 == '+' || c0 == '$' || c0 == '/' ||
+          c0 == '(' || (c0 == '-' && i + 1 < end_ && s_[i + 1] != ' ' && s_[i + 1] != ',' && s_[i + 1] != ']' && s_[i + 1] != '}')))
+      return false;
+    std::size_t last = i;  // one past the last non-blank
+    for (; i < end_; ++i) {
+      const char c = s_[i];
+      if (c == ' ') continue;
+      if (c == '#' && s_[i - 1] == ' ') break;  // a comment
+      if (in_flow && (c == ',' || c == ']' || c == '}')) break;
+      const auto u = static_cast<unsigned char>(c);
+      if (u < 0x20 || u >= 0x7F || c == ':' || c == '[' || c == ']' || c == '{' || c == '}' || c == '#' ||
+          (in_flow && c == ','))
+        return false;
+      last = i + 1;
+    }
+    std::string t = s_.substr(b, last - b);
+    if (is_null(t)) return false;
+    i = last;
+    out_.OnScalar(mark(b), "?", YAML::NullAnchor, t);
+    return true;
+  }
+  // A quoted scalar on one line, without escapes ('\' in "...", '' in '...').
+  bool quoted(std::size_t& i) {
+    const std::size_t b = i;
+    const char q = s_[i];
+    const std::size_t e = s_.find(q, i + 1);
+    if (e == std::string::npos || e >= end_) return false;
+    for (std::size_t k = b + 1; k < e; ++k) {
+      const auto u = static_cast<unsigned char>(s_[k]);
+      if (u < 0x20 || u >= 0x7F || s_[k] == '\\') return false;
+    }
+    if (q == '\'' && e + 1 < end_ && s_[e + 1] == '\'') return false;
+    i = e + 1;
+    out_.OnScalar(mark(b), "!", YAML::NullAnchor, s_.substr(b + 1, e - b - 1));
+    return true;
+  }
+  // A flow mapping or list that closes on its line; its entries as above.
+  bool flow(std::size_t& i, std::size_t depth) {
+    if (depth > kMaxDepth) return false;
+    const bool map = s_[i] == '{';
+    const char close = map ? '}' : ']';
+    if (map) out_.OnMapStart(mark(i), "?", YAML::NullAnchor, YAML::EmitterStyle::Flow);
+    else out_.OnSequenceStart(mark(i), "?", YAML::NullAnchor, YAML::EmitterStyle::Flow);
+    ++i;
+    auto blanks = [&] { while (i < end_ && s_[i] == ' ') ++i; };
+    blanks();
+    if (i < end_ && s_[i] == close) {
+      ++i;
+    } else {
+      while (true) {
+        if (i >= end_) return false;
+        if (map) {
+          if (!key(i) || i + 1 >= end_ || s_[i] != ':' || s_[i + 1] != ' ') return false;
+          i += 2;
+          blanks();
+          if (i >= end_) return false;
+        }
+        const char c = s_[i];
+        if (c == '{' || c == '[') {
+          if (!flow(i, depth + 1)) return false;
+        } else if (c == '"' || c == '\'') {
+          if (!quoted(i)) return false;
+        } else if (!plain(i, true)) {
+          return false;
+        }
+        blanks();
+        if (i < end_ && s_[i] == ',') {
+          ++i;
+          blanks();
+          if (i >= end_ || s_[i] == close || s_[i] == ',') return false;  // a trailing or empty entry
+          continue;
+        }
+        if (i < end_ && s_[i] == close) {
+          ++i;
+          break;
+        }
+        return false;
+      }
+    }
+    if (map) out_.OnMapEnd();
+    else out_.OnSequenceEnd();
+    return true;
+  }
+
+  const std::string& s_;
+  RawBuilder& out_;
+  int line_ = 0;
+  std::size_t begin_ = 0, end_ = 0;  // the current line
+};
+
+// The first document of `text` (YAML::Load's: its exceptions, and a null node at Mark::null_mark
+// when there is none); by the PlainReader when `plain_first` and the text is in its subset.
+void load_raw(const std::string& text, RawDoc& doc, bool plain_first) {
+  doc = RawDoc();
+  if (plain_first) {
+    RawBuilder b(doc);
+    if (PlainReader(text, b).read()) return;
+    doc = RawDoc();
+  }
+  std::stringstream in(text);
+  YAML::Parser parser(in);
+  RawBuilder b(doc);
+  if (!parser.HandleNextDocument(b)) {
+    doc = RawDoc();
+    doc.items.emplace_back();
+  }
+}
+
 // Everything one read (a file and its includes) may still spend.
 struct Budget {
   std::size_t nodes = 0, bytes = 0, includes = 0;
@@ -94,6 +434,7 @@ struct Converter {
   Budget& budget;
 
   SourceMark mark(const YAML::Mark& m) const { return SourceMark{file, m.line + 1, m.column + 1}; }
+  SourceMark mark(const RawDoc::Item& m) const { return SourceMark{file, m.line + 1, m.col + 1}; }
 
   // Charges one node and `text` bytes to the read's budget; false (reported once) when spent.
   bool charge(const SourceMark& m, std::size_t text) {
@@ -112,54 +453,57 @@ struct Converter {
     return !budget.exhausted;
   }
 
-  bool convert(const YAML::Node& y, Node& out, int depth) {
-    SourceMark m = mark(y.Mark());
-    if (!charge(m, y.IsScalar() ? y.Scalar().size() : 0)) return false;
+  bool convert(const RawDoc& r, std::uint32_t i, Node& out, int depth) {
+    const RawDoc::Item& y = r.at(i);
+    SourceMark m = mark(y);
+    if (!charge(m, y.kind == RawDoc::Kind::Scalar ? y.count : 0)) return false;
     if (depth > lim.max_depth) {
       diag.error(m, "nesting deeper than " + std::to_string(lim.max_depth) + " levels; refusing to read it");
       return false;
     }
-    switch (y.Type()) {
-      case YAML::NodeType::Undefined:
-      case YAML::NodeType::Null:
+    switch (y.kind) {
+      case RawDoc::Kind::Null:
         out = Node();
         out.set_mark(m);
         return true;
-      case YAML::NodeType::Scalar:
-        out = Node::scalar(y.Scalar(), m, y.Tag() == "!");
+      case RawDoc::Kind::Scalar:
+        out = Node::scalar(r.scalar(i), m, y.quoted);
         return true;
-      case YAML::NodeType::Sequence: {
+      case RawDoc::Kind::Sequence: {
         out = Node::list(m);
+        out.items().reserve(y.count);
         bool ok = true;
-        for (const auto& it : y) {
+        for (std::uint32_t k = 0; k < y.count; ++k) {
           Node c;
-          if (!convert(it, c, depth + 1)) { ok = false; if (budget.exhausted) return false; continue; }
+          if (!convert(r, r.kid(i, k), c, depth + 1)) { ok = false; if (budget.exhausted) return false; continue; }
           out.push(std::move(c));
         }
         return ok;
       }
-      case YAML::NodeType::Map: {
+      case RawDoc::Kind::Map: {
         // `{include: path}` alone splices a file.
-        if (y.size() == 1) {
-          auto it = y.begin();
-          if (it->first.IsScalar() && it->first.Scalar() == "include") {
-            return include(it->second, out, depth);
-          }
-        }
+        if (y.count == 2 && r.scalar_is(r.kid(i, 0), "include")) return include(r, r.kid(i, 1), out, depth);
         out = Node::map(m);
+        out.entries().reserve(y.count / 2);
         bool ok = true;
-        std::set<std::string> seen;
-        for (const auto& it : y) {
-          SourceMark km = mark(it.first.Mark());
-          if (!it.first.IsScalar()) {
+        // Duplicate keys: a block's few keys are compared in place; a set is kept only for a
+        // large mapping (the `blocks:` of a big diagram), where that would be quadratic.
+        const bool large = y.count > 32;
+        std::unordered_set<std::string> seen;
+        if (large) seen.reserve(y.count / 2);
+        for (std::uint32_t k = 0; k + 1 < y.count; k += 2) {
+          const std::uint32_t ki = r.kid(i, k);
+          const RawDoc::Item& kn = r.at(ki);
+          SourceMark km = mark(kn);
+          if (kn.kind != RawDoc::Kind::Scalar) {
             diag.error(km, "mapping keys must be plain text, found a " +
-                               std::string(it.first.IsSequence() ? "list" : it.first.IsMap() ? "mapping" : "null"));
+                               std::string(kn.kind == RawDoc::Kind::Sequence ? "list" : kn.kind == RawDoc::Kind::Map ? "mapping" : "null"));
             ok = false;
             continue;
           }
-          const std::string& key = it.first.Scalar();
+          std::string key = r.scalar(ki);
           if (!charge(km, key.size())) return false;
-          if (!seen.insert(key).second) {
+          if (large ? !seen.insert(key).second : out.find_entry(key) != nullptr) {
             const auto* first = out.find_entry(key);
             diag.error(km, "duplicate key '" + key + "'" + (first ? " (first at " + first->key_mark.str() + ")" : std::string()) +
                                "; every key may appear once in a mapping");
@@ -167,8 +511,8 @@ struct Converter {
             continue;
           }
           Node c;
-          if (!convert(it.second, c, depth + 1)) { ok = false; if (budget.exhausted) return false; }
-          out.entries().push_back({key, km, std::move(c)});
+          if (!convert(r, r.kid(i, k + 1), c, depth + 1)) { ok = false; if (budget.exhausted) return false; }
+          out.entries().push_back({std::move(key), km, std::move(c)});
         }
         return ok;
       }
@@ -188,22 +532,24 @@ struct Converter {
     return false;
   }
 
-  bool include(const YAML::Node& v, Node& out, int depth) {
-    SourceMark m = mark(v.Mark());
-    if (!v.IsScalar() || v.Scalar().empty()) {
+  bool include(const RawDoc& r, std::uint32_t vi, Node& out, int depth) {
+    const RawDoc::Item& v = r.at(vi);
+    SourceMark m = mark(v);
+    if (v.kind != RawDoc::Kind::Scalar || v.count == 0) {
       diag.error(m, "'include' expects a file path relative to this file");
       return false;
     }
+    const std::string written = r.scalar(vi);
     if (static_cast<int>(include_stack.size()) >= lim.max_include_depth) {
       diag.error(m, "includes nested deeper than " + std::to_string(lim.max_include_depth) + " files");
       return false;
     }
-    fs::path p = fs::path(v.Scalar());
+    fs::path p = fs::path(written);
     if (p.is_relative()) p = fs::path(dir) / p;
     std::error_code ec;
     fs::path canon = fs::weakly_canonical(fs::absolute(p, ec), ec);
     if (ec) canon = fs::absolute(p).lexically_normal();
-    if (!confined(canon, v.Scalar(), m)) return false;
+    if (!confined(canon, written, m)) return false;
     if (++budget.includes > lim.max_includes) {
       if (!budget.exhausted)
         diag.error(m, "the file and its includes expand to more than " + std::to_string(lim.max_includes) +
@@ -214,7 +560,7 @@ struct Converter {
     std::string key = canon.string();
     for (const auto& s : include_stack) {
       if (s == key) {
-        diag.error(m, "include cycle: '" + v.Scalar() + "' is already being read");
+        diag.error(m, "include cycle: '" + written + "' is already being read");
         return false;
       }
     }
@@ -236,7 +582,7 @@ struct Converter {
     }
     include_stack.pop_back();
     diag.append(local);
-    if (!ok && !local.has_errors() && !budget.exhausted) diag.error(m, "could not include '" + v.Scalar() + "'");
+    if (!ok && !local.has_errors() && !budget.exhausted) diag.error(m, "could not include '" + written + "'");
     return ok;
   }
 
@@ -287,7 +633,11 @@ struct Converter {
       // or '...' (YAML 1.2 c-forbidden: no scalar may contain one). Without such a line the
       // text is one document and is parsed once; parsing it a second time to count documents
       // was half of `plcrt check`'s time on a 10,000-block file.
-      if (!has_document_marker(text)) return c.convert(YAML::Load(text), out, depth);
+      RawDoc raw;
+      if (!has_document_marker(text)) {
+        load_raw(text, raw, c.lim.plain_subset);
+        return c.convert(raw, raw.root, out, depth);
+      }
       // At most two documents are parsed: YAML::LoadAll keeps going through every document of
       // a mutated file (measured: minutes on the fuzz corpus); two are enough to know that a
       // second one exists, which yaml-cpp's Load would drop without a word.
@@ -304,7 +654,8 @@ struct Converter {
                                                "(remove the '---' or '...' line, or split the file)");
         return false;
       }
-      return c.convert(YAML::Load(text), out, depth);
+      load_raw(text, raw, false);
+      return c.convert(raw, raw.root, out, depth);
     } catch (const YAML::DeepRecursion& e) {
       c.diag.error(c.mark(e.mark), "nesting too deep for the YAML parser; refusing to read it");
     } catch (const YAML::ParserException& e) {
@@ -382,6 +733,13 @@ bool read_text_file(const std::string& path, std::string& out, Diagnostics& diag
   ss << in.rdbuf();
   out = ss.str();
   return true;
+}
+
+bool in_plain_subset(const std::string& text) {
+  if (first_non_text(text) != std::string::npos || Converter::has_document_marker(text)) return false;
+  RawDoc doc;
+  RawBuilder b(doc);
+  return PlainReader(text, b).read();
 }
 
 bool read_yaml_text(const std::string& text, const std::string& name, Node& out, Diagnostics& diag,

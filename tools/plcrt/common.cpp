@@ -238,7 +238,7 @@ void print_diagnostics(Env& env, const Diagnostics& diag) {
 }
 
 std::unique_ptr<Diagram> load_and_compile(Env& env, const std::string& path, const std::vector<std::string>& sets,
-                                          DiagramDoc& doc, const Node* root) {
+                                          DiagramDoc& doc, Node* root) {
   Diagnostics diag;
   std::unique_ptr<Diagram> d;
   // A station file (*.station.yaml) stands for its diagram with the station's module bindings
@@ -248,6 +248,7 @@ std::unique_ptr<Diagram> load_and_compile(Env& env, const std::string& path, con
   bool loaded = false;
   if (station) loaded = load_station(path, st, diag) && load_diagram(st.diagram, env.registry, doc, diag) && apply_station_io(st, doc.spec, diag);
   else loaded = root ? load_diagram_node(*root, path, env.registry, doc, diag) : load_diagram(path, env.registry, doc, diag);
+  if (root) *root = Node();
   if (loaded) {
     std::vector<std::pair<std::string, Node>> ov;
     if (station) ov = st.sets;

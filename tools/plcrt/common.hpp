@@ -21,9 +21,11 @@ const IoRegistry& standard_io();
 void print_module_counters(Env& env, const std::vector<IoModule*>& modules);
 
 // `root`: the diagram file already read (by a caller that looked at it first), so that it is
-// not read and parsed a second time; null: read `path`.
+// not read and parsed a second time; null: read `path`. It is emptied once loaded: the loader
+// copied what it needs, and the file's tree and the compiled diagram need not be in memory at
+// once (a 100,000-block file's tree is tens of MB).
 std::unique_ptr<Diagram> load_and_compile(Env& env, const std::string& path, const std::vector<std::string>& sets,
-                                          DiagramDoc& doc, const Node* root = nullptr);
+                                          DiagramDoc& doc, Node* root = nullptr);
 void print_diagnostics(Env& env, const Diagnostics& diag);
 
 // An output file of a command. A regular file (or a new one) is written to a temporary file

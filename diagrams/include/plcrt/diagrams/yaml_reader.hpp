@@ -27,12 +27,19 @@ struct ReadLimits {
   // or below a directory of PLCRT_INCLUDE_PATH (':'-separated); a path that leaves them
   // (`../../etc/passwd`, a symbolic link out of the tree) is refused. README "Includes".
   std::vector<std::string> include_roots;
+  // Read text in the plain subset of YAML (block mappings, one-line values) without yaml-cpp's
+  // scanner, to the same tree (yaml_reader.cpp, PlainReader); false: yaml-cpp reads every text,
+  // as tests do to compare the two.
+  bool plain_subset = true;
 };
 
 // The include roots of a read that starts at `path`: its directory and PLCRT_INCLUDE_PATH.
 std::vector<std::string> default_include_roots(const std::string& path);
 
 bool read_yaml_file(const std::string& path, Node& out, Diagnostics& diag, const ReadLimits& lim = {});
+// Whether `text` is in the plain subset that is read without yaml-cpp's scanner (ReadLimits::
+// plain_subset): for the tests that compare both readers, and to know what a measurement measured.
+bool in_plain_subset(const std::string& text);
 bool read_yaml_text(const std::string& text, const std::string& name, Node& out, Diagnostics& diag,
                     const ReadLimits& lim = {});
 // A CSV file of numbers as a list of rows (a header line of non-numbers is skipped).
