@@ -156,6 +156,7 @@ class Loader {
       diag_.error(blocks->mark(), std::string("'blocks' must be a mapping of block name -> block, found a ") + blocks->kind_name());
     } else {
       Scope top;
+      out_.spec.blocks.reserve(blocks->entries().size());
       for (const auto& e : blocks->entries()) add_block(e.key, e.key_mark, e.value, top);
     }
     if (const Node* n = root.find("io")) read_io(*n);
@@ -345,7 +346,7 @@ class Loader {
     bs.type_mark = type->mark();
     bs.task = task;
     bs.task_mark = task_mark.known() ? task_mark : key_mark;
-    bs.base_dir = node.mark().file ? fs::path(*node.mark().file).parent_path().string() : base_dir_;
+    bs.base_dir = node.mark().file ? dir_of(node.mark().file) : base_dir_;
     for (const auto& e : node.entries()) {
       bool reserved = false;
       for (const auto& r : block_reserved_keys()) reserved = reserved || r == e.key;
@@ -655,10 +656,22 @@ class Loader {
     }
   }
 
+  // The directory of a file, by its shared name: every block of a file has the same one, and a
+  // std::filesystem::path per block was a tenth of the loader's time.
+  const std::string& dir_of(const std::shared_ptr<const std::string>& file) {
+    if (file != dir_file_) {
+      dir_file_ = file;
+      dir_ = fs::path(*file).parent_path().string();
+    }
+    return dir_;
+  }
+
   const Registry& reg_;
   DiagramDoc& out_;
   Diagnostics& diag_;
   std::string base_dir_;
+  std::shared_ptr<const std::string> dir_file_;
+  std::string dir_;
   std::map<std::string, SubsystemDef> subsystems_;
   std::map<std::string, PortRef> aliases_;
   std::map<std::string, const SubsystemDef*> instances_;  // instance name -> definition

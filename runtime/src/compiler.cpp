@@ -194,7 +194,13 @@ bool CompilePhases::blocks(CompileState& st) {
   index.reserve(spec.blocks.size() * 2);
   auto& built_from = st.built_from;
   auto& task_index = st.task_index;
-  std::vector<std::string> all_types = st.reg.names();
+  // Sized once: grown by doubling, these vectors of 100,000 blocks held up to twice their size
+  // while they were copied (and as much again in spare capacity).
+  const std::size_t n_all = spec.blocks.size() + spec.modules.size();
+  d->blocks_.reserve(n_all);
+  built_from.reserve(n_all);
+  d->by_name_.reserve(n_all);
+  std::vector<std::string> all_types;  // for "did you mean", listed on the first unknown type
   int& order_in_file = st.order_in_file;
   for (const auto& bs : spec.blocks) {
     ++order_in_file;
@@ -208,6 +214,7 @@ bool CompilePhases::blocks(CompileState& st) {
     }
     const BlockType* bt = st.reg.find(bs.type);
     if (!bt) {
+      if (all_types.empty()) all_types = st.reg.names();
       std::string sug = closest_match(bs.type, all_types);
       diag.error(bs.type_mark.known() ? bs.type_mark : bs.mark,
                  "unknown block type '" + bs.type + "'" + (sug.empty() ? "" : "; did you mean '" + sug + "'?") +
@@ -229,7 +236,7 @@ bool CompilePhases::blocks(CompileState& st) {
     ParamSet ps;
     ps.base_dir = bs.base_dir;
     std::string where = "block '" + bs.name + "' (" + bs.type + ")";
-    if (!build_params(bt->params, bs.params, bs.mark, where, ps, diag)) {
+    if (!build_params(bt->params, bs.params, bs.mark, where, ps, diag, &st.defaults)) {
       index[bs.name] = -1;
       continue;
     }
@@ -309,7 +316,7 @@ bool CompilePhases::modules(CompileState& st) {
     ParamSet ps;
     ps.base_dir = ms.base_dir;
     std::string where = "I/O module '" + ms.name + "' (" + ms.type + ")";
-    if (!build_params(mt->params, ms.params, ms.mark, where, ps, diag)) {
+    if (!build_params(mt->params, ms.params, ms.mark, where, ps, diag, &st.defaults)) {
       index[ms.name] = -1;
       continue;
     }
@@ -368,6 +375,9 @@ bool CompilePhases::wiring(CompileState& st) {
   const DiagramSpec& spec = st.spec;
   std::vector<std::string> all_names;  // for "did you mean", filled on the first unknown source
   // Signals, one per output port (arena offsets are assigned after ordering).
+  std::size_t n_signals = 0;
+  for (const auto& cb : d->blocks_) n_signals += cb.block->outputs().size();
+  d->signals_.reserve(n_signals);
   for (std::size_t b = 0; b < d->blocks_.size(); ++b) {
     auto& cb = d->blocks_[b];
     for (std::size_t p = 0; p < cb.block->outputs().size(); ++p) {
@@ -396,14 +406,18 @@ bool CompilePhases::wiring(CompileState& st) {
     auto& cb = d->blocks_[b];
     const BlockSpec& bs = *st.built_from[b];
     const auto& ins = cb.block->inputs();
-    std::vector<std::string> in_names;
-    for (const auto& i : ins) in_names.push_back(i.name);
+    std::vector<std::string> in_names;  // for the messages, listed on the first wrong input
+    auto input_names = [&] {
+      if (in_names.empty())
+        for (const auto& i : ins) in_names.push_back(i.name);
+    };
     std::vector<const InputSpec*> driver(ins.size(), nullptr);
     for (const auto& is : bs.inputs) {
       int port = -1;
       if (!is.port.empty()) {
         port = cb.block->input_index(is.port);
         if (port < 0) {
+          input_names();
           std::string sug = closest_match(is.port, in_names);
           diag.error(is.source.mark, "block " + describe(cb) + " has no input '" + is.port + "'" +
                                          (sug.empty() ? "" : "; did you mean '" + sug + "'?") + "; inputs: " +
@@ -412,6 +426,7 @@ bool CompilePhases::wiring(CompileState& st) {
         }
       } else {
         if (is.index < 0 || static_cast<std::size_t>(is.index) >= ins.size()) {
+          input_names();
           diag.error(is.source.mark, "block " + describe(cb) + " has " + std::to_string(ins.size()) + " input" +
                                          (ins.size() == 1 ? "" : "s") + " (" +
                                          (in_names.empty() ? std::string("none") : quoted_list(in_names, " and ")) +
@@ -563,26 +578,41 @@ bool CompilePhases::order(CompileState& st) {
   (void)spec;
   // Execution order: Kahn's algorithm over direct-feedthrough edges, ties by file order.
   const std::size_t n = d->blocks_.size();
-  std::vector<std::vector<int>> succ(n);
+  // The successors of every block in one array (compressed rows: those of block b are
+  // succ[first[b] .. first[b + 1]), in the order a vector per block would hold them): one
+  // allocation, not one per block.
   std::vector<int> indeg(n, 0);
-  for (std::size_t b = 0; b < n; ++b) {
-    const auto& cb = d->blocks_[b];
-    for (std::size_t p = 0; p < cb.input_signal.size(); ++p) {
-      if (!cb.block->any_feedthrough(static_cast<int>(p))) continue;
-      int src = d->signals_[static_cast<std::size_t>(cb.input_signal[p])].block;
-      succ[static_cast<std::size_t>(src)].push_back(static_cast<int>(b));
-      ++indeg[b];
+  std::vector<std::size_t> first(n + 1, 0);
+  auto each_edge = [&](auto&& f) {
+    for (std::size_t b = 0; b < n; ++b) {
+      const auto& cb = d->blocks_[b];
+      for (std::size_t p = 0; p < cb.input_signal.size(); ++p) {
+        if (!cb.block->any_feedthrough(static_cast<int>(p))) continue;
+        f(static_cast<std::size_t>(d->signals_[static_cast<std::size_t>(cb.input_signal[p])].block), b);
+      }
     }
+  };
+  each_edge([&](std::size_t src, std::size_t b) {
+    ++first[src + 1];
+    ++indeg[b];
+  });
+  for (std::size_t b = 0; b < n; ++b) first[b + 1] += first[b];
+  std::vector<int> succ(first[n]);
+  {
+    std::vector<std::size_t> fill(first.begin(), first.end() - 1);
+    each_edge([&](std::size_t src, std::size_t b) { succ[fill[src]++] = static_cast<int>(b); });
   }
   // Blocks are stored in file order, so the index is the tie-breaker.
   std::priority_queue<int, std::vector<int>, std::greater<int>> ready;
   for (std::size_t b = 0; b < n; ++b) if (indeg[b] == 0) ready.push(static_cast<int>(b));
+  d->order_.reserve(n);
   std::vector<int> indeg_left = indeg;
   while (!ready.empty()) {
     int b = ready.top();
     ready.pop();
     d->order_.push_back(b);
-    for (int s : succ[static_cast<std::size_t>(b)]) if (--indeg_left[static_cast<std::size_t>(s)] == 0) ready.push(s);
+    for (std::size_t e = first[static_cast<std::size_t>(b)]; e < first[static_cast<std::size_t>(b) + 1]; ++e)
+      if (--indeg_left[static_cast<std::size_t>(succ[e])] == 0) ready.push(succ[e]);
   }
   if (d->order_.size() != n) {
     // Every block left is on or behind a cycle. Report each cycle once: walk back from the first

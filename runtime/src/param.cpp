@@ -1,5 +1,6 @@
 #include "plcrt/runtime/param.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -79,13 +80,27 @@ std::string ParamValue::str() const {
   return "";
 }
 
+namespace {
+auto by_name(const ParamSet::Values& v, const std::string& name) {
+  return std::lower_bound(v.begin(), v.end(), name, [](const auto& e, const std::string& n) { return e.first < n; });
+}
+}  // namespace
+
+const ParamValue* ParamSet::find(const std::string& name) const {
+  auto it = by_name(values_, name);
+  return it != values_.end() && it->first == name ? &it->second : nullptr;
+}
+
+void ParamSet::put(const std::string& name, ParamValue v) {
+  auto it = values_.begin() + (by_name(values_, name) - values_.cbegin());
+  if (it != values_.end() && it->first == name) it->second = std::move(v);
+  else values_.emplace(it, name, std::move(v));
+}
+
 const ParamValue& ParamSet::get(const std::string& name) const {
-  auto it = values_.find(name);
-  if (it == values_.end()) {
-    static const ParamValue empty;
-    return empty;
-  }
-  return it->second;
+  if (const ParamValue* v = find(name)) return *v;
+  static const ParamValue empty;
+  return empty;
 }
 
 namespace {
@@ -311,15 +326,31 @@ bool convert_param(const ParamSpec& spec, const Node& n, ParamValue& out, Diagno
   return diag.error_count() == before;
 }
 
+const ParamValue* ParamDefaults::get(const ParamSpec& spec) {
+  auto [it, fresh] = cache_.try_emplace(&spec);
+  if (fresh && spec.default_text && spec.kind != ParamKind::Tree) {
+    Node n;
+    Diagnostics d;
+    ParamValue v;
+    if (parse_flow(*spec.default_text, SourceMark{}, n) && convert_param(spec, n, v, d)) {
+      v.mark = SourceMark{};
+      it->second = std::move(v);
+    }
+  }
+  return it->second ? &*it->second : nullptr;
+}
+
 bool build_params(const std::vector<ParamSpec>& specs, const std::vector<Node::Entry>& given,
-                  const SourceMark& block_mark, const std::string& where, ParamSet& out, Diagnostics& diag) {
+                  const SourceMark& block_mark, const std::string& where, ParamSet& out, Diagnostics& diag,
+                  ParamDefaults* defaults) {
   const std::size_t before = diag.error_count();
-  std::vector<std::string> names;
-  for (const auto& s : specs) names.push_back(s.name);
+  out.reserve(specs.size());
   for (const auto& g : given) {
     const ParamSpec* spec = nullptr;
     for (const auto& s : specs) if (s.name == g.key) spec = &s;
     if (!spec) {
+      std::vector<std::string> names;  // for the message only
+      for (const auto& s : specs) names.push_back(s.name);
       std::string sug = closest_match(g.key, names);
       diag.error(g.key_mark, "unknown parameter '" + g.key + "' for " + where +
                                  (sug.empty() ? "" : "; did you mean '" + sug + "'?") + " (parameters: " +
@@ -359,6 +390,12 @@ bool build_params(const std::vector<ParamSpec>& specs, const std::vector<Node::E
     if (!s.default_text) {
       diag.error(block_mark, "missing parameter '" + s.name + "' (" + param_kind_name(s.kind) +
                                  (s.unit == "1" ? "" : " in " + s.unit) + ") for " + where + ": " + s.doc);
+      continue;
+    }
+    if (const ParamValue* cached = defaults ? defaults->get(s) : nullptr) {
+      ParamValue v = *cached;
+      v.mark = block_mark;
+      out.put(s.name, std::move(v));
       continue;
     }
     Node n;

@@ -22,6 +22,7 @@ struct CompileState {
   std::unordered_map<std::string, int> task_index;  // task name -> index into tasks()
   std::unordered_map<std::string, int> index;       // block or module name -> index (-1: failed to build)
   std::vector<const BlockSpec*> built_from;         // per compiled block: its spec
+  ParamDefaults defaults;                           // converted once per compile, for every block
   int order_in_file = 0;
 };
 

@@ -6,6 +6,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "plcrt/runtime/diagnostics.hpp"
@@ -77,8 +79,9 @@ ParamSpec tree_param(std::string name, std::string doc);
 // declared kind (conversion guaranteed it); they never throw in a scan (they are not called there).
 class ParamSet {
  public:
-  void put(const std::string& name, ParamValue v) { values_[name] = std::move(v); }
-  bool has(const std::string& name) const { return values_.count(name) != 0; }
+  using Values = std::vector<std::pair<std::string, ParamValue>>;
+  void put(const std::string& name, ParamValue v);
+  bool has(const std::string& name) const { return find(name) != nullptr; }
   const ParamValue& get(const std::string& name) const;
   double real(const std::string& name) const { return get(name).real; }
   long long integer(const std::string& name) const { return get(name).integer; }
@@ -90,10 +93,29 @@ class ParamSet {
   const SourceMark& mark(const std::string& name) const { return get(name).mark; }
   // The directory of the diagram file, for blocks that load tables by relative path.
   std::string base_dir;
-  const std::map<std::string, ParamValue>& values() const { return values_; }
+  // Sorted by name. A vector, not a std::map: a block has a handful of parameters and a
+  // diagram may have 100,000 blocks; a map node per parameter was a quarter of a compiled
+  // chain's memory.
+  const Values& values() const { return values_; }
+  void reserve(std::size_t n) { values_.reserve(n); }
 
  private:
-  std::map<std::string, ParamValue> values_;
+  const ParamValue* find(const std::string& name) const;
+  Values values_;
+};
+
+// The defaults of parameter specs, converted once for all the blocks of one compile rather than
+// parsed and converted again for each block that leaves them out (math.gain's `width` and
+// `mode` in every gain of a chain). Only values that do not keep source marks are kept: a
+// structured default (ParamKind::Tree) holds the block's mark in every node and is converted
+// per block, and a default that fails to convert is reported per block as before.
+class ParamDefaults {
+ public:
+  // The converted default of `spec` (its mark unset), or null when it is converted per block.
+  const ParamValue* get(const ParamSpec& spec);
+
+ private:
+  std::unordered_map<const ParamSpec*, std::optional<ParamValue>> cache_;
 };
 
 // Converts one value node against its spec. Reports into `diag`; returns false on error.
@@ -102,8 +124,9 @@ bool convert_param(const ParamSpec& spec, const Node& value, ParamValue& out, Di
 // Converts the given name -> node map against the specs: unknown names (with suggestion),
 // missing required ones, kind and unit and bound errors, all reported. Defaults fill the rest.
 // `where` names the block for messages ("block 'pid' (control.pid)").
+// `defaults`: shared by the blocks of one compile (null: each default converted here).
 bool build_params(const std::vector<ParamSpec>& specs, const std::vector<Node::Entry>& given,
                   const SourceMark& block_mark, const std::string& where, ParamSet& out,
-                  Diagnostics& diag);
+                  Diagnostics& diag, ParamDefaults* defaults = nullptr);
 
 }  // namespace plcrt
