@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <unordered_set>
 
 #include "plcrt/diagrams/yaml_reader.hpp"
 #include "plcrt/runtime/units.hpp"
@@ -675,7 +676,9 @@ class Loader {
   std::map<std::string, SubsystemDef> subsystems_;
   std::map<std::string, PortRef> aliases_;
   std::map<std::string, const SubsystemDef*> instances_;  // instance name -> definition
-  std::set<std::string> names_;
+  // Membership only: hashed, since an ordered set of 100,000 names walked a tree of cache misses
+  // per block.
+  std::unordered_set<std::string> names_;
 };
 
 }  // namespace

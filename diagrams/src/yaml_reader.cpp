@@ -4,6 +4,7 @@
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdint>
 #include <cmath>
@@ -12,9 +13,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <set>
 #include <sstream>
-#include <unordered_set>
+#include <string_view>
 #include <vector>
 
 namespace plcrt {
@@ -203,7 +203,7 @@ class PlainReader {
       if (pending) {
         if (!open.empty() && indent <= open.back().indent) return false;  // `key:` with no value: a null
         if (open.size() >= kMaxDepth) return false;
-        out_.OnMapStart(mark(i), "?", YAML::NullAnchor, YAML::EmitterStyle::Block);
+        out_.OnMapStart(mark(i), kPlain, YAML::NullAnchor, YAML::EmitterStyle::Block);
         open.push_back({indent});
         pending = false;
       } else {
@@ -213,7 +213,7 @@ class PlainReader {
         }
         if (open.empty()) {
           if (any || indent != 0) return false;
-          out_.OnMapStart(mark(i), "?", YAML::NullAnchor, YAML::EmitterStyle::Block);
+          out_.OnMapStart(mark(i), kPlain, YAML::NullAnchor, YAML::EmitterStyle::Block);
           open.push_back({indent});
         }
         if (indent != open.back().indent) return false;  // deeper without a key before it: a continuation
@@ -274,7 +274,9 @@ class PlainReader {
   }
   // The names "~", "null", "Null", "NULL" read as null (yaml-cpp IsNullString), and the words
   // that a YAML 1.1 reader takes for booleans stay text for yaml-cpp too; only the nulls differ.
-  static bool is_null(const std::string& t) { return t == "~" || t == "null" || t == "Null" || t == "NULL"; }
+  static bool is_null(const std::string& t) {
+    return t.size() <= 4 && (t == "~" || t == "null" || t == "Null" || t == "NULL");
+  }
 
   bool key(std::size_t& i) {
     const std::size_t b = i;
@@ -283,7 +285,7 @@ class PlainReader {
     if (i - b > kMaxKey) return false;
     std::string k = s_.substr(b, i - b);
     if (is_null(k)) return false;
-    out_.OnScalar(mark(b), "?", YAML::NullAnchor, k);
+    out_.OnScalar(mark(b), kPlain, YAML::NullAnchor, k);
     return true;
   }
   // A plain scalar: in a block (to the end of the line or a comment) or in a flow collection
@@ -310,7 +312,7 @@ class PlainReader {
     std::string t = s_.substr(b, last - b);
     if (is_null(t)) return false;
     i = last;
-    out_.OnScalar(mark(b), "?", YAML::NullAnchor, t);
+    out_.OnScalar(mark(b), kPlain, YAML::NullAnchor, t);
     return true;
   }
   // A quoted scalar on one line, without escapes ('\' in "...", '' in '...').
@@ -325,7 +327,7 @@ class PlainReader {
     }
     if (q == '\'' && e + 1 < end_ && s_[e + 1] == '\'') return false;
     i = e + 1;
-    out_.OnScalar(mark(b), "!", YAML::NullAnchor, s_.substr(b + 1, e - b - 1));
+    out_.OnScalar(mark(b), kQuoted, YAML::NullAnchor, s_.substr(b + 1, e - b - 1));
     return true;
   }
   // A flow mapping or list that closes on its line; its entries as above.
@@ -333,8 +335,8 @@ class PlainReader {
     if (depth > kMaxDepth) return false;
     const bool map = s_[i] == '{';
     const char close = map ? '}' : ']';
-    if (map) out_.OnMapStart(mark(i), "?", YAML::NullAnchor, YAML::EmitterStyle::Flow);
-    else out_.OnSequenceStart(mark(i), "?", YAML::NullAnchor, YAML::EmitterStyle::Flow);
+    if (map) out_.OnMapStart(mark(i), kPlain, YAML::NullAnchor, YAML::EmitterStyle::Flow);
+    else out_.OnSequenceStart(mark(i), kPlain, YAML::NullAnchor, YAML::EmitterStyle::Flow);
     ++i;
     auto blanks = [&] { while (i < end_ && s_[i] == ' ') ++i; };
     blanks();
@@ -375,6 +377,9 @@ class PlainReader {
     else out_.OnSequenceEnd();
     return true;
   }
+
+  // yaml-cpp's non-specific tags: "?" for a plain scalar or a collection, "!" for a quoted scalar.
+  inline static const std::string kPlain = "?", kQuoted = "!";
 
   const std::string& s_;
   RawBuilder& out_;
@@ -464,13 +469,13 @@ struct Converter {
     switch (y.kind) {
       case RawDoc::Kind::Null:
         out = Node();
-        out.set_mark(m);
+        out.set_mark(std::move(m));
         return true;
       case RawDoc::Kind::Scalar:
-        out = Node::scalar(r.scalar(i), m, y.quoted);
+        out = Node::scalar(r.scalar(i), std::move(m), y.quoted);
         return true;
       case RawDoc::Kind::Sequence: {
-        out = Node::list(m);
+        out = Node::list(std::move(m));
         out.items().reserve(y.count);
         bool ok = true;
         for (std::uint32_t k = 0; k < y.count; ++k) {
@@ -483,14 +488,27 @@ struct Converter {
       case RawDoc::Kind::Map: {
         // `{include: path}` alone splices a file.
         if (y.count == 2 && r.scalar_is(r.kid(i, 0), "include")) return include(r, r.kid(i, 1), out, depth);
-        out = Node::map(m);
+        out = Node::map(std::move(m));
         out.entries().reserve(y.count / 2);
         bool ok = true;
-        // Duplicate keys: a block's few keys are compared in place; a set is kept only for a
-        // large mapping (the `blocks:` of a big diagram), where that would be quadratic.
+        // Duplicate keys: a block's few keys are compared in place. In a large mapping (the
+        // `blocks:` of a big diagram), where that would be quadratic, the scalar keys are sorted
+        // once (stably, so the first of equal keys comes first) and every later copy is marked:
+        // the same keys as a set filled in document order would find, without a string and a
+        // hash node allocated per key.
         const bool large = y.count > 32;
-        std::unordered_set<std::string> seen;
-        if (large) seen.reserve(y.count / 2);
+        std::vector<char> dup;
+        if (large) {
+          std::vector<std::pair<std::string_view, std::uint32_t>> keys;
+          keys.reserve(y.count / 2);
+          for (std::uint32_t k = 0; k + 1 < y.count; k += 2)
+            if (const auto& kn = r.at(r.kid(i, k)); kn.kind == RawDoc::Kind::Scalar)
+              keys.emplace_back(std::string_view(r.text).substr(kn.first, kn.count), k / 2);
+          std::stable_sort(keys.begin(), keys.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+          dup.assign(y.count / 2, 0);
+          for (std::size_t k = 1; k < keys.size(); ++k)
+            if (keys[k].first == keys[k - 1].first) dup[keys[k].second] = 1;
+        }
         for (std::uint32_t k = 0; k + 1 < y.count; k += 2) {
           const std::uint32_t ki = r.kid(i, k);
           const RawDoc::Item& kn = r.at(ki);
@@ -503,7 +521,7 @@ struct Converter {
           }
           std::string key = r.scalar(ki);
           if (!charge(km, key.size())) return false;
-          if (large ? !seen.insert(key).second : out.find_entry(key) != nullptr) {
+          if (large ? dup[k / 2] != 0 : out.find_entry(key) != nullptr) {
             const auto* first = out.find_entry(key);
             diag.error(km, "duplicate key '" + key + "'" + (first ? " (first at " + first->key_mark.str() + ")" : std::string()) +
                                "; every key may appear once in a mapping");
@@ -512,7 +530,7 @@ struct Converter {
           }
           Node c;
           if (!convert(r, r.kid(i, k + 1), c, depth + 1)) { ok = false; if (budget.exhausted) return false; }
-          out.entries().push_back({std::move(key), km, std::move(c)});
+          out.entries().push_back({std::move(key), std::move(km), std::move(c)});
         }
         return ok;
       }

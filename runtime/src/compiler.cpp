@@ -208,7 +208,9 @@ bool CompilePhases::blocks(CompileState& st) {
       diag.error(bs.mark, "invalid block name '" + bs.name + "'; expected letters, digits, '_' or '-', starting with a letter or '_'");
       continue;
     }
-    if (index.count(bs.name)) {
+    // One lookup for the check and the entry (-1 until the block is built).
+    auto [slot, fresh] = index.try_emplace(bs.name, -1);
+    if (!fresh) {
       diag.error(bs.mark, "block '" + bs.name + "' defined twice");
       continue;
     }
@@ -219,7 +221,6 @@ bool CompilePhases::blocks(CompileState& st) {
       diag.error(bs.type_mark.known() ? bs.type_mark : bs.mark,
                  "unknown block type '" + bs.type + "'" + (sug.empty() ? "" : "; did you mean '" + sug + "'?") +
                      " (`plcrt blocks` lists all " + std::to_string(all_types.size()) + " types)");
-      index[bs.name] = -1;
       continue;
     }
     int task = 0;
@@ -236,10 +237,7 @@ bool CompilePhases::blocks(CompileState& st) {
     ParamSet ps;
     ps.base_dir = bs.base_dir;
     std::string where = "block '" + bs.name + "' (" + bs.type + ")";
-    if (!build_params(bt->params, bs.params, bs.mark, where, ps, diag, &st.defaults)) {
-      index[bs.name] = -1;
-      continue;
-    }
+    if (!build_params(bt->params, bs.params, bs.mark, where, ps, diag, &st.defaults)) continue;
     BlockContext ctx{bs.name, bs.mark, spec.base_period, d->tasks_[static_cast<std::size_t>(task)].period};
     Diagnostics local;
     std::unique_ptr<Block> blk;
@@ -254,7 +252,6 @@ bool CompilePhases::blocks(CompileState& st) {
     diag.append(local);
     if (!blk || local.has_errors()) {
       if (!local.has_errors()) diag.error(bs.mark, where + ": could not be built");
-      index[bs.name] = -1;
       continue;
     }
     CompiledBlock cb;
@@ -267,8 +264,8 @@ bool CompilePhases::blocks(CompileState& st) {
     cb.task = task;
     cb.divisor = d->tasks_[static_cast<std::size_t>(task)].divisor;
     cb.file_order = order_in_file;
-    index[bs.name] = static_cast<int>(d->blocks_.size());
-    d->by_name_[bs.name] = static_cast<int>(d->blocks_.size());
+    slot->second = static_cast<int>(d->blocks_.size());
+    d->by_name_.emplace(bs.name, static_cast<int>(d->blocks_.size()));
     d->blocks_.push_back(std::move(cb));
     built_from.push_back(&bs);
   }

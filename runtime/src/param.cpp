@@ -285,11 +285,14 @@ bool convert_param(const ParamSpec& spec, const Node& n, ParamValue& out, Diagno
           if (read_real(spec, it, v, diag, "a number")) row.push_back(v);
         }
       };
-      std::vector<std::vector<double>> rows;
       if (n.is_scalar()) {
-        rows.emplace_back();
-        row_of(n, rows.back());
-      } else if (n.is_list()) {
+        // A number is a 1x1 matrix: read in place, without the rows a list needs.
+        double v;
+        if (read_real(spec, n, v, diag, "a number")) out.mat = Matrix{1, 1, {v}};
+        break;
+      }
+      std::vector<std::vector<double>> rows;
+      if (n.is_list()) {
         bool nested = !n.items().empty() && n.items()[0].is_list();
         if (!nested) {
           rows.emplace_back();
