@@ -190,8 +190,6 @@ bool CompilePhases::blocks(CompileState& st) {
   const DiagramSpec& spec = st.spec;
   (void)spec;
   // Blocks.
-  auto& index = st.index;
-  index.reserve(spec.blocks.size() * 2);
   auto& built_from = st.built_from;
   auto& task_index = st.task_index;
   // Sized once: grown by doubling, these vectors of 100,000 blocks held up to twice their size
@@ -208,12 +206,17 @@ bool CompilePhases::blocks(CompileState& st) {
       diag.error(bs.mark, "invalid block name '" + bs.name + "'; expected letters, digits, '_' or '-', starting with a letter or '_'");
       continue;
     }
-    // One lookup for the check and the entry (-1 until the block is built).
-    auto [slot, fresh] = index.try_emplace(bs.name, -1);
-    if (!fresh) {
+    // One lookup for the check and the entry (its index is set once the block is built).
+    auto [slot, fresh] = d->by_name_.try_emplace(bs.name, -1);
+    if (!fresh || st.failed.count(bs.name)) {
+      if (fresh) d->by_name_.erase(slot);
       diag.error(bs.mark, "block '" + bs.name + "' defined twice");
       continue;
     }
+    auto failed = [&] {
+      d->by_name_.erase(slot);
+      st.failed.insert(bs.name);
+    };
     const BlockType* bt = st.reg.find(bs.type);
     if (!bt) {
       if (all_types.empty()) all_types = st.reg.names();
@@ -221,6 +224,7 @@ bool CompilePhases::blocks(CompileState& st) {
       diag.error(bs.type_mark.known() ? bs.type_mark : bs.mark,
                  "unknown block type '" + bs.type + "'" + (sug.empty() ? "" : "; did you mean '" + sug + "'?") +
                      " (`plcrt blocks` lists all " + std::to_string(all_types.size()) + " types)");
+      failed();
       continue;
     }
     int task = 0;
@@ -237,7 +241,10 @@ bool CompilePhases::blocks(CompileState& st) {
     ParamSet ps;
     ps.base_dir = bs.base_dir;
     std::string where = "block '" + bs.name + "' (" + bs.type + ")";
-    if (!build_params(bt->params, bs.params, bs.mark, where, ps, diag, &st.defaults)) continue;
+    if (!build_params(bt->params, bs.params, bs.mark, where, ps, diag, &st.defaults)) {
+      failed();
+      continue;
+    }
     BlockContext ctx{bs.name, bs.mark, spec.base_period, d->tasks_[static_cast<std::size_t>(task)].period};
     Diagnostics local;
     std::unique_ptr<Block> blk;
@@ -252,6 +259,7 @@ bool CompilePhases::blocks(CompileState& st) {
     diag.append(local);
     if (!blk || local.has_errors()) {
       if (!local.has_errors()) diag.error(bs.mark, where + ": could not be built");
+      failed();
       continue;
     }
     CompiledBlock cb;
@@ -265,7 +273,6 @@ bool CompilePhases::blocks(CompileState& st) {
     cb.divisor = d->tasks_[static_cast<std::size_t>(task)].divisor;
     cb.file_order = order_in_file;
     slot->second = static_cast<int>(d->blocks_.size());
-    d->by_name_.emplace(bs.name, static_cast<int>(d->blocks_.size()));
     d->blocks_.push_back(std::move(cb));
     built_from.push_back(&bs);
   }
@@ -280,7 +287,6 @@ bool CompilePhases::modules(CompileState& st) {
   const DiagramSpec& spec = st.spec;
   (void)spec;
   // I/O modules: built from the I/O registry, each represented by its port block.
-  auto& index = st.index;
   auto& built_from = st.built_from;
   int& order_in_file = st.order_in_file;
   const IoRegistry* io_ = st.io;
@@ -290,14 +296,14 @@ bool CompilePhases::modules(CompileState& st) {
       diag.error(ms.mark, "invalid module name '" + ms.name + "'; expected letters, digits, '_' or '-'");
       continue;
     }
-    if (index.count(ms.name)) {
+    if (d->by_name_.count(ms.name) || st.failed.count(ms.name)) {
       diag.error(ms.mark, "'" + ms.name + "' names both a block and an I/O module (or two modules); names must be unique");
       continue;
     }
     const IoModuleType* mt = io_ ? io_->find(ms.type) : nullptr;
     if (!mt && io_ && io_->missing(ms.type)) {
       diag.error(ms.type_mark.known() ? ms.type_mark : ms.mark, "I/O module type '" + ms.type + "' is not in this build: " + *io_->missing(ms.type));
-      index[ms.name] = -1;
+      st.failed.insert(ms.name);
       continue;
     }
     if (!mt) {
@@ -306,7 +312,7 @@ bool CompilePhases::modules(CompileState& st) {
       diag.error(ms.type_mark.known() ? ms.type_mark : ms.mark,
                  "unknown I/O module type '" + ms.type + "'" + (sug.empty() ? "" : "; did you mean '" + sug + "'?") +
                      " (`plcrt modules` lists all " + std::to_string(names.size()) + " types)");
-      index[ms.name] = -1;
+      st.failed.insert(ms.name);
       continue;
     }
     if (!ms.task.empty()) diag.error(ms.task_mark, "I/O module '" + ms.name + "': modules run at the base rate; remove 'task'");
@@ -314,7 +320,7 @@ bool CompilePhases::modules(CompileState& st) {
     ps.base_dir = ms.base_dir;
     std::string where = "I/O module '" + ms.name + "' (" + ms.type + ")";
     if (!build_params(mt->params, ms.params, ms.mark, where, ps, diag, &st.defaults)) {
-      index[ms.name] = -1;
+      st.failed.insert(ms.name);
       continue;
     }
     IoContext ctx{ms.name, ms.mark, spec.base_period, ms.base_dir};
@@ -329,7 +335,7 @@ bool CompilePhases::modules(CompileState& st) {
     diag.append(local);
     if (!mod || local.has_errors()) {
       if (!local.has_errors()) diag.error(ms.mark, where + ": could not be built");
-      index[ms.name] = -1;
+      st.failed.insert(ms.name);
       continue;
     }
     // The instance served to learn the channels (and what it derived); the IoHost builds the
@@ -356,7 +362,6 @@ bool CompilePhases::modules(CompileState& st) {
     cb.module = static_cast<int>(d->modules_.size());
     d->by_module_[ms.name] = static_cast<int>(d->modules_.size());
     d->modules_.push_back(std::move(decl));
-    index[ms.name] = static_cast<int>(d->blocks_.size());
     d->by_name_[ms.name] = static_cast<int>(d->blocks_.size());
     d->blocks_.push_back(std::move(cb));
     built_from.push_back(&ms);
@@ -441,8 +446,8 @@ bool CompilePhases::wiring(CompileState& st) {
       }
       driver[static_cast<std::size_t>(port)] = &is;
       // Resolve the source.
-      auto it = st.index.find(is.source.block);
-      if (it == st.index.end()) {
+      if (d->by_name_.find(is.source.block) == d->by_name_.end()) {
+        if (st.failed.count(is.source.block)) continue;  // the source block failed; already reported
         // The candidate names, built once per compile: rebuilt per unknown source, thousands of
         // typos in a large file made this loop quadratic.
         if (all_names.empty()) {
@@ -456,7 +461,6 @@ bool CompilePhases::wiring(CompileState& st) {
                                        (sug.empty() ? "" : "; did you mean '" + sug + "'?"));
         continue;
       }
-      if (it->second < 0) continue;  // the source block failed; already reported
       std::string err;
       int sig = -1, elem = -1;
       if (!d->resolve_signal(is.source.str(), sig, elem, err)) {

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "plcrt/runtime/diagram.hpp"
@@ -20,7 +21,9 @@ struct CompileState {
   std::unique_ptr<Diagram> d;
   std::size_t errors_before = 0;
   std::unordered_map<std::string, int> task_index;  // task name -> index into tasks()
-  std::unordered_map<std::string, int> index;       // block or module name -> index (-1: failed to build)
+  // Names of blocks and modules that could not be built (already reported); those built are in
+  // the diagram's by_name_. One table of every name besides it was a second hash entry a block.
+  std::unordered_set<std::string> failed;
   std::vector<const BlockSpec*> built_from;         // per compiled block: its spec
   ParamDefaults defaults;                           // converted once per compile, for every block
   int order_in_file = 0;
