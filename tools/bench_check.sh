@@ -23,19 +23,25 @@ while IFS= read -r f; do
   if [ -n "$n" ] && [ "$n" -gt "$most" ]; then most=$n largest=$f; fi
 done < <(find diagrams -name '*.yaml' ! -name '*.test.yaml' ! -name '*.station.yaml' | grep -vE '/(tables|rules|data|fuzzy|machines)/' | LC_ALL=C sort)
 
+range() {  # lo hi value -> "lo hi", widened to include value
+  awk -v a="$1" -v b="$2" -v v="$3" 'BEGIN { print (a == "" || v < a) ? v : a, (b == "" || v > b) ? v : b }'
+}
 measure() {  # label file
-  local label=$1 file=$2 lo="" hi="" rss=0
+  local label=$1 file=$2 lo="" hi="" clo="" chi="" rss=0
   for _ in $(seq "$REPEAT"); do
     t0=$(date +%s%N)
-    /usr/bin/time -f '%M' -o "$work/time" "$PLCRT" check "$file" > /dev/null
+    /usr/bin/time -f '%M %U %S' -o "$work/time" "$PLCRT" check "$file" > /dev/null
     t1=$(date +%s%N)
     wall=$(( (t1 - t0) / 1000000 ))
-    read -r kb < "$work/time"
-    lo=$(awk -v a="$lo" -v b="$wall" 'BEGIN { print (a == "" || b < a) ? b : a }')
-    hi=$(awk -v a="$hi" -v b="$wall" 'BEGIN { print (a == "" || b > a) ? b : a }')
+    read -r kb user sys < "$work/time"
+    cpu=$(awk -v u="$user" -v s="$sys" 'BEGIN { printf "%d", (u + s) * 1000 }')
+    read -r lo hi < <(range "$lo" "$hi" "$wall")
+    read -r clo chi < <(range "$clo" "$chi" "$cpu")
     [ "$kb" -gt "$rss" ] && rss=$kb
   done
-  printf '%-48s wall %s-%s ms  max RSS %d MB\n' "$label" "$lo" "$hi" $((rss / 1024))
+  # CPU (user + sys, 10 ms resolution) is what the process itself spent; on a loaded machine
+  # the wall time adds the time it waited for a core.
+  printf '%-48s wall %s-%s ms  cpu %s-%s ms  max RSS %d MB\n' "$label" "$lo" "$hi" "$clo" "$chi" $((rss / 1024))
 }
 echo "plcrt check, $REPEAT runs each, load average $(cut -d' ' -f1-3 /proc/loadavg)"
 for n in 1000 10000 100000; do measure "chain of $n math.gain blocks" "$work/chain$n.yaml"; done
