@@ -391,10 +391,21 @@ class PlainReader {
 // when there is none); by the PlainReader when `plain_first` and the text is in its subset.
 void load_raw(const std::string& text, RawDoc& doc, bool plain_first) {
   doc = RawDoc();
+  // Sized from the text once, not grown by doubling (each step a fresh block of pages, faulted in
+  // and copied): a scalar's bytes are at most the text's, and a node takes at least 4 bytes of
+  // text in the files this is sized for (more nodes still fit; pages reserved but never written
+  // cost no memory).
+  auto reserve = [&] {
+    doc.text.reserve(text.size());
+    doc.items.reserve(text.size() / 4);
+    doc.kids.reserve(text.size() / 4);
+  };
+  reserve();
   if (plain_first) {
     RawBuilder b(doc);
     if (PlainReader(text, b).read()) return;
     doc = RawDoc();
+    reserve();
   }
   std::stringstream in(text);
   YAML::Parser parser(in);
@@ -747,9 +758,17 @@ bool read_text_file(const std::string& path, std::string& out, Diagnostics& diag
     diag.error(at, "cannot open '" + path + "': " + std::strerror(errno));
     return false;
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  out = ss.str();
+  // Read into a string of the file's size (a stream buffer grown by doubling and then copied was
+  // three times the file in memory); whatever the size did not cover (a file that grew, or one
+  // whose size is not known) is read after it.
+  out.assign(ec ? 0 : static_cast<std::size_t>(size), '\0');
+  in.read(out.data(), static_cast<std::streamsize>(out.size()));
+  out.resize(static_cast<std::size_t>(in.gcount()));
+  if (in) {
+    std::ostringstream rest;
+    rest << in.rdbuf();
+    out += rest.str();
+  }
   return true;
 }
 
