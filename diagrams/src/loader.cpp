@@ -658,7 +658,7 @@ class Loader {
   }
 
   // The directory of a file, by its shared name: every block of a file has the same one, and a
-  // std::filesystem::path per block was a tenth of the loader's time.
+  // std::filesystem::path per block was two fifths of the loader's instructions (callgrind).
   const std::string& dir_of(const std::shared_ptr<const std::string>& file) {
     if (file != dir_file_) {
       dir_file_ = file;

@@ -192,8 +192,8 @@ bool CompilePhases::blocks(CompileState& st) {
   // Blocks.
   auto& built_from = st.built_from;
   auto& task_index = st.task_index;
-  // Sized once: grown by doubling, these vectors of 100,000 blocks held up to twice their size
-  // while they were copied (and as much again in spare capacity).
+  // Sized once: grown by doubling, each of these vectors of 100,000 blocks kept up to twice the
+  // room it needed, and three times while it moved into a larger block.
   const std::size_t n_all = spec.blocks.size() + spec.modules.size();
   d->blocks_.reserve(n_all);
   built_from.reserve(n_all);

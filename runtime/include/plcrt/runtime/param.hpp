@@ -94,8 +94,8 @@ class ParamSet {
   // The directory of the diagram file, for blocks that load tables by relative path.
   std::string base_dir;
   // Sorted by name. A vector, not a std::map: a block has a handful of parameters and a
-  // diagram may have 100,000 blocks; a map node per parameter was a quarter of a compiled
-  // chain's memory.
+  // diagram may have 100,000 blocks, whose parameters are a quarter of its compiled memory; a
+  // map added a separately allocated tree node (links, colour, allocator header) to each.
   const Values& values() const { return values_; }
   void reserve(std::size_t n) { values_.reserve(n); }
 
