@@ -190,11 +190,15 @@ bool CompilePhases::blocks(CompileState& st) {
   const DiagramSpec& spec = st.spec;
   (void)spec;
   // Blocks.
-  auto& index = st.index;
-  index.reserve(spec.blocks.size() * 2);
   auto& built_from = st.built_from;
   auto& task_index = st.task_index;
-  std::vector<std::string> all_types = st.reg.names();
+  // Sized once: grown by doubling, each of these vectors of 100,000 blocks kept up to twice the
+  // room it needed, and three times while it moved into a larger block.
+  const std::size_t n_all = spec.blocks.size() + spec.modules.size();
+  d->blocks_.reserve(n_all);
+  built_from.reserve(n_all);
+  d->by_name_.reserve(n_all);
+  std::vector<std::string> all_types;  // for "did you mean", listed on the first unknown type
   int& order_in_file = st.order_in_file;
   for (const auto& bs : spec.blocks) {
     ++order_in_file;
@@ -202,17 +206,25 @@ bool CompilePhases::blocks(CompileState& st) {
       diag.error(bs.mark, "invalid block name '" + bs.name + "'; expected letters, digits, '_' or '-', starting with a letter or '_'");
       continue;
     }
-    if (index.count(bs.name)) {
+    // One lookup for the check and the entry (its index is set once the block is built).
+    auto [slot, fresh] = d->by_name_.try_emplace(bs.name, -1);
+    if (!fresh || st.failed.count(bs.name)) {
+      if (fresh) d->by_name_.erase(slot);
       diag.error(bs.mark, "block '" + bs.name + "' defined twice");
       continue;
     }
+    auto failed = [&] {
+      d->by_name_.erase(slot);
+      st.failed.insert(bs.name);
+    };
     const BlockType* bt = st.reg.find(bs.type);
     if (!bt) {
+      if (all_types.empty()) all_types = st.reg.names();
       std::string sug = closest_match(bs.type, all_types);
       diag.error(bs.type_mark.known() ? bs.type_mark : bs.mark,
                  "unknown block type '" + bs.type + "'" + (sug.empty() ? "" : "; did you mean '" + sug + "'?") +
                      " (`plcrt blocks` lists all " + std::to_string(all_types.size()) + " types)");
-      index[bs.name] = -1;
+      failed();
       continue;
     }
     int task = 0;
@@ -229,8 +241,8 @@ bool CompilePhases::blocks(CompileState& st) {
     ParamSet ps;
     ps.base_dir = bs.base_dir;
     std::string where = "block '" + bs.name + "' (" + bs.type + ")";
-    if (!build_params(bt->params, bs.params, bs.mark, where, ps, diag)) {
-      index[bs.name] = -1;
+    if (!build_params(bt->params, bs.params, bs.mark, where, ps, diag, &st.defaults)) {
+      failed();
       continue;
     }
     BlockContext ctx{bs.name, bs.mark, spec.base_period, d->tasks_[static_cast<std::size_t>(task)].period};
@@ -247,7 +259,7 @@ bool CompilePhases::blocks(CompileState& st) {
     diag.append(local);
     if (!blk || local.has_errors()) {
       if (!local.has_errors()) diag.error(bs.mark, where + ": could not be built");
-      index[bs.name] = -1;
+      failed();
       continue;
     }
     CompiledBlock cb;
@@ -260,8 +272,7 @@ bool CompilePhases::blocks(CompileState& st) {
     cb.task = task;
     cb.divisor = d->tasks_[static_cast<std::size_t>(task)].divisor;
     cb.file_order = order_in_file;
-    index[bs.name] = static_cast<int>(d->blocks_.size());
-    d->by_name_[bs.name] = static_cast<int>(d->blocks_.size());
+    slot->second = static_cast<int>(d->blocks_.size());
     d->blocks_.push_back(std::move(cb));
     built_from.push_back(&bs);
   }
@@ -276,7 +287,6 @@ bool CompilePhases::modules(CompileState& st) {
   const DiagramSpec& spec = st.spec;
   (void)spec;
   // I/O modules: built from the I/O registry, each represented by its port block.
-  auto& index = st.index;
   auto& built_from = st.built_from;
   int& order_in_file = st.order_in_file;
   const IoRegistry* io_ = st.io;
@@ -286,14 +296,14 @@ bool CompilePhases::modules(CompileState& st) {
       diag.error(ms.mark, "invalid module name '" + ms.name + "'; expected letters, digits, '_' or '-'");
       continue;
     }
-    if (index.count(ms.name)) {
+    if (d->by_name_.count(ms.name) || st.failed.count(ms.name)) {
       diag.error(ms.mark, "'" + ms.name + "' names both a block and an I/O module (or two modules); names must be unique");
       continue;
     }
     const IoModuleType* mt = io_ ? io_->find(ms.type) : nullptr;
     if (!mt && io_ && io_->missing(ms.type)) {
       diag.error(ms.type_mark.known() ? ms.type_mark : ms.mark, "I/O module type '" + ms.type + "' is not in this build: " + *io_->missing(ms.type));
-      index[ms.name] = -1;
+      st.failed.insert(ms.name);
       continue;
     }
     if (!mt) {
@@ -302,15 +312,15 @@ bool CompilePhases::modules(CompileState& st) {
       diag.error(ms.type_mark.known() ? ms.type_mark : ms.mark,
                  "unknown I/O module type '" + ms.type + "'" + (sug.empty() ? "" : "; did you mean '" + sug + "'?") +
                      " (`plcrt modules` lists all " + std::to_string(names.size()) + " types)");
-      index[ms.name] = -1;
+      st.failed.insert(ms.name);
       continue;
     }
     if (!ms.task.empty()) diag.error(ms.task_mark, "I/O module '" + ms.name + "': modules run at the base rate; remove 'task'");
     ParamSet ps;
     ps.base_dir = ms.base_dir;
     std::string where = "I/O module '" + ms.name + "' (" + ms.type + ")";
-    if (!build_params(mt->params, ms.params, ms.mark, where, ps, diag)) {
-      index[ms.name] = -1;
+    if (!build_params(mt->params, ms.params, ms.mark, where, ps, diag, &st.defaults)) {
+      st.failed.insert(ms.name);
       continue;
     }
     IoContext ctx{ms.name, ms.mark, spec.base_period, ms.base_dir};
@@ -325,7 +335,7 @@ bool CompilePhases::modules(CompileState& st) {
     diag.append(local);
     if (!mod || local.has_errors()) {
       if (!local.has_errors()) diag.error(ms.mark, where + ": could not be built");
-      index[ms.name] = -1;
+      st.failed.insert(ms.name);
       continue;
     }
     // The instance served to learn the channels (and what it derived); the IoHost builds the
@@ -352,7 +362,6 @@ bool CompilePhases::modules(CompileState& st) {
     cb.module = static_cast<int>(d->modules_.size());
     d->by_module_[ms.name] = static_cast<int>(d->modules_.size());
     d->modules_.push_back(std::move(decl));
-    index[ms.name] = static_cast<int>(d->blocks_.size());
     d->by_name_[ms.name] = static_cast<int>(d->blocks_.size());
     d->blocks_.push_back(std::move(cb));
     built_from.push_back(&ms);
@@ -368,6 +377,9 @@ bool CompilePhases::wiring(CompileState& st) {
   const DiagramSpec& spec = st.spec;
   std::vector<std::string> all_names;  // for "did you mean", filled on the first unknown source
   // Signals, one per output port (arena offsets are assigned after ordering).
+  std::size_t n_signals = 0;
+  for (const auto& cb : d->blocks_) n_signals += cb.block->outputs().size();
+  d->signals_.reserve(n_signals);
   for (std::size_t b = 0; b < d->blocks_.size(); ++b) {
     auto& cb = d->blocks_[b];
     for (std::size_t p = 0; p < cb.block->outputs().size(); ++p) {
@@ -396,14 +408,18 @@ bool CompilePhases::wiring(CompileState& st) {
     auto& cb = d->blocks_[b];
     const BlockSpec& bs = *st.built_from[b];
     const auto& ins = cb.block->inputs();
-    std::vector<std::string> in_names;
-    for (const auto& i : ins) in_names.push_back(i.name);
+    std::vector<std::string> in_names;  // for the messages, listed on the first wrong input
+    auto input_names = [&] {
+      if (in_names.empty())
+        for (const auto& i : ins) in_names.push_back(i.name);
+    };
     std::vector<const InputSpec*> driver(ins.size(), nullptr);
     for (const auto& is : bs.inputs) {
       int port = -1;
       if (!is.port.empty()) {
         port = cb.block->input_index(is.port);
         if (port < 0) {
+          input_names();
           std::string sug = closest_match(is.port, in_names);
           diag.error(is.source.mark, "block " + describe(cb) + " has no input '" + is.port + "'" +
                                          (sug.empty() ? "" : "; did you mean '" + sug + "'?") + "; inputs: " +
@@ -412,6 +428,7 @@ bool CompilePhases::wiring(CompileState& st) {
         }
       } else {
         if (is.index < 0 || static_cast<std::size_t>(is.index) >= ins.size()) {
+          input_names();
           diag.error(is.source.mark, "block " + describe(cb) + " has " + std::to_string(ins.size()) + " input" +
                                          (ins.size() == 1 ? "" : "s") + " (" +
                                          (in_names.empty() ? std::string("none") : quoted_list(in_names, " and ")) +
@@ -429,8 +446,8 @@ bool CompilePhases::wiring(CompileState& st) {
       }
       driver[static_cast<std::size_t>(port)] = &is;
       // Resolve the source.
-      auto it = st.index.find(is.source.block);
-      if (it == st.index.end()) {
+      if (d->by_name_.find(is.source.block) == d->by_name_.end()) {
+        if (st.failed.count(is.source.block)) continue;  // the source block failed; already reported
         // The candidate names, built once per compile: rebuilt per unknown source, thousands of
         // typos in a large file made this loop quadratic.
         if (all_names.empty()) {
@@ -444,7 +461,6 @@ bool CompilePhases::wiring(CompileState& st) {
                                        (sug.empty() ? "" : "; did you mean '" + sug + "'?"));
         continue;
       }
-      if (it->second < 0) continue;  // the source block failed; already reported
       std::string err;
       int sig = -1, elem = -1;
       if (!d->resolve_signal(is.source.str(), sig, elem, err)) {
@@ -563,26 +579,41 @@ bool CompilePhases::order(CompileState& st) {
   (void)spec;
   // Execution order: Kahn's algorithm over direct-feedthrough edges, ties by file order.
   const std::size_t n = d->blocks_.size();
-  std::vector<std::vector<int>> succ(n);
+  // The successors of every block in one array (compressed rows: those of block b are
+  // succ[first[b] .. first[b + 1]), in the order a vector per block would hold them): one
+  // allocation, not one per block.
   std::vector<int> indeg(n, 0);
-  for (std::size_t b = 0; b < n; ++b) {
-    const auto& cb = d->blocks_[b];
-    for (std::size_t p = 0; p < cb.input_signal.size(); ++p) {
-      if (!cb.block->any_feedthrough(static_cast<int>(p))) continue;
-      int src = d->signals_[static_cast<std::size_t>(cb.input_signal[p])].block;
-      succ[static_cast<std::size_t>(src)].push_back(static_cast<int>(b));
-      ++indeg[b];
+  std::vector<std::size_t> first(n + 1, 0);
+  auto each_edge = [&](auto&& f) {
+    for (std::size_t b = 0; b < n; ++b) {
+      const auto& cb = d->blocks_[b];
+      for (std::size_t p = 0; p < cb.input_signal.size(); ++p) {
+        if (!cb.block->any_feedthrough(static_cast<int>(p))) continue;
+        f(static_cast<std::size_t>(d->signals_[static_cast<std::size_t>(cb.input_signal[p])].block), b);
+      }
     }
+  };
+  each_edge([&](std::size_t src, std::size_t b) {
+    ++first[src + 1];
+    ++indeg[b];
+  });
+  for (std::size_t b = 0; b < n; ++b) first[b + 1] += first[b];
+  std::vector<int> succ(first[n]);
+  {
+    std::vector<std::size_t> fill(first.begin(), first.end() - 1);
+    each_edge([&](std::size_t src, std::size_t b) { succ[fill[src]++] = static_cast<int>(b); });
   }
   // Blocks are stored in file order, so the index is the tie-breaker.
   std::priority_queue<int, std::vector<int>, std::greater<int>> ready;
   for (std::size_t b = 0; b < n; ++b) if (indeg[b] == 0) ready.push(static_cast<int>(b));
+  d->order_.reserve(n);
   std::vector<int> indeg_left = indeg;
   while (!ready.empty()) {
     int b = ready.top();
     ready.pop();
     d->order_.push_back(b);
-    for (int s : succ[static_cast<std::size_t>(b)]) if (--indeg_left[static_cast<std::size_t>(s)] == 0) ready.push(s);
+    for (std::size_t e = first[static_cast<std::size_t>(b)]; e < first[static_cast<std::size_t>(b) + 1]; ++e)
+      if (--indeg_left[static_cast<std::size_t>(succ[e])] == 0) ready.push(succ[e]);
   }
   if (d->order_.size() != n) {
     // Every block left is on or behind a cycle. Report each cycle once: walk back from the first
