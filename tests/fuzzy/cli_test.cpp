@@ -217,6 +217,8 @@ TEST(FuzzyCli, BenchWithoutFileTimesBothReferenceBases) {
   ASSERT_EQ(cli({"fuzzy", "bench", "--seconds", "0.02"}, out, err), 0) << err;
   EXPECT_TRUE(std::regex_search(out, std::regex("seed 000 dKp \\(49 rules, trimf; exact\\): [0-9.]+ ns/eval\n")))
       << out;
+  EXPECT_TRUE(std::regex_search(out, std::regex("seed 002 position \\(49 rules, zmf/pimf/smf; exact\\): [0-9.]+ ns/eval\n")))
+      << out;
   EXPECT_TRUE(std::regex_search(out, std::regex("seed 002 position \\(49 rules, zmf/pimf/smf; matlab, 101 samples\\): "
                                                 "[0-9.]+ ns/eval\n")))
       << out;

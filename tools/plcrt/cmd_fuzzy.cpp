@@ -263,7 +263,9 @@ void add_fuzzy_commands(CLI::App& app, Env& env) {
         return;
       }
       // The reference bases of the Performance section: seed 000's dKp table alone (one output)
-      // and seed 002's position controller, each in the mode its diagrams use.
+      // and seed 002's position controller, in the mode the diagrams use (exact: the rod-less
+      // stage diagram asks for it) and, unless a mode was chosen, also as a .fis file is
+      // evaluated by default (matlab, evalfis' 101 samples).
       fuzzy::FisSpec dkp = fuzzy::pid_gain_fis();
       dkp.outputs.resize(1);
       for (auto& r : dkp.rules) r.cons.resize(1);
@@ -273,7 +275,7 @@ void add_fuzzy_commands(CLI::App& app, Env& env) {
       fuzzy::FisSpec pos;
       if (!load(env, seed002, pos)) return;
       const auto e1 = make_engine(dkp, "", *ch);
-      const auto e2 = make_engine(pos, seed002, *ch);
+      const auto e2 = make_engine(pos, ch->mode == "auto" ? "" : seed002, *ch);
       auto mode = [](const fuzzy::Engine& e) {
         return e.mode() == fuzzy::Engine::Mode::Matlab ? "matlab, " + std::to_string(e.resolution()) + " samples"
                                                        : std::string(e.exact(0) ? "exact" : "exact mode, sampled at " +
@@ -281,6 +283,10 @@ void add_fuzzy_commands(CLI::App& app, Env& env) {
       };
       env.out << "seed 000 dKp (49 rules, trimf; " << mode(e1) << "): " << time_one(dkp, e1) << "\n";
       env.out << "seed 002 position (49 rules, zmf/pimf/smf; " << mode(e2) << "): " << time_one(pos, e2) << "\n";
+      if (ch->mode == "auto") {
+        const auto e3 = make_engine(pos, seed002, *ch);
+        env.out << "seed 002 position (49 rules, zmf/pimf/smf; " << mode(e3) << "): " << time_one(pos, e3) << "\n";
+      }
       env.exit_code = 0;
     });
   }
