@@ -664,7 +664,7 @@ void Engine::walk_pieces(int o, const Implied& s, double* scratch, F&& emit) con
         const double d0 = la[i] - la[k], d1 = lb[i] - lb[k];
         if ((d0 > 0.0 && d1 < 0.0) || (d0 < 0.0 && d1 > 0.0)) cr[nc++] = d0 / (d0 - d1);
       }
-    std::sort(cr, cr + nc);
+    if (nc > 1) std::sort(cr, cr + nc);
     auto env = [&](double u) {
       double m = 0.0;
       for (int i = 0; i < nl; ++i) m = std::max(m, la[i] + (lb[i] - la[i]) * u);
@@ -943,20 +943,24 @@ void Engine::walk_quadratic(int o, const Implied& s, double* scratch, F&& emit) 
     int nc = 0;
     for (int i = 0; i < nl; ++i)
       for (int k = i + 1; k < nl; ++k) nc += roots01(qa[i] - qa[k], qb[i] - qb[k], qc[i] - qc[k], cr + nc);
-    nc = sort_unique(cr, nc);
-    auto env = [&](double u) {
-      double e = 0.0;
-      for (int i = 0; i < nl; ++i) e = std::max(e, qc[i] + u * (qb[i] + u * qa[i]));
-      return e;
-    };
-    double u0 = 0.0, e0 = env(0.0);
+    if (nc > 1) nc = sort_unique(cr, nc);
+    // Between two crossings one set is the largest all along: the one largest at the middle;
+    // the piece is that set's quadratic (its values at both ends and the middle), never below 0.
+    double u0 = 0.0;
     for (int c = 0; c <= nc; ++c) {
       const double u1 = c < nc ? cr[c] : 1.0;
       if (u1 <= u0) continue;
-      const double e1 = env(u1);
-      emit(xa + u0 * h, c < nc ? xa + u1 * h : xb, e0, env(0.5 * (u0 + u1)), e1);
+      const double um = 0.5 * (u0 + u1);
+      int w = 0;
+      double em = qc[0] + um * (qb[0] + um * qa[0]);
+      for (int i = 1; i < nl; ++i) {
+        const double e = qc[i] + um * (qb[i] + um * qa[i]);
+        if (e > em) em = e, w = i;
+      }
+      const double e0 = std::max(0.0, qc[w] + u0 * (qb[w] + u0 * qa[w]));
+      const double e1 = std::max(0.0, qc[w] + u1 * (qb[w] + u1 * qa[w]));
+      emit(xa + u0 * h, c < nc ? xa + u1 * h : xb, e0, std::max(0.0, em), e1);
       u0 = u1;
-      e0 = e1;
     }
   }
 }
