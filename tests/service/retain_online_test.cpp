@@ -178,7 +178,12 @@ TEST(Retain, AFullDiskIsReportedTheRunGoesOnAndTheLastGoodFileStays) {
                              (out / "err.txt").string() + "' &\n"
                              "pid=$!\n"
                              "sleep 0.5\n"
-                             "dd if=/dev/zero of='" + (out / "mnt/fill").string() + "' bs=1k 2>/dev/null\n"
+                             // A save holds two files (the new one and the one it replaces) for
+                             // an instant; a fill that ends then leaves the page the rename frees,
+                             // and the saves go on in it. Filling again after each save period
+                             // takes that page too.
+                             "for i in 1 2 3 4 5; do dd if=/dev/zero of='" + (out / "mnt/fill").string() +
+                             "'$i bs=1k 2>/dev/null; sleep 0.02; done\n"
                              "wait $pid; echo $? > '" + (out / "rc").string() + "'\n"
                              "cp '" + (out / "mnt/r.retain").string() + "' '" + (out / "r.retain").string() + "'\n";
   std::ofstream(out / "full.sh") << script;
