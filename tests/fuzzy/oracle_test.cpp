@@ -13,29 +13,12 @@
 #include <random>
 
 #include "fl_oracle.hpp"
+#include "spline_terms.hpp"
 
 using namespace plcrt::fuzzy;
 
 namespace {
 constexpr int kFlRes = 20000;
-
-// Output terms with quadratic splines: zmf at the left end, smf at the right, triangles and
-// trapezoids between (the closed form's kinds that fuzzylite shares).
-Variable spline_out(std::mt19937& rng, const std::string& name, double lo, double hi) {
-  Variable v{name, lo, hi, {}, {}};
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  const int n = 4 + static_cast<int>(rng() % 3);
-  const double step = (hi - lo) / (n - 1);
-  for (int k = 0; k < n; ++k) {
-    const double c = lo + k * step + 0.2 * step * (u(rng) - 0.5), wl = step * (0.5 + u(rng)), wr = step * (0.5 + u(rng));
-    Term t{"T" + std::to_string(k), MfType::Trimf, {c - wl, c, c + wr}, {}};
-    if (k == 0) t.type = MfType::Zmf, t.params = {c, c + wr};
-    else if (k == n - 1) t.type = MfType::Smf, t.params = {c - wl, c};
-    else if (rng() % 2) t.type = MfType::Trapmf, t.params = {c - wl, c - 0.1 * step, c + 0.1 * step, c + wr};
-    v.terms.push_back(std::move(t));
-  }
-  return v;
-}
 
 Variable random_var(std::mt19937& rng, const std::string& name, bool pwl_only, double lo, double hi) {
   Variable v;
@@ -174,7 +157,7 @@ TEST(FuzzyOracle, MamdaniExactSplineOutputs) {
       for (auto df : {Defuzz::Centroid, Defuzz::Bisector})
         for (int rep = 0; rep < 4; ++rep) {
           FisSpec f = random_fis(rng, true);
-          f.outputs = {spline_out(rng, "y", -2, 3), spline_out(rng, "z", 0, 1)};
+          f.outputs = {spline_terms::spline_variable(rng, "y", -2, 3, false), spline_terms::spline_variable(rng, "z", 0, 1, false)};
           for (auto& r : f.rules)
             for (std::size_t o = 0; o < 2; ++o)
               if (r.cons[o] != 0) r.cons[o] = 1 + static_cast<int>(rng() % f.outputs[o].terms.size());

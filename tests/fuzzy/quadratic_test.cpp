@@ -12,6 +12,7 @@
 
 #include "plcrt/blocks/fuzzy/fis.hpp"
 #include "plcrt/blocks/fuzzy/fis_io.hpp"
+#include "spline_terms.hpp"
 
 using namespace plcrt::fuzzy;
 
@@ -181,33 +182,10 @@ struct Brute {
   }
 };
 
-Variable spline_var(std::mt19937& rng, const std::string& name, double lo, double hi) {
-  Variable v{name, lo, hi, {}, {}};
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  const int n = 4 + static_cast<int>(rng() % 3);
-  const double step = (hi - lo) / (n - 1);
-  for (int k = 0; k < n; ++k) {
-    const double c = lo + k * step + 0.2 * step * (u(rng) - 0.5);
-    const double wl = step * (0.5 + u(rng)), wr = step * (0.5 + u(rng));
-    Term t{"T" + std::to_string(k), MfType::Trimf, {}, {}};
-    if (k == 0) t.type = MfType::Zmf, t.params = {c, c + wr};
-    else if (k == n - 1) t.type = MfType::Smf, t.params = {c - wl, c};
-    else {
-      switch (rng() % 3) {
-        case 0: t.params = {c - wl, c, c + wr}; break;
-        case 1: t.type = MfType::Pimf, t.params = {c - wl, c - 0.1 * step, c + 0.1 * step, c + wr}; break;
-        default: t.type = MfType::Trapmf, t.params = {c - wl, c - 0.1 * step, c + 0.1 * step, c + wr}; break;
-      }
-    }
-    v.terms.push_back(std::move(t));
-  }
-  return v;
-}
-
 FisSpec spline_fis(std::mt19937& rng) {
   FisSpec f;
-  f.inputs = {spline_var(rng, "a", -1, 1), spline_var(rng, "b", 0, 10)};
-  f.outputs = {spline_var(rng, "y", -2, 3)};
+  f.inputs = {spline_terms::spline_variable(rng, "a", -1, 1, true), spline_terms::spline_variable(rng, "b", 0, 10, true)};
+  f.outputs = {spline_terms::spline_variable(rng, "y", -2, 3, true)};
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (std::size_t i = 0; i < f.inputs[0].terms.size(); ++i)
     for (std::size_t j = 0; j < f.inputs[1].terms.size(); ++j)
