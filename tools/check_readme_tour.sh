@@ -15,7 +15,7 @@ awk '/^## Five-minute tour/ {t = 1} t && /^```sh/ {b = 1; next} b && /^```/ {exi
 grep -q "plcrt=$PLCRT" "$work/tour.sh" || { echo "README tour: no 'plcrt=./build/tools/plcrt' line found"; exit 1; }
 cd "$work"
 bash -euo pipefail -x tour.sh > tour.log 2>&1 || { cat tour.log; echo "README tour failed"; exit 1; }
-for f in out/star.svg out/star.json out/star.csv out/star.png out/no_pc.json out/star28.json out/junit.xml out/angle.png; do
+for f in out/star.svg out/star.json out/star.csv out/star.png out/no_pc.json out/star28.json out/junit.xml out/sweep.json out/angle.png; do
   [ -s "$f" ] || { cat tour.log; echo "README tour: $f was not written"; exit 1; }
 done
 echo "README tour: $(grep -c '^+ ' tour.log) commands ran"

@@ -18,5 +18,6 @@ void add_preflight_commands(CLI::App& app, Env& env);  // preflight
 void add_retain_commands(CLI::App& app, Env& env);     // retain show
 void add_canopen_commands(CLI::App& app, Env& env);    // canopen-node (cmd_canopen.cpp)
 void add_dds_commands(CLI::App& app, Env& env);        // monitor, set, force, unforce, ack, reload, record
+void add_sweep_command(CLI::App& app, Env& env);       // sweep (cmd_sweep.cpp)
 
 }  // namespace plcrt::cli

@@ -25,6 +25,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   add_retain_commands(app, env);
   add_canopen_commands(app, env);
   add_dds_commands(app, env);
+  add_sweep_command(app, env);
   std::vector<std::string> rev(args.rbegin(), args.rend());
   try {
     app.parse(rev);
