@@ -17,20 +17,6 @@ std::string num(double v) {
 }
 }  // namespace
 
-double centre_equilibrium_pressure(const dev::ValveFlow& f, const phys::Polytropic& n, double p_supply, double p_exhaust,
-                                   double T) {
-  const phys::ValvePorts ports = dev::valve_ports(f, 0.0);
-  double lo = p_exhaust, hi = p_supply;
-  for (int i = 0; i < 200; ++i) {
-    const double p = 0.5 * (lo + hi);
-    // dp/dt = 0 of the Richer-Hurmuzlu chamber: alpha_in mdot_in = alpha_out mdot_out.
-    const double net = n.alpha_in * phys::iso6358_mass_flow(ports.pa, p_supply, p, T) -
-                       n.alpha_out * phys::iso6358_mass_flow(ports.ar, p, p_exhaust, T);
-    (net > 0.0 ? lo : hi) = p;
-  }
-  return 0.5 * (lo + hi);
-}
-
 IoModuleType EmulatorCylinder::type() {
   IoModuleType t;
   t.name = "emulator.cylinder";
@@ -62,6 +48,23 @@ IoModuleType EmulatorCylinder::type() {
       int_param("seed", "seed of the sensor noise").def("1").at_least(0),
       bool_param("noise", "sensor noise and the Pt100 calibration offset on (false: quantization only)").def("true"),
       real_param("encoder_resolution", "m", "edge spacing of the linear encoder (X4)").def("1 um").above(0),
+      vector_param("static_friction", "N", "breakaway force [forward, backward] or one value; [] = the preset's (docs/devices.md §3)").def("[]").at_least(0),
+      vector_param("coulomb_friction", "N", "Coulomb friction [forward, backward] or one value; [] = the preset's").def("[]").at_least(0),
+      vector_param("viscous_friction", "N*s/m", "viscous coefficient [forward, backward] or one value; [] = the preset's").def("[]").at_least(0),
+      real_param("friction_scale", "1", "factor on all of the friction above (an uncertainty envelope's friction +-30 %)").def("1").at_least(0),
+      real_param("valve_conductance", "m^3/s*Pa",
+                 "sonic conductance C of a fully open valve path, ISO 6358 (6.2e-9: the [S6] area fit; an MPYE-5-1/8-HF's catalogue "
+                 "700 l/min is 2.75e-8 at b = 0.3, docs/devices.md §2a)")
+          .def("6.2e-9")
+          .above(0),
+      enum_param("polytropic", {"richer_hurmuzlu", "isothermal", "adiabatic", "energy"},
+                 "chamber model: fixed exponents of Richer & Hurmuzlu 2000 (1.4 in, 1.0 out, 1.2 motion; not mass-conserving), "
+                 "all 1, all 1.4, or energy: the gas temperature as a state, mass- and energy-conserving, heat exchanged with the "
+                 "wall (docs/plants.md, Chambers)")
+          .def("richer_hurmuzlu"),
+      real_param("heat_transfer", "W/m^2*K", "convection coefficient gas-wall of the energy chamber model (assumed; plausible 10 ... 100)")
+          .def("30")
+          .at_least(0),
   };
   for (auto& c : common_params("safe")) t.params.push_back(std::move(c));
   t.example = {{"preset", "dgc25_500"}, {"valve", "mpye"}};
@@ -79,6 +82,36 @@ EmulatorCylinder::EmulatorCylinder(const ParamSet& p, const IoContext& ctx, Diag
   const bool origa = p.text("preset") == "origa_p210_1200";
   cyl_ = origa ? phys::origa_p210_1200() : phys::dgc25_500();
   cyl_.mass += p.real("payload_extra");
+  // Friction: the preset's unless given, then scaled; each one value or [forward, backward].
+  auto pair = [&](const char* name, double& fwd, double& bwd) {
+    const std::vector<double>& v = p.vec(name);
+    if (v.size() == 1 || v.size() == 2) {
+      fwd = v[0];
+      bwd = v.back();
+    } else if (!v.empty()) {
+      d.error(p.mark(name), "I/O module '" + ctx.instance + "': " + name + " has " + std::to_string(v.size()) +
+                                " elements; expected [] (the preset's), one value or [forward, backward]");
+    }
+  };
+  pair("static_friction", cyl_.friction.static_fwd, cyl_.friction.static_bwd);
+  pair("coulomb_friction", cyl_.friction.coulomb_fwd, cyl_.friction.coulomb_bwd);
+  pair("viscous_friction", cyl_.friction.viscous_fwd, cyl_.friction.viscous_bwd);
+  if (cyl_.friction.coulomb_fwd > cyl_.friction.static_fwd || cyl_.friction.coulomb_bwd > cyl_.friction.static_bwd)
+    d.error(p.mark("coulomb_friction"), "I/O module '" + ctx.instance + "': coulomb_friction [" + num(cyl_.friction.coulomb_fwd) + ", " +
+                                            num(cyl_.friction.coulomb_bwd) + "] N exceeds static_friction [" + num(cyl_.friction.static_fwd) +
+                                            ", " + num(cyl_.friction.static_bwd) + "] N in a direction; expected F_C <= F_S");
+  if (const double fsc = p.real("friction_scale"); fsc != 1.0) {
+    for (double* f : {&cyl_.friction.static_fwd, &cyl_.friction.static_bwd, &cyl_.friction.coulomb_fwd, &cyl_.friction.coulomb_bwd,
+                      &cyl_.friction.viscous_fwd, &cyl_.friction.viscous_bwd})
+      *f *= fsc;
+  }
+  {
+    const std::string law = p.text("polytropic");
+    cyl_.energy = law == "energy";
+    if (law == "isothermal") cyl_.poly = {1.0, 1.0, 1.0};
+    if (law == "adiabatic") cyl_.poly = {1.4, 1.4, 1.4};
+    cyl_.heat.h = p.real("heat_transfer");
+  }
   current_ = p.text("valve") == "current5";
   substeps_ = static_cast<int>(p.integer("substeps"));
   period_ = ctx.base_period;
@@ -96,8 +129,10 @@ EmulatorCylinder::EmulatorCylinder(const ParamSet& p, const IoContext& ctx, Diag
   env_.p_exhaust = phys::kAtmosphere;
   env_.temperature = p.real("temperature");
   env_.force_ext = p.real("load_force");
-  const dev::MpyeParams mp = phys::mpye_5_18_hf();
-  const dev::CurrentValveParams cp = phys::current5_valve();
+  dev::MpyeParams mp = phys::mpye_5_18_hf();
+  dev::CurrentValveParams cp = phys::current5_valve();
+  mp.flow.C_max = p.real("valve_conductance");
+  cp.flow.C_max = p.real("valve_conductance");
   mpye_ = dev::MpyeValve(mp, h_);
   cvalve_ = dev::CurrentValve(cp, h_);
   // NI 9263 drives the MPYE (seed 000); the 12-bit DAC of seed 002 drives the current valve,
@@ -117,8 +152,11 @@ EmulatorCylinder::EmulatorCylinder(const ParamSet& p, const IoContext& ctx, Diag
   }
   ts_ = dev::TemperatureSensor(tp);
   noise_ = dev::Noise(static_cast<std::uint64_t>(p.integer("seed")));
-  p_centre_ = centre_equilibrium_pressure(current_ ? cp.flow : mp.flow, cyl_.poly, env_.p_supply, env_.p_exhaust, env_.temperature);
-  x0_ = {p.real("initial_position") * cyl_.stroke, 0.0, p_centre_, p_centre_};
+  // With energy chambers the centre equilibrium is the mass balance (the gas at the wall's
+  // temperature), with the fixed exponents it weighs in- and outflow by alpha_in, alpha_out.
+  p_centre_ = dev::centre_equilibrium_pressure(current_ ? cp.flow : mp.flow, cyl_.energy ? phys::Polytropic{1.0, 1.0, 1.0} : cyl_.poly,
+                                          env_.p_supply, env_.p_exhaust, env_.temperature);
+  x0_ = {p.real("initial_position") * cyl_.stroke, 0.0, p_centre_, p_centre_, env_.temperature, env_.temperature};
   u_safe_ = current_ ? dev::CurrentValve::centre(cp) : mp.u_centre;
   const char* u = current_ ? "A" : "V";
   c_cmd_ = add_out("valve_cmd", 1, u,

@@ -196,3 +196,50 @@ TEST(EmulatorCylinder, BadPresetIsReported) {
   EXPECT_FALSE(b.compile(d));
   EXPECT_NE(d.str().find("dgc25_500"), std::string::npos) << d.str();
 }
+
+TEST(EmulatorCylinder, FrictionAndValveAreSettableAndChecked) {
+  auto breakaway = [](const CylRig& r) {
+    for (const auto& [k, v] : r.cyl->derived())
+      if (k == "breakaway force fwd/bwd") return v;
+    return std::string();
+  };
+  // The preset's (45 / 54 N at 20 degC), a rig's own values, and the envelope's factor on them.
+  CylRig preset = rig("5"), own = rig("5", {{"static_friction", "[40 N, 60 N]"}, {"coulomb_friction", "[30 N, 40 N]"}}),
+         scaled = rig("5", {{"friction_scale", "1.3"}});
+  ASSERT_TRUE(preset.ex && own.ex && scaled.ex);
+  EXPECT_EQ(breakaway(preset), "45 / 54 N");
+  EXPECT_EQ(breakaway(own), "40 / 60 N");
+  EXPECT_EQ(breakaway(scaled), "58.5 / 70.2 N");
+  auto fails = [](std::vector<std::pair<std::string, std::string>> params, const std::string& want) {
+    SpecBuilder b;
+    b.block("cmd", "math.constant", {{"value", "[5]"}}).module("cyl", "emulator.cylinder", params, {{"valve_cmd", "cmd"}});
+    Diagnostics d;
+    EXPECT_FALSE(b.compile(d));
+    EXPECT_NE(d.str().find(want), std::string::npos) << d.str();
+  };
+  fails({{"static_friction", "[1, 2, 3]"}}, "static_friction has 3 elements; expected [] (the preset's), one value or [forward, backward]");
+  fails({{"coulomb_friction", "60 N"}}, "exceeds static_friction [45, 54] N in a direction");
+  // A bigger valve moves the slider faster: the HF valve's catalogue conductance against the
+  // default [S6] fit, the same 8 V step.
+  CylRig fit = rig("8"), hf = rig("8", {{"valve_conductance", "2.75e-8"}});
+  ASSERT_TRUE(fit.ex && hf.ex);
+  double v_fit = 0.0, v_hf = 0.0;
+  for (int i = 0; i < 250; ++i) {
+    fit.ex->scan();
+    hf.ex->scan();
+    v_fit = std::max(v_fit, sig(fit, "true_velocity"));
+    v_hf = std::max(v_hf, sig(hf, "true_velocity"));
+  }
+  EXPECT_GT(v_hf, 1.5 * v_fit);
+}
+
+TEST(EmulatorCylinder, EnergyChambersRestAtTheCentreEquilibriumAndMove) {
+  CylRig r = rig("7", {{"polytropic", "energy"}});
+  ASSERT_TRUE(r.ex);
+  // At rest with the valve centred (before the step at 0.1 s) both chambers hold the mass
+  // balance's equilibrium.
+  for (int i = 0; i < 50; ++i) r.ex->scan();
+  EXPECT_NEAR(sig(r, "true_p_a"), r.cyl->centre_pressure(), 1.0);
+  for (int i = 0; i < 400; ++i) r.ex->scan();
+  EXPECT_GT(sig(r, "true_position"), 0.3);  // and it moves on the step
+}

@@ -152,3 +152,80 @@ TEST(ScipyReference, OpenValveTrajectoryMatchesAnIndependentIntegration) {
     EXPECT_NEAR(s.pb, r[4], 20.0) << "t = " << r[0];
   }
 }
+
+// The open-loop steady speed at several spool openings, against a hand solution of the
+// orifice equations. At a steady speed v with constant pressures, the energy chamber model
+// gives (derived from its rate equations with dp/dt = 0): the filling chamber holds the supply
+// temperature, the emptying one the wall's (here both T_s), and the mass flows are the volume
+// rates, mdot = p A v / (R T_s). With ISO 6358 written out here from the standard,
+//   C o p_s rho0 sqrt(T0/T_s) phi(p_A / p_s) = p_A A v / (R T_s)     (supply -> A)
+//   C o p_B rho0 sqrt(T0/T_s) phi(p_e / p_B) = p_B A v / (R T_s)     (B -> exhaust)
+//   (p_A - p_B) A = F_C + b v                                        (force balance)
+// is solved by bisection (on p_B, the exhaust giving v). The emulator must hold it within 2 %.
+TEST(SteadySpeed, EnergyChambersReachTheOrificeEquationsSolvedByHand) {
+  const double Ts = 293.15, ps = 7.01325e5, pe = 101325.0, b = 0.3, C = 6.2e-9, R = 287.0;
+  const double rho0 = 1.185, T0 = 293.15, Fc = 20.0, visc = 15.0;
+  CylinderParams c = dgc25_500();
+  c.energy = true;
+  c.stroke = 6.0;  // a long rail, so that the slider runs at its steady speed for seconds
+  c.mass = 2.0;
+  c.cushion_C = 0.0;
+  c.friction = StribeckFriction{};
+  c.friction.static_fwd = c.friction.static_bwd = Fc;
+  c.friction.coulomb_fwd = c.friction.coulomb_bwd = Fc;
+  c.friction.viscous_fwd = c.friction.viscous_bwd = visc;
+  const double A = c.area;
+  auto phi = [&](double r) {  // ISO 6358 flow function, subsonic ellipse above b
+    if (r <= b) return 1.0;
+    const double s = (r - b) / (1.0 - b);
+    return std::sqrt(std::max(0.0, 1.0 - s * s));
+  };
+  for (double spool : {0.3, 0.5, 0.8}) {
+    dev::ValveFlow vf;
+    vf.C_max = C;
+    vf.b = b;
+    const double o = dev::valve_opening(vf, spool);  // leak_band 0.1: the covered lands are shut
+    auto solve_p = [&](double lo, double hi, auto residual) {  // residual increasing in p
+      for (int i = 0; i < 200; ++i) {
+        const double m = 0.5 * (lo + hi);
+        (residual(m) > 0.0 ? hi : lo) = m;
+      }
+      return 0.5 * (lo + hi);
+    };
+    // For a trial p_B: the exhaust gives v (its mass flow is the volume rate), the supply
+    // equation p_A at that v; the force balance's residual falls as p_B rises.
+    auto speed_at = [&](double pb) { return C * o * rho0 * std::sqrt(T0 / Ts) * phi(pe / pb) * R * Ts / A; };
+    auto pa_at = [&](double v) {
+      return solve_p(pe, ps, [&](double p) { return p * A * v / (R * Ts) - C * o * ps * rho0 * std::sqrt(T0 / Ts) * phi(p / ps); });
+    };
+    double lo = pe * 1.0001, hi = ps;
+    for (int i = 0; i < 200; ++i) {
+      const double pb = 0.5 * (lo + hi), v = speed_at(pb);
+      ((pa_at(v) - pb) * A - (Fc + visc * v) > 0.0 ? lo : hi) = pb;
+    }
+    const double pb_hand = 0.5 * (lo + hi);
+    const double v_hand = speed_at(pb_hand), pa_hand = pa_at(v_hand);
+    // The emulator, started 10 % slow with the hand's pressures, the valve held at `spool`: it
+    // settles at the hand's speed and stays there. (From rest it approaches that speed only
+    // algebraically: the filling chamber's pressure moves at a rate proportional to 1 / V_A, so
+    // on a real rail the steady state is reached late or never; the physics, not the model.)
+    CylinderInputs in;
+    in.p_supply = ps;
+    in.p_exhaust = pe;
+    in.temperature = Ts;
+    in.ports = dev::valve_ports(vf, spool);
+    CylinderState s{0.5, 0.9 * v_hand, pa_hand, pb_hand, Ts, Ts};
+    double worst = 0.0;
+    for (int k = 0; k < 200000 && s.x < 5.0; ++k) {
+      s = cylinder_step(c, in, s, 1e-4);
+      if (k * 1e-4 > 0.5) worst = std::max(worst, std::abs(s.v - v_hand));
+    }
+    EXPECT_GT(s.x, 3.0) << spool;
+    EXPECT_LT(worst, 0.02 * v_hand) << "spool " << spool << ": hand " << v_hand << " m/s, final " << s.v;
+    EXPECT_NEAR(s.pa, pa_hand, 0.02 * pa_hand) << spool;
+    EXPECT_NEAR(s.pb, pb_hand, 0.02 * pb_hand) << spool;
+    EXPECT_NEAR(s.ta, Ts, 1.0) << spool;  // the filling chamber at the supply's temperature
+    EXPECT_NEAR(s.tb, Ts, 1.0) << spool;  // the emptying one at the wall's
+ // the filling chamber at the supply's temperature
+  }
+}

@@ -71,6 +71,17 @@ TEST(Iso6358, SeriesConductance) {
   EXPECT_EQ(series_conductance(0.0, 2e-9), 0.0);
 }
 
+TEST(Iso6358, TheMpyeNominalFlowsAreTheirConductances) {
+  // Festo's standard nominal flow: p1 = 6 bar gauge, p2 = p1 - 1 bar, at 20 degC, in l/min ANR
+  // (the volume of the mass flow at rho0). MPYE-5-1/8-HF 700 l/min, -LF 350 l/min (catalogue),
+  // and what the emulators' default 6.2e-9 (the [S6] area fit) passes.
+  const double p1 = 6e5 + kAtmosphere, p2 = p1 - 1e5, T = kRefTemperature;
+  auto lpm = [&](double C) { return iso6358_mass_flow(C, 0.3, 0.999, p1, p2, T) / kRefDensity * 60000.0; };
+  EXPECT_NEAR(lpm(2.75e-8), 700.0, 1.0);
+  EXPECT_NEAR(lpm(1.375e-8), 350.0, 0.5);
+  EXPECT_NEAR(lpm(6.2e-9), 158.0, 0.5);
+}
+
 TEST(Chamber, EnergyEquationTerms) {
   const Polytropic n;  // 1.4 / 1.0 / 1.2
   // Filling a rigid chamber: dp/dt = k R T mdot / V.

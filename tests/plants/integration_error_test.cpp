@@ -38,9 +38,9 @@ struct Errors {
 Errors one_period_errors(const std::vector<std::vector<double>>& rows, int substeps, int order = 4) {
   PhLdrConfig cfg;
   // The seed diagram's friction (ph_ldr_star.yaml), 24 degC (the module's default).
-  cfg.friction.static_force = 30.0;
-  cfg.friction.coulomb_force = 25.0;
-  cfg.friction.viscous = 50.0;
+  cfg.friction.static_fwd = cfg.friction.static_bwd = 30.0;
+  cfg.friction.coulomb_fwd = cfg.friction.coulomb_bwd = 25.0;
+  cfg.friction.viscous_fwd = cfg.friction.viscous_bwd = 50.0;
   PhLdrConfig ref_cfg = cfg;
   cfg.substeps = substeps;
   cfg.order = order;

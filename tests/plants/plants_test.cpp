@@ -49,7 +49,7 @@ std::unique_ptr<IoModule> build(const std::string& type, const std::vector<std::
 
 PhLdrConfig frictionless_closed() {
   PhLdrConfig c;
-  c.friction = {0.0, 0.0, 0.01, 0.0};
+  c.friction = phys::StribeckFriction{};  // no friction at all
   c.valve.leak_fraction = 0.0;
   return c;
 }
@@ -198,13 +198,70 @@ TEST(PhLdr, MassBalancePerChamberIsothermal) {
   }
 }
 
+TEST(PhLdr, EnergyChambersConserveMassWhileMovingAndHeatTheFillingSide) {
+  // The energy chamber model (gas temperature as a state, heat exchanged with the wall): the
+  // content p V / (R T) of every chamber is its initial content plus the integrated flows, to
+  // 1e-6 of the content, while the carriages move under open valves.
+  PhLdrConfig c;
+  c.energy_chambers = true;
+  PhLdrPlant plant("p", c, 0.001);
+  plant.set_commands(Vec3(8.0, 2.5, 6.0));
+  const Vec3 q0 = plant.q();
+  double m0[3][2];
+  for (int i = 0; i < 3; ++i)
+    for (int s = 0; s < 2; ++s) m0[i][s] = plant.chamber_mass(i, s);
+  double T_max = 0.0, T_min = 1e9;
+  for (int k = 0; k < 300; ++k) {
+    ASSERT_TRUE(plant.advance(0.001));
+    for (int j = 18; j < 24; ++j) {
+      T_max = std::max(T_max, plant.state()[j]);
+      T_min = std::min(T_min, plant.state()[j]);
+    }
+  }
+  EXPECT_GT((plant.q() - q0).norm(), 1e-2);  // the carriages moved centimetres
+  for (int i = 0; i < 3; ++i) {
+    for (int s = 0; s < 2; ++s) {
+      const double flowed = plant.state()[12 + 3 * s + i], m = plant.chamber_mass(i, s);
+      EXPECT_GT(std::abs(flowed), 0.05 * m0[i][s]);
+      EXPECT_NEAR(m - m0[i][s], flowed, 1e-6 * m) << "axis " << i << " side " << s;
+    }
+  }
+  // Filling compresses the gas above ambient, venting expands it below.
+  EXPECT_GT(T_max, c.temperature + 5.0);
+  EXPECT_LT(T_min, c.temperature - 5.0);
+}
+
+TEST(PhLdr, EnergyChambersConserveEnergyFrictionOffValvesClosedNoHeat) {
+  PhLdrConfig c = frictionless_closed();
+  c.energy_chambers = true;
+  c.heat.h = 0.0;
+  PhLdrPlant plant("p", c, 0.001);
+  plant.mutable_state().segment<3>(3) = Vec3(0.05, -0.03, 0.02);
+  const double e0 = plant.mechanical_energy() + plant.gas_energy();  // gas: internal energy p V / (k - 1)
+  double worst = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    ASSERT_TRUE(plant.advance(0.001));
+    worst = std::max(worst, std::abs(plant.mechanical_energy() + plant.gas_energy() - e0));
+  }
+  EXPECT_LT(worst, 1e-6) << "e0 = " << e0;
+  EXPECT_GT(plant.qdot().norm(), 0.0);
+  // With heat exchange the gas springs lose energy to the wall instead.
+  PhLdrConfig h = c;
+  h.heat.h = 30.0;
+  PhLdrPlant warm("p", h, 0.001);
+  warm.mutable_state().segment<3>(3) = Vec3(0.05, -0.03, 0.02);
+  const double w0 = warm.mechanical_energy() + warm.gas_energy();
+  for (int k = 0; k < 1000; ++k) ASSERT_TRUE(warm.advance(0.001));
+  EXPECT_NE(warm.mechanical_energy() + warm.gas_energy(), w0);
+}
+
 TEST(PhLdr, PressuresStayBetweenAtmosphereAndSupply) {
   // Filling and venting alone (carriages held by a large breakaway force) can never leave
   // [atmosphere, supply]. While moving, the piston may compress a chamber above supply (real:
   // the valve then flows back into the supply), bounded here by a few percent.
   for (bool held : {true, false}) {
     PhLdrConfig c;
-    if (held) c.friction = {1e6, 1e6, 0.01, 0.0};
+    if (held) c.friction = {1e6, 1e6, 1e6, 1e6, 0.0, 0.0, 0.01, 0.0, 297.15};
     PhLdrPlant plant("p", c, 0.001);
     double hi = 0.0, lo = 1e9;
     for (int k = 0; k < 3000; ++k) {
@@ -231,7 +288,7 @@ TEST(PhLdr, FrictionHoldsBelowBreakawayAndSlipsAbove) {
     PhLdrConfig c;
     c.valve.leak_fraction = 0.0;
     PhLdrPlant plant("p", c, 0.001);
-    const double dp = factor * c.friction.static_force / c.cylinder.area;
+    const double dp = factor * c.friction.static_fwd / c.cylinder.area;
     plant.mutable_state()[6] += 0.5 * dp;
     plant.mutable_state()[9] -= 0.5 * dp;
     const Vec3 q0 = plant.q();
@@ -240,6 +297,27 @@ TEST(PhLdr, FrictionHoldsBelowBreakawayAndSlipsAbove) {
   };
   EXPECT_EQ(run(0.8), 0.0);  // stuck exactly (Karnopp)
   EXPECT_GT(run(1.3), 1e-4);
+}
+
+TEST(PhLdr, BreakawayDependsOnTheDirection) {
+  // Seed 000: forward and backward friction differ. F_S 40 N forward (+q), 60 N backward: a
+  // 50 N push breaks away forward and is held backward.
+  auto run = [](double force) {
+    PhLdrConfig c;
+    c.valve.leak_fraction = 0.0;
+    c.friction = {40.0, 60.0, 30.0, 45.0, 11.6, 11.6, 0.01, 0.0, 297.15};
+    PhLdrPlant plant("p", c, 0.001);
+    // Axis 1 alone, beyond what gravity and the coupling add (they are small against 10 N).
+    const double dp = force / c.cylinder.area;
+    plant.mutable_state()[6] += 0.5 * dp;
+    plant.mutable_state()[9] -= 0.5 * dp;
+    const Vec3 q0 = plant.q();
+    for (int k = 0; k < 200; ++k) plant.advance(0.001);
+    return plant.q()[0] - q0[0];
+  };
+  EXPECT_GT(run(50.0), 1e-4);
+  EXPECT_EQ(run(-50.0), 0.0);
+  EXPECT_LT(run(-70.0), -1e-4);
 }
 
 TEST(PhLdr, EnergyDissipatedNotCreatedWithFriction) {
@@ -435,6 +513,16 @@ TEST(PhLdr, BadParametersReportedWithMarks) {
   EXPECT_NE(err.find("expected 3"), std::string::npos) << err;
   EXPECT_FALSE(build("emulator.ph_ldr", {{"static_friction", "10 N"}, {"coulomb_friction", "20 N"}}, &err));
   EXPECT_NE(err.find("plant.yaml:2:7"), std::string::npos) << err;
+  // [forward, backward]: each direction checked, and no third value.
+  EXPECT_FALSE(build("emulator.ph_ldr", {{"static_friction", "[40 N, 60 N]"}, {"coulomb_friction", "[30 N, 70 N]"}}, &err));
+  EXPECT_NE(err.find("backward coulomb_friction 70 N exceeds static_friction 60 N"), std::string::npos) << err;
+  EXPECT_FALSE(build("emulator.ph_ldr", {{"viscous_friction", "[1, 2, 3]"}}, &err));
+  EXPECT_NE(err.find("viscous_friction has 3 elements; expected one value or [forward, backward]"), std::string::npos) << err;
+  EXPECT_TRUE(build("emulator.ph_ldr", {{"static_friction", "[40 N, 60 N]"}, {"coulomb_friction", "[30 N, 45 N]"}}, &err)) << err;
+  EXPECT_FALSE(build("emulator.angle_manipulator", {{"static_friction", "10 N"}, {"coulomb_friction", "20 N"}}, &err));
+  EXPECT_NE(err.find("forward coulomb_friction 20 N exceeds static_friction 10 N"), std::string::npos) << err;
+  EXPECT_FALSE(build("emulator.ph_ldr", {{"polytropic", "energetic"}}, &err));
+  EXPECT_NE(err.find("energy"), std::string::npos) << err;  // the choices are listed
 }
 
 TEST(Plants, EveryExampleBuildsAndRunsFinite) {

@@ -33,11 +33,15 @@ PhLdrPlant::PhLdrPlant(std::string name, const PhLdrConfig& cfg, const ParamSet&
 
   Vec3 q0;
   ldr_ik(cfg_.geometry, cfg_.initial_p, q0);  // reachability checked by the factory
-  const double peq = centre_equilibrium_pressure(cfg_.valve, cfg_.supply_abs, cfg_.atmosphere, cfg_.temperature);
+  const double h = base_period_ / std::max(1, cfg_.substeps);
+  sensor_noise_ = dev::Noise(cfg_.seed + 0x5DE1);  // its own stream: the other noise stays as it was
+  const double peq = setup_pneumatics(cfg_, h, valves_, sensors_);
   x0_.setZero();
   x0_.segment<3>(0) = q0;
   x0_.segment<3>(6).setConstant(peq);
   x0_.segment<3>(9).setConstant(peq);
+  // At the centre equilibrium with energy chambers the gas has the wall's temperature.
+  x0_.segment<6>(18).setConstant(cfg_.temperature);
   on_reset();
 }
 
@@ -45,10 +49,13 @@ void PhLdrPlant::on_reset() {
   x_ = x0_;
   ldr_fk(cfg_.geometry, x_.segment<3>(0), p_);
   u_ = Vec3::Constant(5.0);
-  const bool can_stick = cfg_.friction.static_force * friction_scale_ > 0.0;
+  const bool can_stick = std::min(cfg_.friction.static_fwd, cfg_.friction.static_bwd) * friction_scale_ > 0.0;
   stuck_ = {can_stick, can_stick, can_stick};
   slide_dir_ = {0.0, 0.0, 0.0};
   lost_ = false;
+  valves_.reset();
+  for (int j = 0; j < 6; ++j) sensors_[static_cast<std::size_t>(j)].reset(x_[6 + (j % 2) * 3 + j / 2]);
+  sensor_noise_.reset();
   rng_.seed(cfg_.seed);
   noise_.reset();
 }
@@ -62,24 +69,42 @@ std::vector<std::pair<std::string, std::string>> PhLdrPlant::derived() const {
 }
 
 // Cylinder forces (pressure + end stop) and chamber rates, no friction.
-bool PhLdrPlant::generalized_force(const State& x, const Vec3& u, Vec3& F, Vec3& dpA, Vec3& dpB, Vec3& mA,
-                                   Vec3& mB) const {
+bool PhLdrPlant::generalized_force(const State& x, const Vec3& u, AxisRates& r) const {
   const CylinderGeometry& c = cfg_.cylinder;
   EndStops stops{cfg_.q_min, c.stroke, 2e6, 2e3};
   const double T = cfg_.temperature;
   const double sq = std::sqrt(phys::kRefTemperature / T);  // once, not in each of the 12 flows
   for (int i = 0; i < 3; ++i) {
     const double s = x[i], v = x[3 + i], pA = x[6 + i], pB = x[9 + i];
-    const auto paths = cfg_.valve.paths(u[i]);
-    mA[i] = chamber_net_flow_at(paths.supply_a, paths.a_exhaust, cfg_.valve.b, cfg_.supply_abs, cfg_.atmosphere, pA, sq);
-    mB[i] = chamber_net_flow_at(paths.supply_b, paths.b_exhaust, cfg_.valve.b, cfg_.supply_abs, cfg_.atmosphere, pB, sq);
+    const phys::ValvePorts pt = valves_.ports(i, u[i]);
     // The slider may travel into the penalty zone of an end stop; the chamber volumes are kept
     // positive there (the dead volume is much larger than the penetration).
     const double VA = c.volume_a(s), VB = c.volume_b(s);
     if (!(VA > 0.0) || !(VB > 0.0)) return false;
-    dpA[i] = phys::chamber_pressure_rate(pA, VA, c.area * v, mA[i], T, cfg_.poly);
-    dpB[i] = phys::chamber_pressure_rate(pB, VB, -c.area * v, mB[i], T, cfg_.poly);
-    F[i] = (pA - pB) * c.area + stops.force(s, v);
+    if (cfg_.energy_chambers) {
+      // Each flow at its upstream temperature: supply and atmosphere at ambient, the chamber's own.
+      const double TA = x[18 + i], TB = x[21 + i];
+      const phys::ChamberFlows fa = chamber_port_flows(pt.pa, pt.ar, cfg_.supply_abs, cfg_.atmosphere, T, pA, TA);
+      const phys::ChamberFlows fb = chamber_port_flows(pt.pb, pt.br, cfg_.supply_abs, cfg_.atmosphere, T, pB, TB);
+      const double QA = cfg_.heat.h * cfg_.heat.wall_area(VA, c.area) * (T - TA);
+      const double QB = cfg_.heat.h * cfg_.heat.wall_area(VB, c.area) * (T - TB);
+      const phys::ChamberRates ra = phys::chamber_energy_rates(pA, TA, VA, c.area * v, fa, QA);
+      const phys::ChamberRates rb = phys::chamber_energy_rates(pB, TB, VB, -c.area * v, fb, QB);
+      r.mA[i] = fa.net();
+      r.mB[i] = fb.net();
+      r.dpA[i] = ra.dp;
+      r.dpB[i] = rb.dp;
+      r.dTA[i] = ra.dT;
+      r.dTB[i] = rb.dT;
+    } else {
+      r.mA[i] = phys::orifice_flow_at(pt.pa, cfg_.supply_abs, pA, sq) - phys::orifice_flow_at(pt.ar, pA, cfg_.atmosphere, sq);
+      r.mB[i] = phys::orifice_flow_at(pt.pb, cfg_.supply_abs, pB, sq) - phys::orifice_flow_at(pt.br, pB, cfg_.atmosphere, sq);
+      r.dpA[i] = phys::chamber_pressure_rate(pA, VA, c.area * v, r.mA[i], T, cfg_.poly);
+      r.dpB[i] = phys::chamber_pressure_rate(pB, VB, -c.area * v, r.mB[i], T, cfg_.poly);
+      r.dTA[i] = 0.0;
+      r.dTB[i] = 0.0;
+    }
+    r.F[i] = (pA - pB) * c.area + stops.force(s, v);
   }
   return true;
 }
@@ -89,17 +114,18 @@ bool PhLdrPlant::derivative(const State& x, const Vec3& u, State& dx, Vec3& p) c
   if (!ldr_fk(cfg_.geometry, q, p)) return false;
   LdrDynamics dyn;
   if (!ldr_dynamics(cfg_.geometry, cfg_.masses, q, p, qd, dyn)) return false;
-  Vec3 F, dpA, dpB, mA, mB;
-  if (!generalized_force(x, u, F, dpA, dpB, mA, mB)) return false;
+  AxisRates ar;
+  if (!generalized_force(x, u, ar)) return false;
   Mat3 A = dyn.M;
-  Vec3 rhs = F - dyn.bias;
+  Vec3 rhs = ar.F - dyn.bias;
   for (int i = 0; i < 3; ++i) {
     if (stuck_[static_cast<std::size_t>(i)]) {
       // Sticking (Karnopp): the axis is held, friction supplies whatever keeps qddot_i = 0.
       A.row(i) = Vec3::Unit(i).transpose();
       rhs[i] = 0.0;
     } else {
-      rhs[i] -= slide_dir_[static_cast<std::size_t>(i)] * friction_scale_ * cfg_.friction.sliding(qd[i]);
+      const double dir = slide_dir_[static_cast<std::size_t>(i)];
+      rhs[i] -= dir * friction_scale_ * phys::sliding_friction(cfg_.friction, qd[i], dir);
     }
   }
   const Vec3 qdd = A.inverse() * rhs;
@@ -108,17 +134,19 @@ bool PhLdrPlant::derivative(const State& x, const Vec3& u, State& dx, Vec3& p) c
     dx[i] = st ? 0.0 : qd[i];
     dx[3 + i] = st ? 0.0 : qdd[i];
   }
-  dx.segment<3>(6) = dpA;
-  dx.segment<3>(9) = dpB;
-  dx.segment<3>(12) = mA;
-  dx.segment<3>(15) = mB;
+  dx.segment<3>(6) = ar.dpA;
+  dx.segment<3>(9) = ar.dpB;
+  dx.segment<3>(12) = ar.mA;
+  dx.segment<3>(15) = ar.mB;
+  dx.segment<3>(18) = ar.dTA;
+  dx.segment<3>(21) = ar.dTB;
   return dx.allFinite();
 }
 
 // Stick/slip decisions at the start of a substep: a stuck axis breaks away when the friction
 // needed to hold it exceeds the (temperature-scaled) static friction.
 void PhLdrPlant::update_stick(const State& x) {
-  const double fs = cfg_.friction.static_force * friction_scale_;
+  const double fs_fwd = cfg_.friction.static_fwd * friction_scale_, fs_bwd = cfg_.friction.static_bwd * friction_scale_;
   for (int i = 0; i < 3; ++i) {
     const double v = x[3 + i];
     if (v != 0.0) {
@@ -132,10 +160,10 @@ void PhLdrPlant::update_stick(const State& x) {
   const Vec3 q = x.segment<3>(0), qd = x.segment<3>(3);
   Vec3 p;
   LdrDynamics dyn;
-  Vec3 F, dpA, dpB, mA, mB;
-  if (!ldr_fk(cfg_.geometry, q, p) || !ldr_dynamics(cfg_.geometry, cfg_.masses, q, p, qd, dyn) ||
-      !generalized_force(x, u_, F, dpA, dpB, mA, mB))
+  AxisRates ar;
+  if (!ldr_fk(cfg_.geometry, q, p) || !ldr_dynamics(cfg_.geometry, cfg_.masses, q, p, qd, dyn) || !generalized_force(x, u_, ar))
     return;
+  const Vec3& F = ar.F;
   Mat3 A = dyn.M;
   Vec3 rhs = F - dyn.bias;
   for (int i = 0; i < 3; ++i) {
@@ -143,14 +171,15 @@ void PhLdrPlant::update_stick(const State& x) {
       A.row(i) = Vec3::Unit(i).transpose();
       rhs[i] = 0.0;
     } else {
-      rhs[i] -= slide_dir_[static_cast<std::size_t>(i)] * friction_scale_ * cfg_.friction.sliding(qd[i]);
+      const double dir = slide_dir_[static_cast<std::size_t>(i)];
+      rhs[i] -= dir * friction_scale_ * phys::sliding_friction(cfg_.friction, qd[i], dir);
     }
   }
   const Vec3 qdd = A.inverse() * rhs;
   const Vec3 drive = (F - dyn.bias) - (dyn.M * qdd - dyn.M.diagonal().cwiseProduct(qdd));
   for (int i = 0; i < 3; ++i) {
     auto& st = stuck_[static_cast<std::size_t>(i)];
-    if (st && std::abs(drive[i]) > fs) {
+    if (st && (drive[i] > fs_fwd || -drive[i] > fs_bwd)) {
       st = false;
       slide_dir_[static_cast<std::size_t>(i)] = drive[i] > 0.0 ? 1.0 : -1.0;
     }
@@ -160,10 +189,11 @@ void PhLdrPlant::update_stick(const State& x) {
 bool PhLdrPlant::advance(double dt) {
   const int n = std::max(1, cfg_.substeps);
   const double h = dt / n;
-  const double fs = cfg_.friction.static_force * friction_scale_;
+  const bool sticks = std::min(cfg_.friction.static_fwd, cfg_.friction.static_bwd) * friction_scale_ > 0.0;
   State k1, k2, k3, k4;
   Vec3 p;
   for (int s = 0; s < n; ++s) {
+    valves_.step(u_.data());  // the spools move (device valves); their ports hold over the substep
     update_stick(x_);
     if (cfg_.order == 4) {
       // Classical RK4 on (q, qdot, pA, pB, mass counters), commands held over the period.
@@ -182,11 +212,13 @@ bool PhLdrPlant::advance(double dt) {
       auto& st = stuck_[static_cast<std::size_t>(i)];
       const double dir = slide_dir_[static_cast<std::size_t>(i)];
       // Velocity reversal while sliding: friction would reverse too, so the axis sticks.
-      if (!st && fs > 0.0 && dir != 0.0 && x_[3 + i] * dir < 0.0) {
+      if (!st && sticks && dir != 0.0 && x_[3 + i] * dir < 0.0) {
         x_[3 + i] = 0.0;
         st = true;
       }
     }
+    if (cfg_.pressure_sensors)
+      for (int j = 0; j < 6; ++j) sensors_[static_cast<std::size_t>(j)].step(x_[6 + (j % 2) * 3 + j / 2]);
   }
   if (!ldr_fk(cfg_.geometry, x_.segment<3>(0), p_) || !x_.allFinite()) return false;
   return true;
@@ -194,7 +226,8 @@ bool PhLdrPlant::advance(double dt) {
 
 void PhLdrPlant::set_state(const State& x) {
   x_ = x;
-  const bool can_stick = cfg_.friction.static_force * friction_scale_ > 0.0;
+  if (!cfg_.energy_chambers) x_.segment<6>(18).setConstant(cfg_.temperature);
+  const bool can_stick = std::min(cfg_.friction.static_fwd, cfg_.friction.static_bwd) * friction_scale_ > 0.0;
   for (std::size_t i = 0; i < 3; ++i) {
     const double v = x_[3 + static_cast<int>(i)];
     stuck_[i] = can_stick && v == 0.0;
@@ -214,7 +247,7 @@ double PhLdrPlant::gas_energy() const {
   for (int i = 0; i < 3; ++i) {
     e += x_[6 + i] * cfg_.cylinder.volume_a(x_[i]) + x_[9 + i] * cfg_.cylinder.volume_b(x_[i]);
   }
-  return e / (cfg_.poly.alpha - 1.0);
+  return e / ((cfg_.energy_chambers ? phys::kHeatRatioAir : cfg_.poly.alpha) - 1.0);
 }
 
 double PhLdrPlant::mechanical_energy() const {
@@ -224,7 +257,7 @@ double PhLdrPlant::mechanical_energy() const {
 double PhLdrPlant::chamber_mass(int axis, int side) const {
   const double s = x_[axis];
   const double V = side == 0 ? cfg_.cylinder.volume_a(s) : cfg_.cylinder.volume_b(s);
-  return phys::chamber_mass(x_[6 + 3 * side + axis], V, cfg_.temperature);
+  return phys::chamber_mass(x_[6 + 3 * side + axis], V, x_[18 + 3 * side + axis]);
 }
 
 // The command image is sanitised by ModuleBase (finite: the diagram's value, or the policy's).
@@ -232,7 +265,7 @@ void PhLdrPlant::apply(const ScanInfo&) {
   for (int i = 0; i < 3; ++i) {
     const double v = cmd(ch_cmd_, i);
     if (v < 0.0 || v > 10.0) set_health(ch_cmd_, Health::OutOfRange);
-    u_[i] = std::clamp(v, 0.0, 10.0);
+    u_[i] = valves_.command(std::clamp(v, 0.0, 10.0));
   }
 }
 
@@ -259,6 +292,10 @@ void PhLdrPlant::publish() {
     tv[i] = x_[3 + static_cast<int>(i)];
     pr[2 * i] = x_[6 + static_cast<int>(i)] - cfg_.atmosphere;
     pr[2 * i + 1] = x_[9 + static_cast<int>(i)] - cfg_.atmosphere;
+  }
+  if (cfg_.pressure_sensors) {
+    // SDE1 (0-10 bar relative, 0-10 V) into the NI 9215: the reading in gauge Pa.
+    if (read_pressure_sensors(sensors_, sensor_noise_, adc_, cfg_.atmosphere, pr)) set_health(ch_pressure_, Health::OutOfRange);
   }
   if (in(ch_temp_).empty()) return;
   in(ch_temp_)[0] = cfg_.temperature + cfg_.temperature_noise * noise_(rng_);

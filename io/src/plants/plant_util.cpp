@@ -1,5 +1,7 @@
 #include "plcrt/io/plants/plant_util.hpp"
 
+#include <cstdio>
+
 namespace plcrt::plants {
 
 phys::Polytropic polytropic_from(const std::string& s) {
@@ -21,9 +23,24 @@ std::vector<ParamSpec> pneumatic_params(const char* substeps_default, const char
       real_param("valve_leak", "1", "centre leakage conductance / C (≈0.04 from the [S6] fit A(5 V)/A_max)")
           .def("0.04")
           .range(0.0, 1.0),
-      enum_param("polytropic", {"richer_hurmuzlu", "isothermal", "adiabatic"},
-                 "chamber exponents: Richer & Hurmuzlu 2000 (1.4 in, 1.0 out, 1.2 motion), all 1, or all 1.4")
+      enum_param("polytropic", {"richer_hurmuzlu", "isothermal", "adiabatic", "energy"},
+                 "chamber model: fixed exponents of Richer & Hurmuzlu 2000 (1.4 in, 1.0 out, 1.2 motion; gas held at the "
+                 "supply temperature, not mass-conserving), all 1, all 1.4, or energy: the gas temperature as a state, mass- "
+                 "and energy-conserving, heat exchanged with the wall (docs/plants.md, Chambers)")
           .def("richer_hurmuzlu"),
+      real_param("heat_transfer", "W/m^2*K",
+                 "convection coefficient gas-wall of the energy chamber model (assumed; plausible 10 ... 100)")
+          .def("30")
+          .at_least(0),
+      enum_param("valve_model", {"ideal", "mpye"},
+                 "ideal: opening linear in the command, no spool dynamics, one centre leak (valve_leak); mpye: the device model of "
+                 "emulator.cylinder (NI 9263 16-bit command, spool omega 100 rad/s zeta 0.7, 2 % overlap, land leakage 3.8 / 2 % of "
+                 "C fading over 10 % travel; docs/devices.md §2a), valve_conductance and valve_b applying")
+          .def("ideal"),
+      enum_param("pressure_sensors", {"ideal", "sde1"},
+                 "ideal: the true chamber pressures; sde1: through the SDE1 model (0-10 bar, 3 ms lag, 0.1 % FS noise) and the NI 9215's "
+                 "16 bits, as emulator.cylinder reads them")
+          .def("ideal"),
       int_param("substeps", std::string("fixed ") + scheme + " substeps per base period").def(substeps_default).range(1, 1000),
       int_param("seed", "seed of the sensor noise (seeded, deterministic)").def("1").at_least(0),
   };
@@ -33,13 +50,36 @@ void append_params(std::vector<ParamSpec>& to, const char* substeps_default, con
   for (auto& s : pneumatic_params(substeps_default, scheme)) to.push_back(std::move(s));
 }
 
-void read_pneumatic_params(const ParamSet& p, double& supply_abs, MpyeValve& valve, phys::Polytropic& poly,
-                           int& substeps, unsigned long long& seed) {
-  supply_abs = p.real("supply_pressure_gauge") + phys::kAtmosphere;
-  valve = {p.real("valve_conductance"), p.real("valve_b"), p.real("valve_leak")};
-  poly = polytropic_from(p.text("polytropic"));
-  substeps = static_cast<int>(p.integer("substeps"));
-  seed = static_cast<unsigned long long>(p.integer("seed"));
+bool read_friction_params(const ParamSet& p, const std::string& instance, phys::StribeckFriction& f, Diagnostics& d) {
+  bool ok = true;
+  // [forward, backward] or one value for both.
+  auto pair = [&](const char* name, double& fwd, double& bwd) {
+    const std::vector<double>& v = p.vec(name);
+    if (v.size() == 1 || v.size() == 2) {
+      fwd = v[0];
+      bwd = v.back();
+      return;
+    }
+    d.error(p.mark(name), "emulator '" + instance + "': " + name + " has " + std::to_string(v.size()) +
+                              " elements; expected one value or [forward, backward]");
+    ok = false;
+  };
+  pair("static_friction", f.static_fwd, f.static_bwd);
+  pair("coulomb_friction", f.coulomb_fwd, f.coulomb_bwd);
+  pair("viscous_friction", f.viscous_fwd, f.viscous_bwd);
+  f.stribeck_velocity = p.real("stribeck_speed");
+  if (!ok) return false;
+  for (int dir = 0; dir < 2; ++dir) {
+    const double fs = dir ? f.static_bwd : f.static_fwd, fc = dir ? f.coulomb_bwd : f.coulomb_fwd;
+    if (fc > fs) {
+      char b[64];
+      std::snprintf(b, sizeof b, "%.6g N exceeds static_friction %.6g N", fc, fs);
+      d.error(p.mark("coulomb_friction"), "emulator '" + instance + "': " + (dir ? "backward" : "forward") + " coulomb_friction " + b +
+                                              "; expected F_C <= F_S");
+      ok = false;
+    }
+  }
+  return ok;
 }
 
 }  // namespace plcrt::plants

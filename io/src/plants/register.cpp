@@ -25,10 +25,10 @@ std::string fmt(double v) {
 
 std::vector<ParamSpec> friction_params(const char* fs, const char* fc) {
   return {
-      real_param("static_friction", "N", "Stribeck static (breakaway) friction F_S (assumed; OSP-P25 ≈45 N [S1])").def(fs).at_least(0),
-      real_param("coulomb_friction", "N", "Stribeck Coulomb friction F_C (assumed)").def(fc).at_least(0),
+      vector_param("static_friction", "N", "Stribeck static (breakaway) friction F_S, one value or [forward, backward] (assumed; OSP-P25 ≈45 N [S1])").def(fs).at_least(0),
+      vector_param("coulomb_friction", "N", "Stribeck Coulomb friction F_C, one value or [forward, backward] (assumed)").def(fc).at_least(0),
       real_param("stribeck_speed", "m/s", "Stribeck speed v_s (assumed)").def("0.01").above(0),
-      real_param("viscous_friction", "N*s/m", "viscous coefficient (11.6 N s/m example rig [S7])").def("11.6").at_least(0),
+      vector_param("viscous_friction", "N*s/m", "viscous coefficient, one value or [forward, backward] (11.6 N s/m example rig [S7])").def("11.6").at_least(0),
   };
 }
 
@@ -82,16 +82,9 @@ IoModuleType ph_ldr_type() {
     cfg.friction_temp_coeff = p.real("friction_temp_coeff");
     cfg.encoder_resolution = p.real("encoder_resolution");
     cfg.temperature_noise = p.real("temperature_noise");
-    cfg.friction = {p.real("static_friction"), p.real("coulomb_friction"), p.real("stribeck_speed"),
-                    p.real("viscous_friction")};
-    plants::read_pneumatic_params(p, cfg.supply_abs, cfg.valve, cfg.poly, cfg.substeps, cfg.seed);
-    bool ok = true;
-    if (cfg.friction.coulomb_force > cfg.friction.static_force) {
-      d.error(p.mark("coulomb_friction"), "emulator '" + c.instance + "': coulomb_friction " +
-                                              fmt(cfg.friction.coulomb_force) + " N exceeds static_friction " +
-                                              fmt(cfg.friction.static_force) + " N; expected F_C <= F_S");
-      ok = false;
-    }
+    bool ok = plants::read_friction_params(p, c.instance, cfg.friction, d);
+    cfg.friction.temp_ref = 297.15;  // the PH-LDR scales friction itself (friction_temp_coeff)
+    plants::read_pneumatic_params(p, cfg);
     const auto& ip = p.vec("initial_p");
     if (ip.size() != 3) {
       d.error(p.mark("initial_p"), "emulator '" + c.instance + "': initial_p has " + std::to_string(ip.size()) +

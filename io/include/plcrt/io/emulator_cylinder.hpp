@@ -64,10 +64,4 @@ class EmulatorCylinder final : public ModuleBase {
   int c_cmd_, c_pos_, c_pa_, c_pb_, c_temp_, c_tpos_, c_tvel_, c_tpa_, c_tpb_, c_tcmd_, c_tspool_, c_tpmin_, c_tpmax_;
 };
 
-// Pressure [Pa] at which a closed, centred valve's supply-land leakage balances its exhaust-land
-// leakage in a rigid chamber (where the chambers of the rig sit at rest): dp/dt = 0 of the
-// Richer-Hurmuzlu equation, alpha_in mdot_in = alpha_out mdot_out, by bisection.
-double centre_equilibrium_pressure(const dev::ValveFlow& f, const phys::Polytropic& n, double p_supply, double p_exhaust,
-                                   double T);
-
 }  // namespace plcrt

@@ -45,4 +45,21 @@ inline phys::ValvePorts valve_ports(const ValveFlow& f, double s) {
   return p;
 }
 
+// Pressure [Pa] at which a closed, centred valve's supply-land leakage balances its exhaust-land
+// leakage in a rigid chamber (where the chambers of the rig sit at rest): dp/dt = 0 of the
+// fixed-exponent chamber equation, alpha_in mdot_in = alpha_out mdot_out (alpha 1: the mass
+// balance, which is where the energy model rests too, the gas at the wall's temperature), by
+// bisection. Start-up only.
+inline double centre_equilibrium_pressure(const ValveFlow& f, const phys::Polytropic& n, double p_supply, double p_exhaust, double T) {
+  const phys::ValvePorts ports = valve_ports(f, 0.0);
+  double lo = p_exhaust, hi = p_supply;
+  for (int i = 0; i < 200; ++i) {
+    const double p = 0.5 * (lo + hi);
+    const double net = n.alpha_in * phys::iso6358_mass_flow(ports.pa, p_supply, p, T) -
+                       n.alpha_out * phys::iso6358_mass_flow(ports.ar, p, p_exhaust, T);
+    (net > 0.0 ? lo : hi) = p;
+  }
+  return 0.5 * (lo + hi);
+}
+
 }  // namespace plcrt::dev

@@ -48,6 +48,11 @@ struct CylinderParams {
   double stop_damping = 2e3;      // [N s/m]
   Iso6358 leak_ab{0.0, 0.3, 0.999};  // piston seal leak A<->B
   Polytropic poly;
+  // Chambers with the gas temperature as a state (chamber_energy_rates, pneumatics.hpp) instead
+  // of the fixed exponents of `poly`: mass- and energy-conserving, heat exchanged with the wall
+  // at the supply temperature.
+  bool energy = false;
+  ChamberHeat heat;
   double stick_velocity = 1e-5;   // |v| below which a slider under breakaway sticks [m/s]
 };
 
@@ -66,10 +71,11 @@ struct CylinderInputs {
 
 struct CylinderState {
   double x = 0.25, v = 0.0, pa = kAtmosphere, pb = kAtmosphere;
+  double ta = 293.15, tb = 293.15;  // gas temperatures [K] (states only with CylinderParams::energy)
 };
 
 struct CylinderRates {
-  double dx = 0, dv = 0, dpa = 0, dpb = 0;
+  double dx = 0, dv = 0, dpa = 0, dpb = 0, dta = 0, dtb = 0;
   double mdot_a = 0, mdot_b = 0;  // net mass flow into A and into B [kg/s]
   double f_applied = 0;           // every force but friction [N]
   double f_friction = 0;          // friction acting on the slider, opposing motion [N]
@@ -80,6 +86,18 @@ inline double chamber_volume_a(const CylinderParams& c, double x) {
 }
 inline double chamber_volume_b(const CylinderParams& c, double x) {
   return std::max(c.dead_volume_b + c.area * (c.stroke - x), 0.1 * c.dead_volume_b);
+}
+
+// The sliding friction's magnitude at speed v in direction dir (> 0 forward, else backward),
+// F_C + (F_S - F_C) exp(-(v/v_s)^2) + b |v|, before the temperature scaling: the form a plant
+// with its own stick/slip switch (Karnopp) subtracts along the direction of motion.
+inline double sliding_friction(const StribeckFriction& f, double v, double dir) {
+  const bool fwd = dir > 0.0;
+  const double fs = fwd ? f.static_fwd : f.static_bwd, fc = fwd ? f.coulomb_fwd : f.coulomb_bwd;
+  const double b = fwd ? f.viscous_fwd : f.viscous_bwd;
+  const double av = std::abs(v);
+  const double e = av / f.stribeck_velocity;
+  return fc + (fs - fc) * stribeck_decay(e * e) + b * av;
 }
 
 inline double friction_scale(const StribeckFriction& f, double T) {
@@ -118,6 +136,19 @@ inline double chamber_port_flow_in(const Iso6358& o, double p_far, double p, dou
   return -iso6358_mass_flow(eff, p, p_far, T);
 }
 
+// Like chamber_port_flow_in, into the energy model's flows: filling at the far side's
+// temperature, leaving (through the cushion throttle in the cushion zone) at the chamber's.
+inline void add_chamber_port(ChamberFlows& f, const Iso6358& o, double p_far, double T_far, double p, double T, bool cushioned,
+                             double C_cush) {
+  if (p_far >= p) {
+    add_port_flow(f, o, p_far, T_far, p, T);
+    return;
+  }
+  Iso6358 eff = o;
+  if (cushioned) eff.C = series_conductance(o.C, C_cush);
+  add_port_flow(f, eff, p_far, T_far, p, T);
+}
+
 // The state derivative (continuous model).
 inline CylinderRates cylinder_rates(const CylinderParams& c, const CylinderInputs& in, const CylinderState& s) {
   CylinderRates r;
@@ -126,21 +157,41 @@ inline CylinderRates cylinder_rates(const CylinderParams& c, const CylinderInput
   const bool cush = c.cushion_C > 0.0;
   const bool cush_a = cush && s.x < c.cushion_length;
   const bool cush_b = cush && s.x > c.stroke - c.cushion_length;
-  // Inflows and outflows stay apart: the energy equation weighs them with different exponents.
-  double in_a = 0, out_a = 0, in_b = 0, out_b = 0;
-  const auto acc = [](double f, double& in_, double& out_) { (f >= 0.0 ? in_ : out_) += std::abs(f); };
-  acc(chamber_port_flow_in(in.ports.pa, in.p_supply, s.pa, T, cush_a, c.cushion_C), in_a, out_a);
-  acc(chamber_port_flow_in(in.ports.ar, in.p_exhaust, s.pa, T, cush_a, c.cushion_C), in_a, out_a);
-  acc(chamber_port_flow_in(in.ports.pb, in.p_supply, s.pb, T, cush_b, c.cushion_C), in_b, out_b);
-  acc(chamber_port_flow_in(in.ports.br, in.p_exhaust, s.pb, T, cush_b, c.cushion_C), in_b, out_b);
-  const double leak = orifice_flow(c.leak_ab, s.pa, s.pb, T);  // A -> B
-  acc(-leak, in_a, out_a);
-  acc(leak, in_b, out_b);
-  r.mdot_a = in_a - out_a;
-  r.mdot_b = in_b - out_b;
   const double dVa = c.area * s.v, dVb = -c.area * s.v;
-  r.dpa = chamber_pressure_rate(s.pa, Va, dVa, in_a, out_a, T, c.poly);
-  r.dpb = chamber_pressure_rate(s.pb, Vb, dVb, in_b, out_b, T, c.poly);
+  if (c.energy) {
+    // Supply, exhaust and the wall at the supply temperature; the seal leak A <-> B carries
+    // the gas of the chamber it leaves.
+    ChamberFlows fa, fb;
+    add_chamber_port(fa, in.ports.pa, in.p_supply, T, s.pa, s.ta, cush_a, c.cushion_C);
+    add_chamber_port(fa, in.ports.ar, in.p_exhaust, T, s.pa, s.ta, cush_a, c.cushion_C);
+    add_chamber_port(fb, in.ports.pb, in.p_supply, T, s.pb, s.tb, cush_b, c.cushion_C);
+    add_chamber_port(fb, in.ports.br, in.p_exhaust, T, s.pb, s.tb, cush_b, c.cushion_C);
+    add_port_flow(fa, c.leak_ab, s.pb, s.tb, s.pa, s.ta);
+    add_port_flow(fb, c.leak_ab, s.pa, s.ta, s.pb, s.tb);
+    const ChamberRates ra = chamber_energy_rates(s.pa, s.ta, Va, dVa, fa, c.heat.h * c.heat.wall_area(Va, c.area) * (T - s.ta));
+    const ChamberRates rb = chamber_energy_rates(s.pb, s.tb, Vb, dVb, fb, c.heat.h * c.heat.wall_area(Vb, c.area) * (T - s.tb));
+    r.mdot_a = fa.net();
+    r.mdot_b = fb.net();
+    r.dpa = ra.dp;
+    r.dpb = rb.dp;
+    r.dta = ra.dT;
+    r.dtb = rb.dT;
+  } else {
+    // Inflows and outflows stay apart: the energy equation weighs them with different exponents.
+    double in_a = 0, out_a = 0, in_b = 0, out_b = 0;
+    const auto acc = [](double f, double& in_, double& out_) { (f >= 0.0 ? in_ : out_) += std::abs(f); };
+    acc(chamber_port_flow_in(in.ports.pa, in.p_supply, s.pa, T, cush_a, c.cushion_C), in_a, out_a);
+    acc(chamber_port_flow_in(in.ports.ar, in.p_exhaust, s.pa, T, cush_a, c.cushion_C), in_a, out_a);
+    acc(chamber_port_flow_in(in.ports.pb, in.p_supply, s.pb, T, cush_b, c.cushion_C), in_b, out_b);
+    acc(chamber_port_flow_in(in.ports.br, in.p_exhaust, s.pb, T, cush_b, c.cushion_C), in_b, out_b);
+    const double leak = orifice_flow(c.leak_ab, s.pa, s.pb, T);  // A -> B
+    acc(-leak, in_a, out_a);
+    acc(leak, in_b, out_b);
+    r.mdot_a = in_a - out_a;
+    r.mdot_b = in_b - out_b;
+    r.dpa = chamber_pressure_rate(s.pa, Va, dVa, in_a, out_a, T, c.poly);
+    r.dpb = chamber_pressure_rate(s.pb, Vb, dVb, in_b, out_b, T, c.poly);
+  }
   r.f_applied = c.area * (s.pa - s.pb) + in.force_ext + stop_force(c, s.x, s.v);
   r.f_friction = friction_force(c.friction, s.v, r.f_applied, T);
   r.dx = s.v;
@@ -152,7 +203,7 @@ inline CylinderRates cylinder_rates(const CylinderParams& c, const CylinderInput
 // a closed chamber d(pV)/dt = -(alpha-1) p dV/dt, so this sum changes only by friction, flow
 // and the end-cap damper) + end-cap springs. Valid for alpha > 1.
 inline double cylinder_energy(const CylinderParams& c, const CylinderState& s) {
-  const double a = c.poly.alpha;
+  const double a = c.energy ? kHeatRatioAir : c.poly.alpha;  // energy model: internal energy p V / (k - 1)
   double e = 0.5 * c.mass * s.v * s.v + (s.pa * chamber_volume_a(c, s.x) + s.pb * chamber_volume_b(c, s.x)) / (a - 1.0);
   if (s.x < 0.0) e += 0.5 * c.stop_stiffness * s.x * s.x;
   if (s.x > c.stroke) e += 0.5 * c.stop_stiffness * (s.x - c.stroke) * (s.x - c.stroke);
@@ -165,7 +216,7 @@ inline double cylinder_energy(const CylinderParams& c, const CylinderState& s) {
 // Deterministic: no adaptivity, no branching on anything but the state.
 inline CylinderState cylinder_step(const CylinderParams& c, const CylinderInputs& in, const CylinderState& s, double h) {
   auto add = [](const CylinderState& b, const CylinderRates& k, double w) {
-    return CylinderState{b.x + w * k.dx, b.v + w * k.dv, b.pa + w * k.dpa, b.pb + w * k.dpb};
+    return CylinderState{b.x + w * k.dx, b.v + w * k.dv, b.pa + w * k.dpa, b.pb + w * k.dpb, b.ta + w * k.dta, b.tb + w * k.dtb};
   };
   const CylinderRates k1 = cylinder_rates(c, in, s);
   const CylinderRates k2 = cylinder_rates(c, in, add(s, k1, 0.5 * h));
@@ -176,6 +227,8 @@ inline CylinderState cylinder_step(const CylinderParams& c, const CylinderInputs
   n.v = s.v + h / 6.0 * (k1.dv + 2.0 * k2.dv + 2.0 * k3.dv + k4.dv);
   n.pa = s.pa + h / 6.0 * (k1.dpa + 2.0 * k2.dpa + 2.0 * k3.dpa + k4.dpa);
   n.pb = s.pb + h / 6.0 * (k1.dpb + 2.0 * k2.dpb + 2.0 * k3.dpb + k4.dpb);
+  n.ta = s.ta + h / 6.0 * (k1.dta + 2.0 * k2.dta + 2.0 * k3.dta + k4.dta);
+  n.tb = s.tb + h / 6.0 * (k1.dtb + 2.0 * k2.dtb + 2.0 * k3.dtb + k4.dtb);
   // Pressures are absolute; a numerical undershoot below a tiny floor would make V/p meaningless.
   n.pa = std::max(n.pa, 1.0);
   n.pb = std::max(n.pb, 1.0);

@@ -105,6 +105,66 @@ inline double chamber_pressure_rate(double p, double V, double dVdt, double mdot
                          : chamber_pressure_rate(p, V, dVdt, 0.0, -mdot_net, T, n);
 }
 
+// ---------------------------------------------------------------------------------------------
+// The chamber as an open thermodynamic system with its gas temperature as a state: mass- and
+// energy-conserving, unlike the fixed-exponent form above (whose alpha_in = 1.4, alpha_out = 1.0
+// with T held at the supply temperature make the gas content p V / (R T) grow 1.4 times the
+// inflow). Ideal gas with constant c_v, inflow at its upstream temperature, outflow at the
+// chamber's, heat exchanged with the wall. The energy balance
+//   d(m c_v T)/dt = c_p sum(mdot_in,i T_in,i) - c_p mdot_out T - p dV/dt + Qdot
+// with m = p V / (R T) and c_p - c_v = R, c_p / c_v = k, gives (Richer & Hurmuzlu 2000, the
+// energy equation before their polytropic simplification; derived again here):
+//   dp/dt = (k R / V) (sum mdot_in,i T_in,i - mdot_out T) - k p dV/dt / V + (k - 1) Qdot / V
+//   dT/dt = (R T / (p V)) (k sum mdot_in,i T_in,i - T mdot_in - (k - 1) T mdot_out)
+//           - (k - 1) T dV/dt / V + (k - 1) T Qdot / (p V)
+// so that d/dt (p V / (R T)) = mdot_in - mdot_out exactly. Qdot = h A_w (T_wall - T).
+// The flows use ISO 6358 at their upstream temperature (sqrt(T0 / T_up)).
+
+// What flows through a chamber's ports at one instant.
+struct ChamberFlows {
+  double in = 0.0;     // mass flow entering [kg/s]
+  double in_T = 0.0;   // sum of mdot_in,i T_in,i [kg K/s] (the enthalpy inflow / c_p)
+  double out = 0.0;    // mass flow leaving [kg/s], at the chamber's temperature
+  double net() const { return in - out; }
+};
+
+// One port of the chamber at (p, T) to a reservoir at (p_far, T_far) through restriction o.
+inline void add_port_flow(ChamberFlows& f, const Iso6358& o, double p_far, double T_far, double p, double T) {
+  if (p_far > p) {
+    const double m = iso6358_mass_flow(o, p_far, p, T_far);
+    f.in += m;
+    f.in_T += m * T_far;
+  } else {
+    f.out += iso6358_mass_flow(o, p, p_far, T);
+  }
+}
+
+// Heat exchange of the chamber gas with its wall: a convection coefficient h over the wall area
+// of a cylinder chamber of bore area A holding volume V (two end faces and the barrel of length
+// V / A; the dead volume is counted as barrel).
+struct ChamberHeat {
+  double h = 30.0;  // [W/(m^2 K)] assumed, see docs/plants.md ("Chambers")
+  double wall_area(double V, double bore_area) const {
+    const double d = std::sqrt(4.0 * bore_area / 3.141592653589793);
+    return 2.0 * bore_area + 3.141592653589793 * d * V / bore_area;
+  }
+};
+
+struct ChamberRates {
+  double dp = 0.0, dT = 0.0;
+};
+
+// The two rates above for a chamber at (p, T) of volume V changing at dVdt, with heat Qdot [W]
+// flowing into the gas.
+inline ChamberRates chamber_energy_rates(double p, double T, double V, double dVdt, const ChamberFlows& f, double Qdot) {
+  constexpr double k = kHeatRatioAir, R = kGasConstantAir;
+  ChamberRates r;
+  r.dp = k * R / V * (f.in_T - f.out * T) - k * p * dVdt / V + (k - 1.0) * Qdot / V;
+  r.dT = R * T / (p * V) * (k * f.in_T - T * f.in - (k - 1.0) * T * f.out) - (k - 1.0) * T * dVdt / V +
+         (k - 1.0) * T * Qdot / (p * V);
+  return r;
+}
+
 // exp(-x2) for x2 >= 0, the Stribeck curve's decay exp(-(v/v_s)^2): the same value as std::exp,
 // but without entering libm's underflow path where the result is exactly 0 (x2 > 745.14, i.e.
 // beyond ~27 Stribeck speeds, where every moving slider is). That path was 5 % of the PH-LDR

@@ -13,8 +13,11 @@
 // A ModuleBase: `health` (1 + N elements), `fault_policy` on valve_cmd (safe 5 V); a non-finite
 // state restarts from the initial state and marks valve_cmd's device lost (health 4).
 #include <Eigen/Dense>
+#include <array>
 #include <random>
 
+#include "plcrt/io/devices/sensors.hpp"
+#include "plcrt/io/physics/cylinder.hpp"
 #include "plcrt/io/plants/pneumatic_axis.hpp"
 #include "plcrt/io/module_base.hpp"
 
@@ -27,8 +30,15 @@ struct AngleManipulatorConfig {
   double lever = 0.03;         // l [m] pinion radius (assumed)
   CylinderGeometry cylinder{8.042e-4, 0.1, 1e-5};  // 32 mm bore, 100 mm stroke (assumed)
   double viscous = 0.5;        // f(phi') = c phi' / J, c [N m s] (assumed)
+  // Seal friction of each cylinder (Stribeck with stiction, forward = +phi), on top of `viscous`.
+  phys::StribeckFriction friction;  // zero by default, see docs/plants.md
   MpyeValve valve;
   phys::Polytropic poly;
+  bool energy_chambers = false;  // gas temperatures as states (see PhLdrConfig)
+  phys::ChamberHeat heat;
+  bool device_valves = false;    // valve_model: mpye (see PhLdrConfig)
+  dev::MpyeParams valve_device;
+  bool pressure_sensors = false;  // pressure_sensors: sde1 (see PhLdrConfig)
   double temperature = 293.15;
   double supply_abs = 6e5 + phys::kAtmosphere;
   double atmosphere = phys::kAtmosphere;
@@ -42,7 +52,9 @@ struct AngleManipulatorConfig {
 
 class AngleManipulatorPlant final : public ModuleBase {
  public:
-  using State = Eigen::Matrix<double, 6, 1>;  // phi, phi', pA1, pB1, pA2, pB2
+  // phi, phi', pA1, pB1, pA2, pB2, TA1, TB1, TA2, TB2 (the temperatures constant at
+  // cfg.temperature unless energy_chambers)
+  using State = Eigen::Matrix<double, 10, 1>;
   // The module (base period from ctx, fault_policy from p).
   AngleManipulatorPlant(std::string name, const AngleManipulatorConfig& cfg, const ParamSet& p, const IoContext& ctx,
                         Diagnostics& d);
@@ -63,11 +75,16 @@ class AngleManipulatorPlant final : public ModuleBase {
   void on_reset() override;
 
  private:
-  void derivative(const State& x, State& dx) const;
+  // dx, and the torque of every force but friction (for the stiction decision).
+  void derivative(const State& x, State& dx, double* applied = nullptr) const;
   AngleManipulatorConfig cfg_;
   double base_period_;
   State x_, x0_;
   Eigen::Vector2d u_{5.0, 5.0};
+  ValveBank<2> valves_;
+  std::array<dev::PressureSensor, 4> sensors_{};  // A1 B1 A2 B2
+  dev::Noise sensor_noise_;
+  dev::Converter adc_ = dev::ni9215_adc();
   bool lost_ = false;
   int ch_cmd_, ch_angle_, ch_pressure_, ch_true_angle_, ch_true_rate_;
 };

@@ -11,6 +11,8 @@
 #include <array>
 #include <random>
 
+#include "plcrt/io/devices/sensors.hpp"
+#include "plcrt/io/physics/cylinder.hpp"
 #include "plcrt/io/plants/ldr_mechanics.hpp"
 #include "plcrt/io/plants/pneumatic_axis.hpp"
 #include "plcrt/io/module_base.hpp"
@@ -21,11 +23,24 @@ struct PhLdrConfig {
   LdrGeometry geometry;
   LdrMasses masses;  // platform includes the payload
   CylinderGeometry cylinder;
-  MpyeValve valve;
-  Stribeck friction;  // at the reference temperature 24 degC
+  MpyeValve valve;  // the ideal valve (valve_model: ideal)
+  // valve_model: mpye, the device model shared with emulator.cylinder (spool dynamics, overlap,
+  // land leakage, NI 9263 command); its C_max and b are `valve`'s.
+  bool device_valves = false;
+  dev::MpyeParams valve_device;
+  // pressure_sensors: sde1, the chamber pressures through the SDE1 model (3 ms lag, noise) and
+  // the NI 9215's 16 bits, as emulator.cylinder reads them; else the true pressures.
+  bool pressure_sensors = false;
+  // Seal friction at the reference temperature 24 degC, forward (+q) and backward values
+  // (seed 000 before eq (31): they differ; no numbers given, so equal by default).
+  phys::StribeckFriction friction{50.0, 50.0, 35.0, 35.0, 11.6, 11.6, 0.01, 0.0, 297.15};
   double friction_temp_coeff = 0.01;  // relative friction change per K above 24 degC (assumed)
   phys::Polytropic poly;
-  double temperature = 297.15;        // ambient = gas temperature [K]
+  // Chambers with their gas temperature as a state (phys::chamber_energy_rates: mass- and
+  // energy-conserving, heat exchanged with the wall) instead of the fixed exponents of `poly`.
+  bool energy_chambers = false;
+  phys::ChamberHeat heat;
+  double temperature = 297.15;        // ambient = supply = wall temperature (and the gas's with `poly`) [K]
   double supply_abs = 6e5 + phys::kAtmosphere;
   double atmosphere = phys::kAtmosphere;
   double q_min = 0.065;               // [m] seed 000 §3.3: minimum q from the 130 mm chain
@@ -49,8 +64,9 @@ struct PhLdrConfig {
 
 class PhLdrPlant final : public ModuleBase {
  public:
-  // State: q(3), qdot(3), pA(3), pB(3), cumulative net mass into A(3), into B(3).
-  using State = Eigen::Matrix<double, 18, 1>;
+  // State: q(3), qdot(3), pA(3), pB(3), cumulative net mass into A(3), into B(3), gas
+  // temperatures TA(3), TB(3) (constant at cfg.temperature unless energy_chambers).
+  using State = Eigen::Matrix<double, 24, 1>;
 
   // The module (base period from ctx, fault_policy from p).
   PhLdrPlant(std::string name, const PhLdrConfig& cfg, const ParamSet& p, const IoContext& ctx, Diagnostics& d);
@@ -74,7 +90,9 @@ class PhLdrPlant final : public ModuleBase {
   Vec3 qdot() const { return x_.segment<3>(3); }
   Vec3 platform() const { return p_; }
   Vec3 platform_velocity() const;
-  double gas_energy() const;         // sum over chambers of p V / (alpha - 1) (polytropic potential)
+  // Sum over chambers of p V / (alpha - 1): the polytropic potential, or with energy_chambers
+  // the internal energy m c_v T = p V / (k - 1).
+  double gas_energy() const;
   double mechanical_energy() const;  // kinetic + gravity potential
   double chamber_mass(int axis, int side) const;  // side 0 = A, 1 = B
   const PhLdrConfig& config() const { return cfg_; }
@@ -89,7 +107,10 @@ class PhLdrPlant final : public ModuleBase {
 
  private:
   bool derivative(const State& x, const Vec3& u, State& dx, Vec3& p_guess) const;
-  bool generalized_force(const State& x, const Vec3& u, Vec3& F, Vec3& dpA, Vec3& dpB, Vec3& mA, Vec3& mB) const;
+  struct AxisRates {
+    Vec3 F, dpA, dpB, mA, mB, dTA, dTB;
+  };
+  bool generalized_force(const State& x, const Vec3& u, AxisRates& r) const;
   void update_stick(const State& x);
   void publish();
 
@@ -102,6 +123,10 @@ class PhLdrPlant final : public ModuleBase {
   std::array<bool, 3> stuck_{};
   std::array<double, 3> slide_dir_{};  // sign of the sliding friction during a substep
   bool lost_ = false;
+  ValveBank<3> valves_;
+  std::array<dev::PressureSensor, 6> sensors_{};  // A1 B1 A2 B2 A3 B3
+  dev::Noise sensor_noise_;
+  dev::Converter adc_ = dev::ni9215_adc();
   std::mt19937_64 rng_;
   std::normal_distribution<double> noise_{0.0, 1.0};
   int ch_cmd_, ch_q_, ch_temp_, ch_pressure_, ch_true_q_, ch_true_p_, ch_true_qdot_;

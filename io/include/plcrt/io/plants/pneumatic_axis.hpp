@@ -6,8 +6,12 @@
 // only what a multi-body plant needs in a different shape (forces and pressure rates returned
 // separately, the slider integrated by the plant) lives here.
 #include <algorithm>
+#include <array>
 #include <cmath>
 
+#include "plcrt/io/devices/daq.hpp"
+#include "plcrt/io/devices/mpye.hpp"
+#include "plcrt/io/physics/cylinder.hpp"
 #include "plcrt/io/physics/pneumatics.hpp"
 
 namespace plcrt::plants {
@@ -33,6 +37,59 @@ struct MpyeValve {
     return {pos, neg, neg, pos};
   }
 };
+
+// The proportional valves of a multi-axis plant, as the ISO 6358 ports of each axis:
+// - Ideal: the MpyeValve above (opening linear in the command, no spool dynamics, one centre
+//   leak on all four paths), the command as given;
+// - Mpye: the device model every emulator shares (devices/mpye.hpp, the one emulator.cylinder
+//   uses): the command through the NI 9263's 16-bit DAC, second-order spool dynamics, overlap,
+//   land leakage falling with the spool travel.
+template <int N>
+class ValveBank {
+ public:
+  enum class Model { Ideal, Mpye };
+  ValveBank() = default;
+  // `h`: the plant's substep, at which the spools are stepped.
+  void configure(Model m, const MpyeValve& ideal, const dev::MpyeParams& device, double h) {
+    model_ = m;
+    ideal_ = ideal;
+    for (auto& v : valves_) v = dev::MpyeValve(device, h);
+    dac_ = dev::ni9263_dac();
+  }
+  Model model() const { return model_; }
+  // What reaches valve i for a command u [V] (Mpye: quantised by the DAC).
+  double command(double u) const { return model_ == Model::Mpye ? dac_.quantize(u) : u; }
+  // One substep: the spools move towards the commands (held over the substep).
+  void step(const double* u) {
+    if (model_ != Model::Mpye) return;
+    for (int i = 0; i < N; ++i) valves_[static_cast<std::size_t>(i)].step(u[i]);
+  }
+  phys::ValvePorts ports(int i, double u) const {
+    if (model_ == Model::Mpye) return valves_[static_cast<std::size_t>(i)].ports();
+    const auto p = ideal_.paths(u);
+    return {{p.supply_a, ideal_.b, 0.999}, {p.a_exhaust, ideal_.b, 0.999}, {p.supply_b, ideal_.b, 0.999}, {p.b_exhaust, ideal_.b, 0.999}};
+  }
+  double spool(int i) const { return valves_[static_cast<std::size_t>(i)].spool(); }
+  void reset() {
+    for (auto& v : valves_) v.reset();
+  }
+
+ private:
+  Model model_ = Model::Ideal;
+  MpyeValve ideal_;
+  std::array<dev::MpyeValve, static_cast<std::size_t>(N)> valves_{};
+  dev::Converter dac_;
+};
+
+// The flows through one chamber's two ports (from the supply at ps, to the exhaust at pa) with
+// each flow at its upstream temperature, for the energy chamber model.
+inline phys::ChamberFlows chamber_port_flows(const phys::Iso6358& from_supply, const phys::Iso6358& to_exhaust, double ps, double pa,
+                                             double T_ambient, double p, double T) {
+  phys::ChamberFlows f;
+  phys::add_port_flow(f, from_supply, ps, T_ambient, p, T);
+  phys::add_port_flow(f, to_exhaust, pa, T_ambient, p, T);
+  return f;
+}
 
 // Net mass flow [kg/s] into a chamber at p fed from supply ps through C_in and vented to pa
 // through C_out (signed ISO 6358 flows, so backflow into the supply is possible).
