@@ -150,6 +150,15 @@ endif()
 add_test(NAME traces:identical COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_traces.sh $<TARGET_FILE:plcrt> ${PROJECT_SOURCE_DIR})
 set_tests_properties(traces:identical PROPERTIES LABELS diagram TIMEOUT 900)
 
+# Every seed machine's envelope script runs (a few Monte Carlo samples each; the full grids are
+# the docs' tables, minutes of CPU).
+foreach(seed ph_ldr_star angle_manipulator_lqr rodless_stage_fuzzy parallel_platform_cciarc)
+  add_test(NAME "envelope:${seed}" COMMAND bash ${PROJECT_SOURCE_DIR}/tools/sweep_envelope.sh diagrams/seeds/${seed}.yaml
+                                           --samples 2 --jobs 1)
+  set_tests_properties("envelope:${seed}" PROPERTIES LABELS diagram TIMEOUT 300
+                       ENVIRONMENT "PLCRT=$<TARGET_FILE:plcrt>" PASS_REGULAR_EXPRESSION "2 ran to the end, 0 did not")
+endforeach()
+
 # The README's five-minute tour runs as written (tools/check_readme_tour.sh).
 add_test(NAME readme:tour COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_readme_tour.sh $<TARGET_FILE:plcrt>
                                   ${PROJECT_SOURCE_DIR})

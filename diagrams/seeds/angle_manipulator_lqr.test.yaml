@@ -61,3 +61,12 @@ cases:
     expect:
       - {metric: settle_2pct, min: 3.0, max: 5.0}   # measured 3.84 s
       - {metric: overshoot, max: 0.0087}
+
+  # The uncertainty envelope's slowest corner (docs/seeds/angle_manipulator.md): the paper's
+  # 2 s holds there (measured 1.52 s).
+  - name: "envelope corner (5 bar, 20 degC, friction x1.3, valve x0.85) settles inside the paper's 2 s"
+    set: {plant.supply_pressure_gauge: 5 bar, plant.temperature: 20 degC, plant.viscous: 0.65, plant.valve_conductance: 5.27e-9}
+    expect:
+      - {metric: settle_2pct, max: 2.0}
+      - {metric: settle_2pct, max: 1.65}
+      - {metric: final_error, max: 1.0e-3}

@@ -61,3 +61,13 @@ cases:
     expect:
       - {metric: em_z, min: 4.0e-5}       # measured 0.071 mm > CCIARC band 0.025 mm
       - {metric: eM_z, min: 1.0e-4}       # measured 0.144 mm > CCIARC band 0.10 mm
+  # The uncertainty envelope's worst corner (docs/seeds/parallel_platform.md), measured eM_roll
+  # 0.199 mrad, eM_z 0.29 mm: far inside the paper's figures (on a plant that is the controller's
+  # own model; see there).
+  - name: "envelope corner (5 bar, friction x1.3, mass x1.2, valve time constants x1.18)"
+    set: {plant.supply_pressure_gauge: 5 bar, plant.cylinder_friction: 26 N, plant.cylinder_viscous: 65, plant.plate_mass: 12 kg,
+          plant.piston_mass: 1.2 kg, plant.plate_inertia: 0.192, plant.tau_muscle: 59 ms, plant.tau_cylinder: 236 ms}
+    expect:
+      - {metric: eM_roll, max: 0.00022}
+      - {metric: eM_z, max: 0.00032}
+      - {metric: eM_roll, max: 0.0042}   # the paper's 0.2412 deg

@@ -29,3 +29,12 @@ cases:
     set: {precomp.value: 0}
     expect:
       - {metric: e3d_max, min: 0.0075}
+  # The uncertainty envelope's worst corner as measured (docs/seeds/ph_ldr.md), with a 10 %
+  # regression margin; the paper's 6.1 mm is not met there.
+  - name: "envelope corner (5 bar, 35 degC, 0.5 kg, friction x0.7, mass x1.2, valve x1.15): e3D 12.5 mm measured"
+    set: {robot.supply_pressure_gauge: 5 bar, robot.temperature: 35 degC, robot.payload: 0.5 kg, robot.static_friction: 21 N,
+          robot.coulomb_friction: 17.5 N, robot.viscous_friction: 35, robot.carriage_mass: 1.08 kg, robot.platform_mass: 0.6 kg,
+          robot.arm_mass: 0.18 kg, robot.valve_conductance: 7.13e-9}
+    expect:
+      - {metric: e3d_max, max: 0.0138}
+      - {always: "robot.health[0]", min: 0, max: 0}

@@ -32,3 +32,18 @@ cases:
     set: {precomp.value: 0}
     expect:
       - {metric: e3d_max, min: 0.0075}
+  # The uncertainty envelope (docs/seeds/ph_ldr.md, tools/sweep_envelope.sh): its worst
+  # corners as measured, with a 10 % regression margin. The paper's 6.5 mm is not met there.
+  - name: "envelope corner (5 bar, 35 degC, 0.5 kg, friction x0.7, mass x1.1, valve x1.15): e3D 10.6 mm measured"
+    set: {robot.supply_pressure_gauge: 5 bar, robot.temperature: 35 degC, robot.payload: 0.5 kg, robot.static_friction: 21 N,
+          robot.coulomb_friction: 17.5 N, robot.viscous_friction: 35, robot.carriage_mass: 0.99 kg, robot.platform_mass: 0.55 kg,
+          robot.arm_mass: 0.165 kg, robot.valve_conductance: 7.13e-9}
+    expect:
+      - {metric: e3d_max, max: 0.0117}
+      - {always: "robot.health[0]", min: 0, max: 0}
+  - name: "envelope corner (5 bar, 27.5 degC, 0.5 kg, friction x1.3, valve x0.85): e2 11.6 mm measured"
+    set: {robot.supply_pressure_gauge: 5 bar, robot.temperature: 27.5 degC, robot.payload: 0.5 kg, robot.static_friction: 39 N,
+          robot.coulomb_friction: 32.5 N, robot.viscous_friction: 65, robot.valve_conductance: 5.27e-9}
+    expect:
+      - {metric: e2_max, max: 0.0128}
+      - {metric: e3d_max, max: 0.0098}

@@ -69,3 +69,10 @@ cases:
     set: {stage.initial_position: 0.4833333333333, xprev.initial: 0.58, ref.initial: 0.58, ref.final: 0.53, stage.temperature: 35 degC, stage.payload_extra: 10 kg}
     expect:
       - {metric: settle_move, min: 5.0}
+  # The uncertainty envelope (docs/seeds/rodless_stage.md): with friction x0.7, 5 bar and the
+  # smaller valve the fuzzy law stops 39.5 mm short of the goal (measured): a limitation, kept
+  # here so that a better controller shows as a change of this case.
+  - name: "envelope corner (friction x0.7, 5 bar, valve x0.85): stops short of the goal"
+    set: {stage.friction_scale: 0.7, stage.supply_pressure_gauge: 5 bar, stage.valve_conductance: 5.27e-9}
+    expect:
+      - {metric: final_error, min: -0.045, max: -0.030}

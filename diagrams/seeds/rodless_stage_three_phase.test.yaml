@@ -89,3 +89,11 @@ cases:
     expect:
       - {always: usat.y, min: -1, max: 1, from: 5.0 s, to: 5.99 s}
       - {always: hold.y, max: 0, from: 5.0 s, to: 5.99 s}
+  # The uncertainty envelope (docs/seeds/rodless_stage.md): a corner where the 0 -> 800 mm move
+  # does not settle to 1 mm within its 6 s (measured), but ends within 2 mm and the way down
+  # still settles; the regression bound keeps it from getting worse.
+  - name: "envelope corner (friction x1.3, +4.7 kg, 5 bar, valve x0.85): the move ends within 2 mm, settles down"
+    set: {stage.friction_scale: 1.3, stage.payload_extra: 4.7 kg, stage.supply_pressure_gauge: 5 bar, stage.valve_conductance: 5.27e-9}
+    expect:
+      - {metric: final_error, min: -0.002, max: 0.002}
+      - {metric: settle_move2, max: 4.8}

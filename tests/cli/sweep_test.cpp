@@ -92,6 +92,11 @@ TEST(Sweep, GridVisitsEveryPointOnceAndItsMetricsAreTheHandValues) {
   int rows = 0;
   while (std::getline(lines, line)) ++rows;
   EXPECT_EQ(rows, 13);
+  // --markdown: the same table for docs.
+  CliRun md = cli({"sweep", f.string(), "--set-range", "k.value=1:3:3", "--set-range", "c.value=0.5:2:4", "--markdown"});
+  ASSERT_EQ(md.code, 0) << md.err;
+  EXPECT_NE(md.out.find("| metric | nominal | median | worst | worst sample |"), std::string::npos) << md.out;
+  EXPECT_NE(md.out.find("| final_y | 2 | 2 | 6 | #12 k.value=3, c.value=2 |"), std::string::npos) << md.out;
 }
 
 TEST(Sweep, ASampleEqualsPlcrtSimWithTheSameOverridesBitForBit) {

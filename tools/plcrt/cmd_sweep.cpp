@@ -262,6 +262,7 @@ struct Options {
   unsigned long long seed = 1;
   int jobs = 0;
   bool quiet = false;
+  bool markdown = false;
 };
 
 // Runs sample s in a child process: `plcrt sim` in-process there, its metrics written to a
@@ -642,13 +643,18 @@ int do_sweep(Env& env, const Options& o) {
     char buf[512];
     std::snprintf(buf, sizeof buf, "  %-*s  %11s  %11s  %11s  %s\n", static_cast<int>(w), "metric", "nominal", "median", "worst",
                   "worst sample");
-    env.out << buf;
+    env.out << (o.markdown ? std::string("\n| metric | nominal | median | worst | worst sample |\n|---|---|---|---|---|\n") : std::string(buf));
     for (const auto& st : stats) {
       const sjson& nv = samples[0].metrics.contains(st.name) ? samples[0].metrics[st.name] : sjson(nullptr);
       auto txt = [](const sjson& v) { return v.is_number() ? short_num(v.get<double>()) : std::string("null"); };
       std::string where = st.worst_index > 0 ? "#" + std::to_string(st.worst_index) + " " + sample_params(samples[static_cast<std::size_t>(st.worst_index)]) : "-";
-      if (st.nulls > 0) where += "  (" + std::to_string(st.nulls) + " null)";
+      if (st.nulls > 0) where += "  (" + std::to_string(st.nulls) + " of " + std::to_string(st.n) + " null)";
       if (st.low_is_worst) where += "  (lowest is worst)";
+      if (o.markdown) {
+        env.out << "| " << st.name << " | " << txt(nv) << " | " << (st.n ? txt(st.median) : "-") << " | " << (st.n ? txt(st.worst) : "-")
+                << " | " << where << " |\n";
+        continue;
+      }
       std::snprintf(buf, sizeof buf, "  %-*s  %11s  %11s  %11s  %s\n", static_cast<int>(w), st.name.c_str(), txt(nv).c_str(),
                     st.n ? txt(st.median).c_str() : "-", st.n ? txt(st.worst).c_str() : "-", where.c_str());
       env.out << buf;
@@ -752,6 +758,7 @@ void add_sweep_command(CLI::App& app, Env& env) {
   c->add_option("--worst-low", o->worst_low, "a metric whose lowest value is its worst (default: the highest; repeatable)");
   c->add_option("--json", o->json, "write every sample (values, status, metrics) and the summary as JSON");
   c->add_option("--csv", o->csv, "write one row per run: index, status, the swept values, the metrics (index 0: nominal)");
+  c->add_flag("--markdown", o->markdown, "print the table of metrics as Markdown (for docs)");
   c->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   c->callback([&env, o] { sweep_impl::do_sweep(env, *o); });
 }

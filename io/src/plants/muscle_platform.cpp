@@ -203,6 +203,8 @@ IoModuleType muscle_platform_type() {
       real_param("tau_muscle", "s", "muscle pressure time constant (assumed)").def("50 ms").above(0),
       real_param("tau_cylinder", "s", "cylinder pressure time constant, MPPES + tank (assumed)").def("200 ms").above(0),
       real_param("muscle_damping", "N*s/m", "viscous damping along each muscle (assumed)").def("200").at_least(0),
+      real_param("cylinder_friction", "N", "Coulomb friction of the central cylinder, regularised over 1 mm/s (assumed)").def("20 N").at_least(0),
+      real_param("cylinder_viscous", "N*s/m", "viscous friction of the central cylinder (assumed)").def("50").at_least(0),
       real_param("supply_pressure_gauge", "Pa(g)", "supply pressure, gauge (muscles rated 0-6 bar [S40])").def("6 bar").range(1e5, 1e6),
       vector_param("initial_pose", "1", "initial roll [rad], pitch [rad], height [m]").def("[0, 0, 0.40]"),
       int_param("substeps", "fixed RK4 substeps per base period (docs/plants.md: error of the default)").def("5").range(1, 1000),
@@ -221,6 +223,8 @@ IoModuleType muscle_platform_type() {
     cfg.tau_muscle = p.real("tau_muscle");
     cfg.tau_cylinder = p.real("tau_cylinder");
     cfg.muscle_damping = p.real("muscle_damping");
+    cfg.cylinder_friction = p.real("cylinder_friction");
+    cfg.cylinder_viscous = p.real("cylinder_viscous");
     cfg.supply_gauge = p.real("supply_pressure_gauge");
     cfg.substeps = static_cast<int>(p.integer("substeps"));
     bool ok = true;
