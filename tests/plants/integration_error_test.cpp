@@ -131,14 +131,15 @@ Eigen::Vector3d angle_period_error(const std::vector<std::vector<double>>& rows,
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const auto& r = rows[k];
     AngleManipulatorPlant::State x;
-    x << r[3], r[4], r[5] + cfg.atmosphere, r[6] + cfg.atmosphere, r[7] + cfg.atmosphere, r[8] + cfg.atmosphere;
+    const double T = cfg.temperature;  // the gas temperatures (constant: fixed-exponent chambers)
+    x << r[3], r[4], r[5] + cfg.atmosphere, r[6] + cfg.atmosphere, r[7] + cfg.atmosphere, r[8] + cfg.atmosphere, T, T, T, T;
     for (AngleManipulatorPlant* m : {&plant, &ref}) {
       m->mutable_state() = x;
       m->set_commands(std::clamp(r[1], 0.0, 10.0), std::clamp(r[2], 0.0, 10.0));
       EXPECT_TRUE(m->advance(1e-3));
     }
     const AngleManipulatorPlant::State d = (plant.state() - ref.state()).cwiseAbs();
-    e = e.cwiseMax(Eigen::Vector3d(d[0], d[1], d.tail<4>().maxCoeff()));
+    e = e.cwiseMax(Eigen::Vector3d(d[0], d[1], d.segment<4>(2).maxCoeff()));
   }
   return e;
 }

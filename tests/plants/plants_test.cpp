@@ -638,8 +638,8 @@ TEST(MusclePlatform, EnergyConservedWithoutDampingAndDissipatedWithIt) {
     auto& x = plant.mutable_state();
     x.head<3>() << 0.03, -0.02, 0.52;
     x.segment<3>(3) << 0.1, 0.05, 0.02;
-    x.tail<4>() << 1e5, 1e5, 1e5, 2.9e5;  // taut muscles, cylinder near balance
-    plant.set_commands(x.tail<4>());      // pressures constant
+    x.segment<4>(6) << 1e5, 1e5, 1e5, 2.9e5;  // taut muscles, cylinder near balance
+    plant.set_commands(x.segment<4>(6));      // pressures constant
     const double e0 = plant.total_energy();
     double drift = 0, prev = e0;
     bool monotone = true;
@@ -668,4 +668,73 @@ TEST(MusclePlatform, PressuresFollowCommandsFirstOrderAndPlateRises) {
   EXPECT_GT(plant->state()[2], 0.45);  // lifted off the lower stop to an equilibrium
   EXPECT_LT(plant->state()[2], 0.65);
   EXPECT_NEAR(plant->state()[0], 0.0, 1e-9);  // symmetric commands: level
+}
+
+TEST(MusclePlatform, MuscleVolumeIsTheBraidGeometryAndItsRateTheDerivative) {
+  const MuscleModel m;
+  // At the rest length the braid is the cylinder of diameter 2 r0: V0 = pi r0^2 L0.
+  EXPECT_NEAR(m.volume(m.length0), std::numbers::pi * m.r0 * m.r0 * m.length0, 1e-12);
+  // Contracting, the muscle swells first (the volume peaks where lambda^2 cos^2 alpha0 = 1/3,
+  // beyond the 25 % the DMSP-40 allows) and dV/dL is the volume's derivative.
+  for (double L : {0.45, 0.5, 0.55, 0.6}) {
+    const double h = 1e-6;
+    EXPECT_NEAR(m.volume_rate(L), (m.volume(L + h) - m.volume(L - h)) / (2 * h), 1e-8) << L;
+    EXPECT_LT(m.volume_rate(L), 0.0) << L;  // shorter is larger in this range
+  }
+  EXPECT_GT(m.volume(0.45), m.volume(0.6));
+}
+
+TEST(MusclePlatform, ValveDriveFillsAndVentsTheMusclesThroughTheirValves) {
+  MusclePlatformConfig c;
+  c.valve_drive = true;
+  MusclePlatformPlant plant("m", c, 0.001);
+  // Muscles: valve fully open to supply (10 V), cylinder at 3.5 bar; the muscles fill towards
+  // the supply and contract; then venting (0 V) empties them. A DMSP-40 of 0.6 m swells to about
+  // 1.6 l at 22 % contraction (the braid geometry), so an MPYE-1/8 takes seconds for it.
+  plant.set_commands(Eigen::Vector4d(10.0, 10.0, 10.0, 3.5e5));
+  double T_max = 0.0;
+  for (int k = 0; k < 5000; ++k) {
+    ASSERT_TRUE(plant.advance(0.001));
+    T_max = std::max(T_max, plant.state()[10]);
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GT(plant.state()[6 + i], 0.99 * c.supply_gauge) << i;
+    EXPECT_LE(plant.state()[6 + i], c.supply_gauge + 1.0) << i;
+  }
+  EXPECT_GT(T_max, c.temperature + 5.0);  // filling heats the gas (energy chambers)
+  EXPECT_NEAR(plant.state()[0], 0.0, 1e-9);  // symmetric: level
+  plant.set_commands(Eigen::Vector4d(0.0, 0.0, 0.0, 3.5e5));
+  for (int k = 0; k < 8000; ++k) ASSERT_TRUE(plant.advance(0.001));
+  for (int i = 0; i < 3; ++i) EXPECT_LT(plant.state()[6 + i], 0.1e5) << i;
+  // A centred valve (5 V) holds a muscle's gas.
+  plant.set_commands(Eigen::Vector4d(10.0, 10.0, 10.0, 3.5e5));
+  for (int k = 0; k < 300; ++k) ASSERT_TRUE(plant.advance(0.001));
+  plant.set_commands(Eigen::Vector4d(5.0, 5.0, 5.0, 3.5e5));
+  for (int k = 0; k < 200; ++k) ASSERT_TRUE(plant.advance(0.001));
+  const double held = plant.state()[6];
+  for (int k = 0; k < 500; ++k) ASSERT_TRUE(plant.advance(0.001));
+  EXPECT_NEAR(plant.state()[6], held, 0.05 * held);
+}
+
+TEST(MusclePlatform, BraidFrictionMakesTheForceDependOnTheDirection) {
+  // The plate driven down and up at the same pose and pressures: with hysteresis the muscles
+  // pull harder while they lengthen than while they shorten, so the height rate differs.
+  auto rate_at = [](double h, double vz) {
+    MusclePlatformConfig c;
+    c.hysteresis = h;
+    c.muscle_damping = 0.0;
+    MusclePlatformPlant plant("m", c, 0.001);
+    auto& x = plant.mutable_state();
+    x.head<3>() = Eigen::Vector3d(0.0, 0.0, 0.55);
+    x[5] = vz;
+    x.segment<4>(6) = Eigen::Vector4d(2e5, 2e5, 2e5, 3e5);
+    plant.set_commands(Eigen::Vector4d(2e5, 2e5, 2e5, 3e5));
+    const double z0 = x[5];
+    plant.advance(1e-4);
+    return (plant.state()[5] - z0) / 1e-4;  // vertical acceleration
+  };
+  // Rising plate: muscles lengthen, braid friction adds to their pull (more downward force).
+  const double up0 = rate_at(0.0, 0.05), up = rate_at(0.1, 0.05), down0 = rate_at(0.0, -0.05), down = rate_at(0.1, -0.05);
+  EXPECT_LT(up, up0 - 1.0);
+  EXPECT_GT(down, down0 + 1.0);
 }

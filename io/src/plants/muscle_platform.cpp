@@ -22,6 +22,16 @@ double MuscleModel::force(double p, double L, const Coefficients& c) const {
   return std::max(0.0, std::numbers::pi * r0 * r0 * std::max(p, 0.0) * (c.a * s * s - c.b));
 }
 
+double MuscleModel::volume(double L) const {
+  const double ca = std::cos(alpha0), sa = std::sin(alpha0), lam = L / length0;
+  return std::numbers::pi * 4.0 * r0 * r0 * length0 / (4.0 * sa * sa) * lam * (1.0 - lam * lam * ca * ca);
+}
+
+double MuscleModel::volume_rate(double L) const {
+  const double ca = std::cos(alpha0), sa = std::sin(alpha0), lam = L / length0;
+  return std::numbers::pi * 4.0 * r0 * r0 / (4.0 * sa * sa) * (1.0 - 3.0 * lam * lam * ca * ca);
+}
+
 double MuscleModel::potential(double p, double L) const {
   const double ta = std::tan(alpha0), sa = std::sin(alpha0);
   const double a = 3.0 / (ta * ta), b = 1.0 / (sa * sa);
@@ -52,8 +62,13 @@ MusclePlatformPlant::MusclePlatformPlant(std::string name, const MusclePlatformC
 MusclePlatformPlant::MusclePlatformPlant(std::string name, const MusclePlatformConfig& cfg, const ParamSet& p,
                                          const IoContext& ctx, Diagnostics& d)
     : ModuleBase(std::move(name), p, ctx, d), cfg_(cfg), base_period_(ctx.base_period) {
-  ch_cmd_ = add_out("pressure_cmd", 4, "Pa",
-                    "gauge pressure setpoints: muscles 1..3, cylinder (safe 0 = vented, plate on its stop)", 0.0);
+  if (cfg_.valve_drive) {
+    ch_cmd_ = add_out("valve_cmd", 3, "V", "MPYE setpoints of the muscles 1..3, 0..10 V, 5 V closed (safe 0 V = vented)", 0.0);
+    ch_cyl_cmd_ = add_out("cylinder_pressure_cmd", 1, "Pa", "gauge pressure setpoint of the cylinder's pressure valve (safe 0 = vented)", 0.0);
+  } else {
+    ch_cmd_ = add_out("pressure_cmd", 4, "Pa",
+                      "gauge pressure setpoints: muscles 1..3, cylinder (safe 0 = vented, plate on its stop)", 0.0);
+  }
   ch_pose_ = add_in("pose", 3, "", "measured roll [rad], pitch [rad], height [m] (quantized; mixed units)");
   ch_len_ = add_in("muscle_length", 3, "m", "muscle lengths (displacement sensors, quantized)");
   ch_pressure_ = add_in("pressure", 4, "Pa", "gauge pressures of muscles 1..3 and cylinder");
@@ -61,12 +76,18 @@ MusclePlatformPlant::MusclePlatformPlant(std::string name, const MusclePlatformC
   finish_channels(p);
   x0_.setZero();
   x0_.head<3>() = cfg_.initial_pose;
+  x0_.segment<3>(10).setConstant(cfg_.temperature);
+  if (cfg_.valve_drive) {
+    MpyeValve unused;
+    valves_.configure(ValveBank<3>::Model::Mpye, unused, cfg_.muscle_valve, base_period_ / std::max(1, cfg_.substeps));
+  }
   on_reset();
 }
 
 void MusclePlatformPlant::on_reset() {
   x_ = x0_;
   cmd_.setZero();
+  valves_.reset();
   lost_ = false;
 }
 
@@ -99,7 +120,13 @@ void MusclePlatformPlant::derivative(const State& x, State& dx) const {
   const MuscleModel::Coefficients mc = cfg_.muscle.coefficients();
   for (int i = 0; i < 3; ++i) {
     double F = cfg_.muscle.force(x[6 + i], L[i], mc);
-    if (F > 0.0) F = std::max(0.0, F + cfg_.muscle_damping * Ldot[i]);  // damping only while taut
+    if (F > 0.0) {
+      // Damping and braid friction (hysteresis) only while taut.
+      const double fh = cfg_.hysteresis > 0.0 ? cfg_.hysteresis * std::numbers::pi * cfg_.muscle.r0 * cfg_.muscle.r0 *
+                                                   std::max(x[6 + i], 0.0) * (mc.a - mc.b) * std::tanh(Ldot[i] / 1e-3)
+                                             : 0.0;
+      F = std::max(0.0, F + cfg_.muscle_damping * Ldot[i] + fh);
+    }
     Q -= F * dL.row(i).transpose();
   }
   const double m = cfg_.plate_mass + cfg_.piston_mass;
@@ -116,7 +143,26 @@ void MusclePlatformPlant::derivative(const State& x, State& dx) const {
   dx[3] = (Q[0] - 2.0 * (Iz - I) * s * c * V[0] * V[1]) / (I * c * c + Iz * s * s);
   dx[4] = (Q[1] + (Iz - I) * s * c * V[0] * V[0]) / I;
   dx[5] = Q[2] / m;
-  for (int i = 0; i < 3; ++i) dx[6 + i] = cfg_.tau_muscle > 0.0 ? (cmd_[i] - x[6 + i]) / cfg_.tau_muscle : 0.0;
+  if (cfg_.valve_drive) {
+    // Each muscle's gas through its valve's port A (supply -> muscle, muscle -> exhaust), the
+    // energy chamber model in the muscle's volume (plus its fitting), heat to the braid.
+    constexpr double pa = phys::kAtmosphere;
+    const double ps = cfg_.supply_gauge + pa, T = cfg_.temperature;
+    for (int i = 0; i < 3; ++i) {
+      const phys::ValvePorts pt = valves_.ports(i, cmd_[i]);
+      const double p = x[6 + i] + pa, Tg = x[10 + i];
+      const double vol = cfg_.muscle.volume(L[i]) + cfg_.muscle_dead_volume;
+      const double dvol = cfg_.muscle.volume_rate(L[i]) * Ldot[i];
+      const phys::ChamberFlows f = chamber_port_flows(pt.pa, pt.ar, ps, pa, T, p, Tg);
+      const double Qh = cfg_.heat.h * cfg_.heat.wall_area(vol, std::numbers::pi * cfg_.muscle.r0 * cfg_.muscle.r0) * (T - Tg);
+      const phys::ChamberRates r = phys::chamber_energy_rates(p, Tg, vol, dvol, f, Qh);
+      dx[6 + i] = r.dp;
+      dx[10 + i] = r.dT;
+    }
+  } else {
+    for (int i = 0; i < 3; ++i) dx[6 + i] = cfg_.tau_muscle > 0.0 ? (cmd_[i] - x[6 + i]) / cfg_.tau_muscle : 0.0;
+    dx.segment<3>(10).setZero();
+  }
   dx[9] = cfg_.tau_cylinder > 0.0 ? (cmd_[3] - x[9]) / cfg_.tau_cylinder : 0.0;
 }
 
@@ -125,6 +171,7 @@ bool MusclePlatformPlant::advance(double dt) {
   const double h = dt / n;
   State k1, k2, k3, k4;
   for (int i = 0; i < n; ++i) {
+    valves_.step(cmd_.data());  // drive: valves: the spools move; their ports hold over the substep
     derivative(x_, k1);
     derivative(x_ + 0.5 * h * k1, k2);
     derivative(x_ + 0.5 * h * k2, k3);
@@ -150,6 +197,17 @@ double MusclePlatformPlant::total_energy() const {
 
 // The command image is sanitised by ModuleBase (finite: the diagram's value, or the policy's).
 void MusclePlatformPlant::apply(const ScanInfo&) {
+  if (cfg_.valve_drive) {
+    for (int i = 0; i < 3; ++i) {
+      const double v = cmd(ch_cmd_, i);
+      if (v < 0.0 || v > 10.0) set_health(ch_cmd_, Health::OutOfRange);
+      cmd_[i] = valves_.command(std::clamp(v, 0.0, 10.0));
+    }
+    const double pc = cmd(ch_cyl_cmd_, 0);
+    if (pc < 0.0 || pc > cfg_.supply_gauge) set_health(ch_cyl_cmd_, Health::OutOfRange);
+    cmd_[3] = std::clamp(pc, 0.0, cfg_.supply_gauge);
+    return;
+  }
   for (int i = 0; i < 4; ++i) {
     const double v = cmd(ch_cmd_, i);
     if (v < 0.0 || v > cfg_.supply_gauge) set_health(ch_cmd_, Health::OutOfRange);
@@ -190,7 +248,9 @@ IoModuleType muscle_platform_type() {
       "true_pose; 4 = lost after a non-finite state). Muscle force by "
       "Tondu & Lopez 2000 fitted to the Festo DMSP-40 (6 kN at 6 bar, 25 % max contraction); pressures follow "
       "the proportional pressure valves as first-order lags (time constants assumed); plate dynamics by "
-      "Lagrange in roll/pitch/height with the cylinder's Coulomb + viscous friction.";
+      "Lagrange in roll/pitch/height with the cylinder's Coulomb + viscous friction. drive: valves puts the muscles "
+      "on MPYE valves instead (output channels valve_cmd (3, V, safe 0 V = vented) and cylinder_pressure_cmd (1, Pa)): "
+      "the energy chamber model in each muscle's braid volume V(L), the device valve, optional braid friction.";
   t.reference =
       "seed 003 (Zuo & Tao, J. Cent. South Univ. 23:2036-2047, 2016, §2, §5: 80 mm cylinder, 0.25 m stroke, "
       "40 mm muscles of 0.6 m); B. Tondu, P. Lopez, IEEE Control Systems 20(2):15-38, 2000; devices-facts §7";
@@ -205,6 +265,18 @@ IoModuleType muscle_platform_type() {
       real_param("muscle_damping", "N*s/m", "viscous damping along each muscle (assumed)").def("200").at_least(0),
       real_param("cylinder_friction", "N", "Coulomb friction of the central cylinder, regularised over 1 mm/s (assumed)").def("20 N").at_least(0),
       real_param("cylinder_viscous", "N*s/m", "viscous friction of the central cylinder (assumed)").def("50").at_least(0),
+      enum_param("drive", {"pressure", "valves"},
+                 "pressure: every pressure follows pressure_cmd as a first-order lag; valves: the muscles on MPYE valves "
+                 "(valve_cmd, V; the energy chamber model in the muscle's volume), the cylinder on cylinder_pressure_cmd")
+          .def("pressure"),
+      real_param("valve_conductance", "m^3/s*Pa", "C of the muscles' MPYE valves, drive: valves (assumed the 1/8-HF, 700 l/min)")
+          .def("2.75e-8")
+          .above(0),
+      real_param("temperature", "K", "supply, ambient and wall temperature (drive: valves)").def("20 degC").range(263.15, 333.15),
+      real_param("heat_transfer", "W/m^2*K", "gas-wall convection in the muscles (drive: valves; assumed, plausible 10 ... 100)").def("30").at_least(0),
+      real_param("hysteresis", "1", "braid friction as a fraction of the muscle's force at zero contraction (assumed; 0 = none)")
+          .def("0")
+          .range(0.0, 0.5),
       real_param("supply_pressure_gauge", "Pa(g)", "supply pressure, gauge (muscles rated 0-6 bar [S40])").def("6 bar").range(1e5, 1e6),
       vector_param("initial_pose", "1", "initial roll [rad], pitch [rad], height [m]").def("[0, 0, 0.40]"),
       int_param("substeps", "fixed RK4 substeps per base period (docs/plants.md: error of the default)").def("5").range(1, 1000),
@@ -225,6 +297,11 @@ IoModuleType muscle_platform_type() {
     cfg.muscle_damping = p.real("muscle_damping");
     cfg.cylinder_friction = p.real("cylinder_friction");
     cfg.cylinder_viscous = p.real("cylinder_viscous");
+    cfg.valve_drive = p.text("drive") == "valves";
+    cfg.muscle_valve.flow.C_max = p.real("valve_conductance");
+    cfg.temperature = p.real("temperature");
+    cfg.heat.h = p.real("heat_transfer");
+    cfg.hysteresis = p.real("hysteresis");
     cfg.supply_gauge = p.real("supply_pressure_gauge");
     cfg.substeps = static_cast<int>(p.integer("substeps"));
     bool ok = true;

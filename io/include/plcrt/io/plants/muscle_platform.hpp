@@ -37,6 +37,11 @@ struct MuscleModel {
   Coefficients coefficients() const;
   double force(double p_gauge, double length) const { return force(p_gauge, length, coefficients()); }
   double force(double p_gauge, double length, const Coefficients& c) const;
+  // Gas volume of the braided muscle at a length (McKibben geometry: thread length and turns
+  // constant, D0 = 2 r0 at L0): V = pi D0^2 L0 / (4 sin^2 alpha0) lambda (1 - lambda^2 cos^2
+  // alpha0), lambda = L / L0; and dV/dL.
+  double volume(double length) const;
+  double volume_rate(double length) const;
   // Potential of the force at constant pressure, U(L) = integral of F dL (taut region only).
   double potential(double p_gauge, double length) const;
 };
@@ -57,6 +62,19 @@ struct MusclePlatformConfig {
   double cylinder_viscous = 50.0;    // [N s/m] (assumed)
   double rotational_damping = 2.0;   // [N m s] joint (assumed)
   double supply_gauge = 6e5;
+  // drive: valves. The muscles on MPYE proportional directional valves (seed 003 §2: "three MPYE
+  // proportional directional overlapped valves", eq (8); port A to the muscle, the device model
+  // of devices/mpye.hpp), their gas by the energy chamber model (pneumatics.hpp; seed 003 eq (6)
+  // is its polytropic form) in the muscle's own volume V(L); the cylinder stays on its pressure
+  // valve (eq (9)). Else (drive: pressure) every pressure follows its command as a lag.
+  bool valve_drive = false;
+  dev::MpyeParams muscle_valve;
+  phys::ChamberHeat heat;
+  double temperature = 293.15;       // supply, ambient and wall [K]
+  double muscle_dead_volume = 2e-5;  // [m^3] fitting and tube per muscle (assumed)
+  // Braid friction (the muscle's hysteresis, described by the surveys [S38]): a force
+  // h pi r0^2 p (a - b) opposing the length change, smoothed over 1 mm/s; h assumed.
+  double hysteresis = 0.0;  // (the surveys [S38] report it for braided muscles; no DMSP-40 number found)
   double gravity = 9.80665;
   Eigen::Vector3d initial_pose{0.0, 0.0, 0.40};
   // RK4 steps per base period. The model is smooth, so RK4's order pays (its error falls as h^4):
@@ -71,7 +89,9 @@ struct MusclePlatformConfig {
 
 class MusclePlatformPlant final : public ModuleBase {
  public:
-  using State = Eigen::Matrix<double, 10, 1>;  // thx, thy, z, rates (3), p1 p2 p3 pN (gauge)
+  // thx, thy, z, rates (3), p1 p2 p3 pN (gauge), muscle gas temperatures T1 T2 T3 (constant at
+  // cfg.temperature unless valve_drive)
+  using State = Eigen::Matrix<double, 13, 1>;
   // The module (base period from ctx, fault_policy from p).
   MusclePlatformPlant(std::string name, const MusclePlatformConfig& cfg, const ParamSet& p, const IoContext& ctx,
                       Diagnostics& d);
@@ -102,9 +122,10 @@ class MusclePlatformPlant final : public ModuleBase {
   MusclePlatformConfig cfg_;
   double base_period_;
   State x_, x0_;
-  Eigen::Vector4d cmd_ = Eigen::Vector4d::Zero();
+  Eigen::Vector4d cmd_ = Eigen::Vector4d::Zero();  // pressures, or valve volts 1..3 + cylinder pressure
+  ValveBank<3> valves_;
   bool lost_ = false;
-  int ch_cmd_, ch_pose_, ch_len_, ch_pressure_, ch_true_pose_;
+  int ch_cmd_, ch_cyl_cmd_ = -1, ch_pose_, ch_len_, ch_pressure_, ch_true_pose_;
 };
 
 IoModuleType muscle_platform_type();
