@@ -24,8 +24,9 @@ case "$(basename "$d")" in
           --set-range "robot.$temp"
           --set-range "robot.payload=0 kg:0.5 kg$n") ;;
   angle_manipulator_*)
-    # Its friction is the viscous shaft term of eq (2.1.1) (the seal friction is 0 by default).
-    args=(--scale-range "friction=plant.viscous=0.7:1.3$n"
+    # Its friction: the viscous shaft term of eq (2.1.1) and the cylinders' seal friction (0 by
+    # default; the corrected diagram sets it).
+    args=(--scale-range "friction=plant.viscous,plant.static_friction,plant.coulomb_friction=0.7:1.3$n"
           --scale-range "mass=plant.mass=1:1.2$n"
           --set-range "plant.$supply"
           --scale-range "valve=plant.valve_conductance=0.85:1.15$n"
