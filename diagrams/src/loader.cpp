@@ -131,6 +131,9 @@ class Loader {
         else if (p < kMinPeriod)
           diag_.error(n->mark(), "'period' " + n->text() + " is shorter than " + format_seconds(kMinPeriod) +
                                      "; no scan cycle can run that fast (expected e.g. '1 ms')");
+        else if (p > kMaxPeriod)
+          diag_.error(n->mark(), "'period' " + n->text() + " is longer than " + format_seconds(kMaxPeriod) +
+                                     "; a scan cycle that slow is not a control loop (expected e.g. '1 ms')");
         else out_.spec.base_period = p;
       }
       out_.spec.period_mark = n->mark();

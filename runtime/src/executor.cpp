@@ -1,6 +1,7 @@
 #include "plcrt/runtime/executor.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <boost/lockfree/spsc_queue.hpp>
 #include <cmath>
 #include <stdexcept>
@@ -275,7 +276,13 @@ void Executor::skip(std::int64_t ticks) {
   if (ticks > 0) k_ += ticks;
 }
 
-ScanResult Executor::scan() { return run_scan(k_ * period_ns()); }
+// The virtual clock's time k T in nanoseconds, saturating at 2^63 - 1 (292 years) rather than
+// overflowing: a run of 10^10 scans of a long period would pass it.
+ScanResult Executor::scan() {
+  std::int64_t t = 0;
+  if (__builtin_mul_overflow(k_, period_ns(), &t)) t = std::numeric_limits<std::int64_t>::max();
+  return run_scan(t);
+}
 ScanResult Executor::scan(std::int64_t t_ns) { return run_scan(t_ns); }
 
 ScanResult Executor::run_scan(std::int64_t t_ns) {

@@ -211,6 +211,13 @@ TEST(Durations, DiagramDurationAndPeriodThatCannotBeMeantAreRefusedByCheck) {
   EXPECT_EQ(b.code, 2);
   EXPECT_NE(b.err.find("shorter than 1e-09 s"), std::string::npos) << b.err;
   EXPECT_NE(b.err.find("d2.yaml:2:9"), std::string::npos) << b.err;
+  // Too long: its nanoseconds would not fit the virtual clock (a mutated diagram with
+  // 'period: 1e30 s' overflowed k T in the executor).
+  auto c = cli({"check", write("d3.yaml", "plcrt: 1\nperiod: 1e30 s\nblocks:\n  s: {type: signal.step, time: 0, final: 1}\n")});
+  EXPECT_EQ(c.code, 2);
+  EXPECT_NE(c.err.find("'period' 1e30 s is longer than 3600 s"), std::string::npos) << c.err;
+  EXPECT_NE(c.err.find("d3.yaml:2:9"), std::string::npos) << c.err;
+  EXPECT_EQ(cli({"check", write("d4.yaml", "plcrt: 1\nperiod: 1 h\nblocks:\n  s: {type: signal.step, time: 0, final: 1}\n")}).code, 0);
 }
 
 TEST(Durations, TestCaseDurationsAreChecked) {

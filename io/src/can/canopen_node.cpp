@@ -27,8 +27,8 @@ bool parse_node_file(const Node& root, const std::string& dir, NodeFile& out, Di
   if (d.has_errors()) return false;
   const Node& per = *root.find("period");
   std::string err;
-  if (!per.is_scalar() || !parse_quantity(per.text(), "s", out.period, err) || !(out.period >= kMinPeriod) || !std::isfinite(out.period)) {
-    d.error(per.mark(), "'period': " + (err.empty() ? "expected a time above 1 ns like 1 ms" : err));
+  if (!per.is_scalar() || !parse_quantity(per.text(), "s", out.period, err) || !(out.period >= kMinPeriod) || !(out.period <= kMaxPeriod)) {
+    d.error(per.mark(), "'period': " + (err.empty() ? "expected a time between 1 ns and 1 h, like 1 ms" : err));
     return false;
   }
   out.plant = build_plant_module(*root.find("plant"), IoContext{"plant", root.find("plant")->mark(), out.period, dir}, d);

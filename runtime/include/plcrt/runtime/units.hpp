@@ -64,6 +64,9 @@ bool whole_scans(double seconds, double period, std::int64_t max_scans, std::int
 inline constexpr std::int64_t kMaxRunScans = 10'000'000'000;
 // The shortest base period accepted [s]: no scan cycle runs faster than 1 ns.
 inline constexpr double kMinPeriod = 1e-9;
+// The longest base period accepted [s]: an hour. A scan cycle slower than that is not a control
+// loop, and the virtual clock's k T stays exact in integer nanoseconds far beyond any run.
+inline constexpr double kMaxPeriod = 3600.0;
 std::string format_seconds(double s);  // "0.001 s"
 std::string format_count(double n);    // "1000", "1e+303"
 
