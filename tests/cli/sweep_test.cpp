@@ -163,6 +163,35 @@ TEST(Sweep, IntegerParametersTakeEveryValueByDefault) {
   for (int i = 0; i < 4; ++i) EXPECT_EQ(j["samples"][i]["sets"].back(), "robot.seed=" + std::to_string(i + 1));
 }
 
+TEST(Sweep, MatrixParametersScaleElementByElementAndOneByOneIsANumber) {
+  // math.gain's k is a matrix parameter: a 2 x 2 gain scaled by one factor, and a 1 x 1 gain
+  // set like a number.
+  const fs::path f = dir() / "gain.yaml", js = dir() / "gain.json";
+  std::ofstream(f) << "plcrt: 1\nname: gain\nperiod: 1 ms\nduration: 5 ms\n"
+                      "blocks:\n"
+                      "  c: {type: math.constant, value: [1, 2]}\n"
+                      "  g: {type: math.gain, k: [[1, 2], [3, 4]], in: c.y}\n"
+                      "  h: {type: math.gain, k: 5, in: c.y, width: 2}\n"
+                      "metrics:\n"
+                      "  g0: {final: \"g.y[0]\"}\n"
+                      "  g1: {final: \"g.y[1]\"}\n"
+                      "  h0: {final: \"h.y[0]\"}\n";
+  CliRun r = cli({"sweep", f.string(), "--scale-range", "g.k=1:3:3", "--set-range", "h.k=2:4:2", "--json", js.string(), "-q"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(slurp(js));
+  ASSERT_EQ(j["samples"].size(), 6u);
+  for (const auto& s : j["samples"]) {
+    const double a = s["values"]["x(g.k)"], h = s["values"]["h.k"];
+    // [[a, 2a], [3a, 4a]] [1, 2]' = [5a, 11a]; h [1, 2]' = [h, 2h].
+    EXPECT_EQ(s["metrics"]["g0"].get<double>(), 5.0 * a);
+    EXPECT_EQ(s["metrics"]["g1"].get<double>(), 11.0 * a);
+    EXPECT_EQ(s["metrics"]["h0"].get<double>(), h);
+  }
+  CliRun bad = cli({"sweep", f.string(), "--set-range", "g.k=1:2"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("'g.k' is a matrix of 4 elements; --set-range takes one number"), std::string::npos) << bad.err;
+}
+
 TEST(Sweep, AFaultingSampleIsReportedWithItsParametersAndTheExitCodeIsOne) {
   const fs::path f = product_diagram(), js = dir() / "fault.json";
   CliRun r = cli({"sweep", f.string(), "--set-range", "c.value=-1:1:3", "--json", js.string()});

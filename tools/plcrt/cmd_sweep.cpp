@@ -53,7 +53,8 @@ struct Range {
   std::vector<double> base;        // the diagram's values of names (scale)
   std::string name;                // the label of a --scale-range (optional)
   std::vector<const ParamSpec*> specs;  // one per name
-  std::vector<std::vector<double>> vectors;  // a vector parameter's values (else empty), one per name
+  std::vector<std::vector<double>> vectors;  // a vector's or matrix's values (row-major; else empty), one per name
+  std::vector<int> cols;                     // a matrix's column count (else 0), one per name
   std::string label() const {
     if (!scale) return names[0];
     if (!name.empty()) return name;
@@ -205,8 +206,17 @@ std::string missing_param(const Diagram& d, const std::string& full) {
 std::string value_text(const Range& r, std::size_t k, double v) {
   const std::vector<double>& vec = r.vectors[k];
   if (!vec.empty()) {
+    auto elem = [&](std::size_t i) { return num17(r.scale ? vec[i] * v : v); };
+    if (const int nc = r.cols[k]; nc > 0) {  // a matrix: [[row], [row], ...]
+      std::string t = "[";
+      for (std::size_t i = 0; i < vec.size(); ++i) {
+        const bool first = i % static_cast<std::size_t>(nc) == 0, last = (i + 1) % static_cast<std::size_t>(nc) == 0;
+        t += (first ? (i ? ", [" : "[") : ", ") + elem(i) + (last ? "]" : "");
+      }
+      return t + "]";
+    }
     std::string t = "[";
-    for (std::size_t i = 0; i < vec.size(); ++i) t += (i ? ", " : "") + num17(r.scale ? vec[i] * v : v);
+    for (std::size_t i = 0; i < vec.size(); ++i) t += (i ? ", " : "") + elem(i);
     return t + "]";
   }
   if (r.scale) return num17(r.base[k] * v);
@@ -414,23 +424,28 @@ int do_sweep(Env& env, const Options& o) {
       }
       // A real, an integer (--set-range), or a vector: element-wise under --scale-range, and of
       // one element under --set-range (math.constant's value).
+      // A real, an integer (--set-range), a vector or a matrix: element-wise under
+      // --scale-range, and of one element under --set-range (math.constant's value, a gain k).
       const ParamValue& pv = cb->params.get(spec->name);
-      const bool vec = spec->kind == ParamKind::Vector;
+      const bool vec = spec->kind == ParamKind::Vector, mat = spec->kind == ParamKind::Matrix;
+      const std::vector<double>& elems = mat ? pv.mat.data : pv.vec;
       const bool ok = spec->kind == ParamKind::Real || (spec->kind == ParamKind::Int && !r.scale) ||
-                      (vec && (r.scale || pv.vec.size() == 1));
+                      ((vec || mat) && (r.scale || elems.size() == 1));
       if (!ok) {
         env.err << "error: " << r.flag << " (" << r.arg << "): '" << n << "' is "
                 << (spec->kind == ParamKind::Int ? "an integer parameter; a factor scales real values only"
-                    : vec ? "a vector of " + std::to_string(pv.vec.size()) + " elements; --set-range takes one number (--scale-range scales every element)"
+                    : vec || mat ? std::string(mat ? "a matrix" : "a vector") + " of " + std::to_string(elems.size()) +
+                                       " elements; --set-range takes one number (--scale-range scales every element)"
                           : "not a number parameter; expected a real or an integer one")
                 << "\n";
         bad = true;
         break;
       }
       r.specs.push_back(spec);
-      r.vectors.push_back(vec ? pv.vec : std::vector<double>{});
+      r.vectors.push_back(vec || mat ? elems : std::vector<double>{});
+      r.cols.push_back(mat ? pv.mat.cols : 0);
       if (r.scale) {
-        r.base.push_back(vec ? (pv.vec.empty() ? 0.0 : pv.vec[0]) : pv.real);
+        r.base.push_back(vec || mat ? (elems.empty() ? 0.0 : elems[0]) : pv.real);
       } else {
         r.integer = spec->kind == ParamKind::Int;
         r.unit = spec->unit;
@@ -748,7 +763,7 @@ void add_sweep_command(CLI::App& app, Env& env) {
                 "a parameter's range: block.param=LO:HI[:N], values with units like --set ('robot.temperature=20 degC:35 degC:4'); "
                 "N grid points (default 3; an integer parameter: every value)");
   c->add_option("--scale-range", o->scale_ranges,
-                "one factor on the diagram's values of several real parameters: [LABEL=]a.p,b.q=LO:HI[:N] "
+                "one factor on the diagram's values of several real, vector or matrix parameters: [LABEL=]a.p,b.q=LO:HI[:N] "
                 "(e.g. friction=robot.static_friction,robot.coulomb_friction=0.7:1.3)");
   c->add_option("--samples", o->samples, "Monte Carlo: N samples drawn uniformly in the ranges (default: the grid)");
   c->add_option("--seed", o->seed, "seed of the Monte Carlo draws (default 1)");
