@@ -6,6 +6,7 @@
 #include <string>
 
 #include "plcrt/io/physics/cylinder_presets.hpp"
+#include "plcrt/io/plants/plant_util.hpp"
 
 namespace plcrt {
 
@@ -83,19 +84,10 @@ EmulatorCylinder::EmulatorCylinder(const ParamSet& p, const IoContext& ctx, Diag
   cyl_ = origa ? phys::origa_p210_1200() : phys::dgc25_500();
   cyl_.mass += p.real("payload_extra");
   // Friction: the preset's unless given, then scaled; each one value or [forward, backward].
-  auto pair = [&](const char* name, double& fwd, double& bwd) {
-    const std::vector<double>& v = p.vec(name);
-    if (v.size() == 1 || v.size() == 2) {
-      fwd = v[0];
-      bwd = v.back();
-    } else if (!v.empty()) {
-      d.error(p.mark(name), "I/O module '" + ctx.instance + "': " + name + " has " + std::to_string(v.size()) +
-                                " elements; expected [] (the preset's), one value or [forward, backward]");
-    }
-  };
-  pair("static_friction", cyl_.friction.static_fwd, cyl_.friction.static_bwd);
-  pair("coulomb_friction", cyl_.friction.coulomb_fwd, cyl_.friction.coulomb_bwd);
-  pair("viscous_friction", cyl_.friction.viscous_fwd, cyl_.friction.viscous_bwd);
+  const std::string who = "I/O module '" + ctx.instance + "'";
+  plants::read_forward_backward(p, "static_friction", who, true, cyl_.friction.static_fwd, cyl_.friction.static_bwd, d);
+  plants::read_forward_backward(p, "coulomb_friction", who, true, cyl_.friction.coulomb_fwd, cyl_.friction.coulomb_bwd, d);
+  plants::read_forward_backward(p, "viscous_friction", who, true, cyl_.friction.viscous_fwd, cyl_.friction.viscous_bwd, d);
   if (cyl_.friction.coulomb_fwd > cyl_.friction.static_fwd || cyl_.friction.coulomb_bwd > cyl_.friction.static_bwd)
     d.error(p.mark("coulomb_friction"), "I/O module '" + ctx.instance + "': coulomb_friction [" + num(cyl_.friction.coulomb_fwd) + ", " +
                                             num(cyl_.friction.coulomb_bwd) + "] N exceeds static_friction [" + num(cyl_.friction.static_fwd) +

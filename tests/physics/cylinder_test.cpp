@@ -184,7 +184,11 @@ TEST(SteadySpeed, EnergyChambersReachTheOrificeEquationsSolvedByHand) {
     dev::ValveFlow vf;
     vf.C_max = C;
     vf.b = b;
-    const double o = dev::valve_opening(vf, spool);  // leak_band 0.1: the covered lands are shut
+    // The opening of the uncovered travel beyond the 2 % overlap (the valve model's stated
+    // shape, written out here); beyond 10 % travel the covered lands no longer leak.
+    ASSERT_EQ(vf.overlap, 0.02);
+    ASSERT_EQ(vf.leak_band, 0.1);
+    const double o = (spool - 0.02) / (1.0 - 0.02);
     auto solve_p = [&](double lo, double hi, auto residual) {  // residual increasing in p
       for (int i = 0; i < 200; ++i) {
         const double m = 0.5 * (lo + hi);

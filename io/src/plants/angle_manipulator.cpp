@@ -84,6 +84,8 @@ void AngleManipulatorPlant::derivative(const State& x, State& dx, double* applie
   // the Stribeck curve, and at rest (w == 0 exactly) whatever holds the arm up to breakaway.
   const double drive = torque - cfg_.viscous * w;
   if (applied) *applied = drive;
+  // Without seal friction (the default) the term is left out, not added as a zero: the
+  // shipped diagrams' traces stay the bits they were.
   const double f = cfg_.friction.static_fwd > 0.0 || cfg_.friction.static_bwd > 0.0 || cfg_.friction.coulomb_fwd > 0.0 ||
                            cfg_.friction.coulomb_bwd > 0.0 || cfg_.friction.viscous_fwd > 0.0 || cfg_.friction.viscous_bwd > 0.0
                        ? 2.0 * l * phys::friction_force(cfg_.friction, sdot, drive / (2.0 * l), T)

@@ -50,23 +50,25 @@ void append_params(std::vector<ParamSpec>& to, const char* substeps_default, con
   for (auto& s : pneumatic_params(substeps_default, scheme)) to.push_back(std::move(s));
 }
 
+bool read_forward_backward(const ParamSet& p, const char* name, const std::string& who, bool keep_when_empty, double& fwd,
+                           double& bwd, Diagnostics& d) {
+  const std::vector<double>& v = p.vec(name);
+  if (v.size() == 1 || v.size() == 2) {
+    fwd = v[0];
+    bwd = v.back();
+    return true;
+  }
+  if (keep_when_empty && v.empty()) return true;
+  d.error(p.mark(name), who + ": " + name + " has " + std::to_string(v.size()) + " elements; expected " +
+                            (keep_when_empty ? "[] (the preset's), " : "") + "one value or [forward, backward]");
+  return false;
+}
+
 bool read_friction_params(const ParamSet& p, const std::string& instance, phys::StribeckFriction& f, Diagnostics& d) {
-  bool ok = true;
-  // [forward, backward] or one value for both.
-  auto pair = [&](const char* name, double& fwd, double& bwd) {
-    const std::vector<double>& v = p.vec(name);
-    if (v.size() == 1 || v.size() == 2) {
-      fwd = v[0];
-      bwd = v.back();
-      return;
-    }
-    d.error(p.mark(name), "emulator '" + instance + "': " + name + " has " + std::to_string(v.size()) +
-                              " elements; expected one value or [forward, backward]");
-    ok = false;
-  };
-  pair("static_friction", f.static_fwd, f.static_bwd);
-  pair("coulomb_friction", f.coulomb_fwd, f.coulomb_bwd);
-  pair("viscous_friction", f.viscous_fwd, f.viscous_bwd);
+  const std::string who = "emulator '" + instance + "'";
+  bool ok = read_forward_backward(p, "static_friction", who, false, f.static_fwd, f.static_bwd, d);
+  ok = read_forward_backward(p, "coulomb_friction", who, false, f.coulomb_fwd, f.coulomb_bwd, d) && ok;
+  ok = read_forward_backward(p, "viscous_friction", who, false, f.viscous_fwd, f.viscous_bwd, d) && ok;
   f.stribeck_velocity = p.real("stribeck_speed");
   if (!ok) return false;
   for (int dir = 0; dir < 2; ++dir) {

@@ -55,6 +55,12 @@ void read_pneumatic_params(const ParamSet& p, Config& c) {
   c.seed = static_cast<unsigned long long>(p.integer("seed"));
 }
 
+// A parameter given as one value or [forward, backward] into fwd and bwd; false with a
+// diagnostic for any other length. `keep_when_empty`: [] leaves fwd and bwd as they are (a
+// preset's). `who` begins the message ("emulator 'x'").
+bool read_forward_backward(const ParamSet& p, const char* name, const std::string& who, bool keep_when_empty, double& fwd,
+                           double& bwd, Diagnostics& d);
+
 // The seal friction parameters static_friction, coulomb_friction, viscous_friction (each one
 // value or [forward, backward]) and stribeck_speed; false with a diagnostic when the lengths are
 // wrong or F_C > F_S in a direction.
