@@ -175,14 +175,54 @@ class Loader {
  private:
   void read_tasks(const Node& n) {
     if (!n.is_map()) {
-      diag_.error(n.mark(), "'tasks' must be a mapping of task name -> period, like {slow: 10 ms}");
+      diag_.error(n.mark(), "'tasks' must be a mapping of task name -> period, like {slow: 10 ms} or "
+                            "{planner: {period: 20 ms, thread: true}}");
       return;
     }
     for (const auto& e : n.entries()) {
       if (!is_identifier(e.key)) diag_.error(e.key_mark, "invalid task name '" + e.key + "'");
-      double p;
-      if (read_quantity(e.value, "s", p, diag_, "period of task '" + e.key + "'"))
-        out_.spec.tasks.push_back({e.key, p, e.key_mark});
+      if (!e.value.is_map()) {
+        double p;
+        if (read_quantity(e.value, "s", p, diag_, "period of task '" + e.key + "'"))
+          out_.spec.tasks.push_back({e.key, p, e.key_mark});
+        continue;
+      }
+      // The long form: {period: 10 ms, thread: true, priority: 30, cpu: 1}.
+      const std::string what = "task '" + e.key + "'";
+      check_keys(e.value, {"period", "thread", "priority", "cpu"}, what, diag_);
+      TaskSpec t{e.key, 0, e.key_mark};
+      const Node* per = e.value.find("period");
+      if (!per) {
+        diag_.error(e.value.mark(), what + ": 'period' is missing (like {period: 10 ms, thread: true})");
+        continue;
+      }
+      bool ok = read_quantity(*per, "s", t.period, diag_, "period of " + what);
+      if (const Node* x = e.value.find("thread")) {
+        if (!x->is_scalar() || !x->as_bool(t.thread)) {
+          diag_.error(x->mark(), what + ": 'thread' expects true or false, found " +
+                                     (x->is_scalar() ? "'" + x->text() + "'" : std::string("a ") + x->kind_name()));
+          ok = false;
+        }
+      }
+      auto read_int_in = [&](const char* key, long long lo, long long hi, int& out) {
+        const Node* x = e.value.find(key);
+        if (!x) return;
+        long long v = 0;
+        if (!x->is_scalar() || !x->as_int(v) || v < lo || v > hi) {
+          diag_.error(x->mark(), what + ": '" + key + "' expects an integer in " + std::to_string(lo) + ".." + std::to_string(hi) +
+                                     ", found " + (x->is_scalar() ? "'" + x->text() + "'" : std::string("a ") + x->kind_name()));
+          ok = false;
+          return;
+        }
+        out = static_cast<int>(v);
+        if (!t.thread) {
+          diag_.error(x->mark(), what + ": '" + key + "' is a setting of the task's own thread; add 'thread: true' or remove it");
+          ok = false;
+        }
+      };
+      read_int_in("priority", 1, 99, t.priority);
+      read_int_in("cpu", 0, 4095, t.cpu);
+      if (ok) out_.spec.tasks.push_back(t);
     }
   }
 

@@ -177,7 +177,7 @@ bool CompilePhases::tasks(CompileState& st) {
       continue;
     }
     task_index[t.name] = static_cast<int>(d->tasks_.size());
-    d->tasks_.push_back({t.name, t.period, static_cast<int>(r)});
+    d->tasks_.push_back({t.name, t.period, static_cast<int>(r), t.thread, t.priority, t.cpu});
   }
 
   return true;

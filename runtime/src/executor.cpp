@@ -1,10 +1,18 @@
 #include "plcrt/runtime/executor.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+#include <semaphore.h>
+
 #include <algorithm>
-#include <limits>
+#include <atomic>
 #include <boost/lockfree/spsc_queue.hpp>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <stdexcept>
+#include <thread>
 
 #include "plcrt/runtime/changeover.hpp"
 #include "plcrt/runtime/clock.hpp"
@@ -23,6 +31,67 @@ struct Executor::Mailboxes {
   // Forcing and fault acknowledgement from the service thread (Executor::post(Request)).
   boost::lockfree::spsc_queue<Request, boost::lockfree::capacity<kCapacity>> requests;
   std::atomic<std::uint64_t> requests_applied{0};
+};
+
+// The arrays one run of blocks works on: the executor's own (the scan), or a threaded task's
+// private copies (its job), so that a job in flight and the scans never touch the same memory.
+struct Executor::Frame {
+  double* arena;
+  double* xs;
+  std::uint64_t* xw;
+  const std::span<const double>* in;
+  const std::span<double>* out;
+  const std::span<const double>* outc;
+  const unsigned char* forced;
+  const double* force_value;
+  const int* forced_count;
+  const Block* const* active;
+  std::int64_t* block_ns;
+};
+
+// A threaded task's job: full-size private copies (offsets as in the executor's arrays, so the
+// spans and ranges are the diagram's own), the ranges copied at its release and publication,
+// and its thread. Sized once in build(); nothing is allocated after.
+struct Executor::Job {
+  struct Range {
+    int offset, size;
+  };
+  int task = -1;
+  std::vector<int> order;           // the task's blocks, in execution order
+  std::vector<unsigned char> mask;  // per task: 1 for this one
+  std::vector<double> arena, xs;
+  std::vector<std::uint64_t> xw;
+  std::vector<std::span<const double>> in, outc;
+  std::vector<std::span<double>> out;
+  std::vector<unsigned char> forced;
+  std::vector<double> force_value;
+  std::vector<int> forced_count;
+  std::vector<const Block*> active;
+  std::vector<std::int64_t> block_ns;
+  std::vector<Range> inputs;   // signals of other tasks it reads: sampled at release
+  std::vector<Range> outputs;  // its blocks' outputs: published
+  std::vector<Range> reals, words;  // its blocks' state: in at release, out at publication
+  Frame frame{};
+  ScanInfo si{};
+  Clock* pc = nullptr;
+  // The job's result, read by the scan thread once `done`.
+  int fault_block = -1;
+  BlockStatus fault_status = BlockStatus::Ok;
+  std::int64_t ns = 0;
+  // The scan thread's bookkeeping.
+  bool in_flight = false;
+  std::uint64_t late_run = 0;
+  std::atomic<std::uint64_t> late{0};  // one writer (the scan thread); read by the service thread
+  // Its thread (start_task_threads): woken by a POSIX semaphore, whose sem_post is lock-free
+  // and async-signal-safe (one futex wake when the thread sleeps on it).
+  std::atomic<bool> done{true};
+  std::atomic<bool> quit{false};
+  std::thread thread;
+  sem_t go{};
+  Job() { sem_init(&go, 0, 0); }
+  ~Job() { sem_destroy(&go); }
+  Job(const Job&) = delete;
+  Job& operator=(const Job&) = delete;
 };
 
 Executor::Executor(const Diagram& d, IoHost& host) : Executor(d, host.bind(d)) {}
@@ -46,6 +115,8 @@ Executor::Executor(const Diagram& d, std::vector<IoModule*> modules, KeepModules
 }
 
 Executor::~Executor() {
+  stop_task_threads();
+  for (TunedBlock* t : deferred_) delete t;
   // Whatever is still in the rings is owned here now.
   TunedBlock* p = nullptr;
   while (mb_->incoming.pop(p)) delete p;
@@ -75,6 +146,7 @@ void Executor::build() {
   write_status_.assign(modules_.size(), IoStatus::Ok);
   last_run_.assign(d.tasks().size(), -1);
   due_.assign(d.tasks().size(), 0);
+  run_now_.assign(d.tasks().size(), 0);
   task_dt_.assign(d.tasks().size(), 0.0);
   for (std::size_t b = 0; b < d.blocks().size(); ++b) {
     const auto& cb = d.blocks()[b];
@@ -116,7 +188,121 @@ void Executor::build() {
       }
     }
   }
+  build_jobs();
   init_state();
+}
+
+void Executor::build_jobs() {
+  const Diagram& d = d_;
+  job_of_task_.assign(d.tasks().size(), -1);
+  for (std::size_t t = 0; t < d.tasks().size(); ++t) {
+    if (!d.tasks()[t].threaded) continue;
+    job_of_task_[t] = static_cast<int>(jobs_.size());
+    auto j = std::make_unique<Job>();
+    j->task = static_cast<int>(t);
+    j->mask.assign(d.tasks().size(), 0);
+    j->mask[t] = 1;
+    j->arena.assign(arena_.size(), 0.0);
+    j->xs.assign(xs_.size(), 0.0);
+    j->xw.assign(xw_.size(), 0);
+    j->forced.assign(arena_.size(), 0);
+    j->force_value.assign(arena_.size(), 0.0);
+    j->forced_count.assign(d.blocks().size(), 0);
+    j->active = active_;
+    j->block_ns.assign(d.blocks().size(), 0);
+    // The same spans as the executor's, into the private arena.
+    auto rebase = [&](auto sp) { return decltype(sp)(j->arena.data() + (sp.data() - arena_.data()), sp.size()); };
+    for (const auto& sp : in_spans_) j->in.push_back(rebase(sp));
+    for (const auto& sp : out_spans_) j->out.push_back(rebase(sp));
+    for (const auto& sp : out_cspans_) j->outc.push_back(rebase(sp));
+    std::vector<unsigned char> seen(d.signals().size(), 0);
+    for (int b : d.order()) {
+      const auto& cb = d.blocks()[static_cast<std::size_t>(b)];
+      if (cb.task != static_cast<int>(t)) continue;
+      j->order.push_back(b);
+      for (int sig : cb.input_signal) {
+        const auto& si = d.signals()[static_cast<std::size_t>(sig)];
+        if (d.blocks()[static_cast<std::size_t>(si.block)].task == static_cast<int>(t) || seen[static_cast<std::size_t>(sig)]) continue;
+        seen[static_cast<std::size_t>(sig)] = 1;
+        j->inputs.push_back({si.offset, si.size});
+      }
+      const Slot& sl = slots_[static_cast<std::size_t>(b)];
+      if (sl.out_size > 0) j->outputs.push_back({sl.out_offset, sl.out_size});
+      if (cb.block->state_reals() > 0) j->reals.push_back({cb.state_real_offset, cb.block->state_reals()});
+      if (cb.block->state_words() > 0) j->words.push_back({cb.state_word_offset, cb.block->state_words()});
+    }
+    j->frame = Frame{j->arena.data(), j->xs.data(), j->xw.data(), j->in.data(), j->out.data(), j->outc.data(),
+                     j->forced.data(), j->force_value.data(), j->forced_count.data(), j->active.data(), j->block_ns.data()};
+    jobs_.push_back(std::move(j));
+  }
+  deferred_.reserve(Mailboxes::kCapacity);
+}
+
+std::vector<std::string> Executor::start_task_threads(int scan_priority) {
+  std::vector<std::string> refused;
+  if (threads_running_) return refused;
+  for (auto& jp : jobs_) {
+    Job& j = *jp;
+    const TaskInfo& ti = d_.tasks()[static_cast<std::size_t>(j.task)];
+    j.quit.store(false);
+    j.thread = std::thread([this, &j] {
+      // The stack the jobs will use, faulted in now rather than in the first job.
+      {
+        volatile char pre[256 * 1024];
+        for (std::size_t i = 0; i < sizeof pre; i += 4096) pre[i] = 0;
+      }
+      for (;;) {
+        while (sem_wait(&j.go) != 0 && errno == EINTR) {
+        }
+        if (j.quit.load(std::memory_order_acquire)) return;
+        run_job(*this, j);
+        j.done.store(true, std::memory_order_release);
+      }
+    });
+    const std::string name = ("plcrt-" + ti.name).substr(0, 15);
+    pthread_setname_np(j.thread.native_handle(), name.c_str());
+    const int prio = ti.priority > 0 ? ti.priority : scan_priority > 0 ? std::max(1, scan_priority - 10) : 0;
+    if (prio > 0 && scan_priority > 0 && prio >= scan_priority)
+      refused.push_back("Threaded task '" + ti.name + "' runs at priority " + std::to_string(prio) + ", not below the scan's " +
+                        std::to_string(scan_priority) + ": its jobs can delay scans; give it a lower 'priority'.");
+    if (prio > 0) {
+      sched_param sp{};
+      sp.sched_priority = prio;
+      if (int e = pthread_setschedparam(j.thread.native_handle(), SCHED_FIFO, &sp); e != 0)
+        refused.push_back("SCHED_FIFO priority " + std::to_string(prio) + " for threaded task '" + ti.name + "' was refused (" +
+                          std::strerror(e) + "): its jobs run under normal scheduling and may miss their deadlines under load.");
+    }
+    if (ti.cpu >= 0) {
+      cpu_set_t cs;
+      CPU_ZERO(&cs);
+      CPU_SET(static_cast<unsigned>(ti.cpu), &cs);
+      if (int e = pthread_setaffinity_np(j.thread.native_handle(), sizeof cs, &cs); e != 0)
+        refused.push_back("Threaded task '" + ti.name + "' could not be pinned to CPU " + std::to_string(ti.cpu) + " (" +
+                          std::strerror(e) + "): it may migrate between CPUs; check the CPU is online and in the process's cpuset.");
+    }
+  }
+  threads_running_ = !jobs_.empty();
+  return refused;
+}
+
+void Executor::stop_task_threads() {
+  for (auto& jp : jobs_) {
+    if (!jp->thread.joinable()) continue;
+    jp->quit.store(true, std::memory_order_release);
+    sem_post(&jp->go);
+    jp->thread.join();
+  }
+  threads_running_ = false;
+}
+
+std::uint64_t Executor::task_late(int task) const {
+  const int j = job_of_task_[static_cast<std::size_t>(task)];
+  return j < 0 ? 0 : jobs_[static_cast<std::size_t>(j)]->late.load(std::memory_order_relaxed);
+}
+
+std::int64_t Executor::task_job_ns(int task) const {
+  const int j = job_of_task_[static_cast<std::size_t>(task)];
+  return j < 0 ? 0 : jobs_[static_cast<std::size_t>(j)]->ns;
 }
 
 void Executor::reset() {
@@ -124,7 +310,26 @@ void Executor::reset() {
   init_state();
 }
 
+// A job's run: the same block loop as a scan, on the job's own frame.
+void Executor::run_job(Executor& ex, Job& j) {
+  std::int64_t t_prev = j.pc ? j.pc->now_ns() : 0;
+  const std::int64_t t0 = t_prev;
+  BlockStatus st = BlockStatus::Ok;
+  j.fault_block = ex.run_blocks(j.frame, j.order, j.mask.data(), j.si, j.pc, t_prev, st);
+  j.fault_status = st;
+  j.ns = j.pc ? t_prev - t0 : 0;
+}
+
 void Executor::init_state() {
+  // A job still running (a reset between runs of `plcrt run`) ends before its arrays are reset.
+  for (auto& jp : jobs_) {
+    while (!jp->done.load(std::memory_order_acquire)) std::this_thread::yield();
+    jp->in_flight = false;
+    jp->late.store(0, std::memory_order_relaxed);
+    jp->late_run = 0;
+    jp->fault_block = -1;
+    std::fill(jp->arena.begin(), jp->arena.end(), 0.0);
+  }
   std::fill(arena_.begin(), arena_.end(), 0.0);
   for (std::size_t b = 0; b < d_.blocks().size(); ++b) {
     const auto& cb = d_.blocks()[b];
@@ -191,6 +396,11 @@ std::string Executor::fault_message() const {
   if (!fault_.active) return "no fault";
   std::string at = "at t = " + std::to_string(static_cast<double>(fault_.tick) * d_.base_period()) + " s (scan " +
                    std::to_string(fault_.tick) + ")";
+  if (fault_.task >= 0) {
+    const auto& t = d_.tasks()[static_cast<std::size_t>(fault_.task)];
+    return "threaded task '" + t.name + "' missed " + std::to_string(task_fault_after_) + " deadlines in a row " + at +
+           " (its jobs ran longer than its period " + std::to_string(t.period) + " s); outputs driven to their safe values";
+  }
   if (fault_.module >= 0) {
     const auto* m = modules_[static_cast<std::size_t>(fault_.module)];
     return "I/O module '" + m->name() + "' faulted the diagram " + at + ": " + m->fault_reason();
@@ -240,17 +450,96 @@ std::uint64_t Executor::swaps_applied() const { return mb_->applied.load(std::me
 void Executor::apply_swaps() {
   // At the scan boundary: swap pointers only. The replaced block goes back to the service
   // thread through the second ring; a swap waits while that ring is full (it never frees here).
+  // A block of a threaded task swapped while its job is in flight: the job runs the instance it
+  // took at its release, so the replaced one waits (deferred_) until the job is published.
   TunedBlock* p = nullptr;
-  while (mb_->retired.write_available() > 0 && mb_->incoming.pop(p)) {
+  while (mb_->retired.write_available() > 0 && deferred_.size() < deferred_.capacity() && mb_->incoming.pop(p)) {
     const auto b = static_cast<std::size_t>(p->block);
     std::unique_ptr<TunedBlock> in(p);
     active_[b] = in->instance.get();
     std::swap(tuned_[b], in);
     // `in` now holds the block swapped in before (none when the diagram's own instance was the
     // active one: that stays with the diagram).
-    if (in) mb_->retired.push(in.release());
+    if (in) {
+      const int j = job_of_task_[static_cast<std::size_t>(d_.blocks()[b].task)];
+      if (j >= 0 && jobs_[static_cast<std::size_t>(j)]->in_flight) deferred_.push_back(in.release());
+      else mb_->retired.push(in.release());
+    }
     mb_->applied.fetch_add(1, std::memory_order_release);
   }
+}
+
+void Executor::retire_deferred() {
+  std::size_t keep = 0;
+  for (TunedBlock* t : deferred_) {
+    const int j = job_of_task_[static_cast<std::size_t>(d_.blocks()[static_cast<std::size_t>(t->block)].task)];
+    if (!jobs_[static_cast<std::size_t>(j)]->in_flight && mb_->retired.push(t)) continue;
+    deferred_[keep++] = t;
+  }
+  deferred_.resize(keep);  // shrinking never allocates
+}
+
+bool Executor::is_due(std::size_t t, std::int64_t k) const {
+  const std::int64_t div = d_.tasks()[t].divisor;
+  const std::int64_t last = last_run_[t];
+  return k % div == 0 || (last >= 0 && k - last >= 2 * div);
+}
+
+void Executor::release(Job& j, const ScanInfo& si) {
+  for (const auto& r : j.inputs) std::copy_n(arena_.begin() + r.offset, r.size, j.arena.begin() + r.offset);
+  for (const auto& r : j.reals) std::copy_n(xs_.begin() + r.offset, r.size, j.xs.begin() + r.offset);
+  for (const auto& r : j.words) std::copy_n(xw_.begin() + r.offset, r.size, j.xw.begin() + r.offset);
+  for (const auto& r : j.outputs) {
+    std::copy_n(forced_.begin() + r.offset, r.size, j.forced.begin() + r.offset);
+    std::copy_n(force_value_.begin() + r.offset, r.size, j.force_value.begin() + r.offset);
+  }
+  for (int b : j.order) {
+    j.forced_count[static_cast<std::size_t>(b)] = forced_count_[static_cast<std::size_t>(b)];
+    j.active[static_cast<std::size_t>(b)] = active_[static_cast<std::size_t>(b)];
+  }
+  j.si = si;
+  j.si.dt = task_dt_[static_cast<std::size_t>(j.task)];
+  j.pc = profile_clock_;
+  j.fault_block = -1;
+  j.in_flight = true;
+  if (j.thread.joinable()) {
+    j.done.store(false, std::memory_order_relaxed);
+    sem_post(&j.go);  // orders everything above before the job's start
+  } else {
+    run_job(*this, j);
+  }
+}
+
+bool Executor::publish(Job& j) {
+  for (const auto& r : j.outputs) {
+    std::copy_n(j.arena.begin() + r.offset, r.size, arena_.begin() + r.offset);
+    // A force posted while the job was in flight shows at once, as on any other signal.
+    for (int e = r.offset; e < r.offset + r.size; ++e)
+      if (forced_[static_cast<std::size_t>(e)]) arena_[static_cast<std::size_t>(e)] = force_value_[static_cast<std::size_t>(e)];
+  }
+  for (const auto& r : j.reals) std::copy_n(j.xs.begin() + r.offset, r.size, xs_.begin() + r.offset);
+  for (const auto& r : j.words) std::copy_n(j.xw.begin() + r.offset, r.size, xw_.begin() + r.offset);
+  if (j.pc)
+    for (int b : j.order) block_ns_[static_cast<std::size_t>(b)] = j.block_ns[static_cast<std::size_t>(b)];
+  j.in_flight = false;
+  if (!deferred_.empty()) retire_deferred();
+  if (j.fault_block >= 0 && !fault_.active) {
+    raise(j.fault_block, j.fault_status);
+    return true;
+  }
+  return false;
+}
+
+bool Executor::at_hand_over_point() const {
+  for (const auto& jp : jobs_)
+    if (jp->in_flight && (!jp->done.load(std::memory_order_acquire) || !is_due(static_cast<std::size_t>(jp->task), k_)))
+      return false;
+  return true;
+}
+
+void Executor::hand_over() noexcept {
+  for (auto& jp : jobs_)
+    if (jp->in_flight && jp->done.load(std::memory_order_acquire)) publish(*jp);
 }
 
 std::int64_t Executor::period_ns() const { return std::llround(d_.base_period() * 1e9); }
@@ -285,6 +574,76 @@ ScanResult Executor::scan() {
 }
 ScanResult Executor::scan(std::int64_t t_ns) { return run_scan(t_ns); }
 
+Executor::Frame Executor::main_frame() {
+  return Frame{arena_.data(), xs_.data(), xw_.data(), in_spans_.data(), out_spans_.data(), out_cspans_.data(),
+               forced_.data(), force_value_.data(), forced_count_.data(), active_.data(), block_ns_.data()};
+}
+
+int Executor::run_blocks(const Frame& f, const std::vector<int>& order, const unsigned char* run, ScanInfo si, Clock* pc,
+                         std::int64_t& t_prev, BlockStatus& status) {
+  const auto& blocks = d_.blocks();
+  for (int b : order) {
+    const auto bi = static_cast<std::size_t>(b);
+    const auto& cb = blocks[bi];
+    const auto task = static_cast<std::size_t>(cb.task);
+    if (!run[task]) {
+      if (pc && job_of_task_[task] < 0) f.block_ns[bi] = 0;
+      continue;
+    }
+    const Block& blk = *f.active[bi];
+    const Slot& s = slots_[bi];
+    si.dt = task_dt_[task];
+    In u(f.in + s.in_begin, static_cast<std::size_t>(s.in_count));
+    Out y(f.out + s.out_begin, static_cast<std::size_t>(s.out_count));
+    ConstState x{std::span<const double>(f.xs + cb.state_real_offset, static_cast<std::size_t>(blk.state_reals())),
+                 std::span<const std::uint64_t>(f.xw + cb.state_word_offset, static_cast<std::size_t>(blk.state_words()))};
+    BlockStatus st = blk.output(si, u, x, y, std::span<double>(work_[task].data(), work_[task].size()));
+    if (st == BlockStatus::Ok) {
+      // Safety net for every block: a non-finite value never leaves a block.
+      const double* o = f.arena + s.out_offset;
+      for (int e = 0; e < s.out_size; ++e) {
+        if (!std::isfinite(o[e])) { st = BlockStatus::NonFiniteOutput; break; }
+      }
+    }
+    if (st != BlockStatus::Ok) {
+      status = st;
+      return b;
+    }
+    if (f.forced_count[bi] > 0) {
+      for (int e = 0; e < s.out_size; ++e) {
+        auto idx = static_cast<std::size_t>(s.out_offset + e);
+        if (f.forced[idx]) f.arena[idx] = f.force_value[idx];
+      }
+    }
+    if (pc) {
+      const std::int64_t t = pc->now_ns();
+      f.block_ns[bi] = t - t_prev;
+      t_prev = t;
+    }
+  }
+  for (int b : order) {
+    const auto bi = static_cast<std::size_t>(b);
+    const auto& cb = blocks[bi];
+    const auto task = static_cast<std::size_t>(cb.task);
+    if (!run[task]) continue;
+    const Block& blk = *f.active[bi];
+    if (blk.state_reals() == 0 && blk.state_words() == 0) continue;  // nothing to update (block.hpp)
+    const Slot& s = slots_[bi];
+    si.dt = task_dt_[task];
+    In u(f.in + s.in_begin, static_cast<std::size_t>(s.in_count));
+    State x{std::span<double>(f.xs + cb.state_real_offset, static_cast<std::size_t>(blk.state_reals())),
+            std::span<std::uint64_t>(f.xw + cb.state_word_offset, static_cast<std::size_t>(blk.state_words()))};
+    In y(f.outc + s.out_begin, static_cast<std::size_t>(s.out_count));
+    blk.update_with_outputs(si, u, y, x);
+    if (pc) {
+      const std::int64_t t = pc->now_ns();
+      f.block_ns[bi] += t - t_prev;
+      t_prev = t;
+    }
+  }
+  return -1;
+}
+
 ScanResult Executor::run_scan(std::int64_t t_ns) {
   if (mb_->requests.read_available() > 0) apply_requests();
   if (mb_->incoming.read_available() > 0) apply_swaps();
@@ -315,81 +674,53 @@ ScanResult Executor::run_scan(std::int64_t t_ns) {
   // its tick away it runs on the next one, and only a task that missed a whole period more runs
   // at once, so overruns can delay a slow task but never starve it. dt is the time since it
   // last ran (its period, except after skipped deadlines).
+  ScanResult result = ScanResult::Ok;
   for (std::size_t t = 0; t < due_.size(); ++t) {
-    const std::int64_t div = d_.tasks()[t].divisor;
-    const std::int64_t last = last_run_[t];
-    due_[t] = k_ % div == 0 || (last >= 0 && k_ - last >= 2 * div);
+    due_[t] = is_due(t, k_);
+    if (const int ji = job_of_task_[t]; ji >= 0) {
+      // A threaded task: its job in flight is published at its due tick; one that is not done
+      // then has missed its deadline, keeps its last outputs, and is published as soon as it ends.
+      Job& j = *jobs_[static_cast<std::size_t>(ji)];
+      if (pc) for (int b : j.order) block_ns_[static_cast<std::size_t>(b)] = 0;
+      if (j.in_flight) {
+        const bool done = j.done.load(std::memory_order_acquire);
+        if (due_[t] && !done) {
+          due_[t] = 0;
+          run_now_[t] = 0;
+          j.late.store(j.late.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+          if (++j.late_run >= static_cast<std::uint64_t>(task_fault_after_) && task_fault_after_ > 0 && !fault_.active) {
+            raise(-1, BlockStatus::Tripped);
+            fault_.task = static_cast<int>(t);
+            result = ScanResult::Faulted;
+          }
+          continue;
+        }
+        if (due_[t] || (done && j.late_run > 0)) {
+          if (due_[t]) j.late_run = 0;
+          if (publish(j)) result = ScanResult::Faulted;
+        }
+      }
+    }
+    run_now_[t] = due_[t] && job_of_task_[t] < 0;
     if (!due_[t]) continue;
-    const std::int64_t elapsed = last < 0 ? div : k_ - last;
+    const std::int64_t last = last_run_[t];
+    const std::int64_t elapsed = last < 0 ? d_.tasks()[t].divisor : k_ - last;
     task_dt_[t] = base * static_cast<double>(elapsed);
     last_run_[t] = k_;
   }
-  ScanResult result = ScanResult::Ok;
   if (fault_.active) {
-    result = ScanResult::Halted;
+    if (result == ScanResult::Ok) result = ScanResult::Halted;
   } else {
-    const auto& blocks = d_.blocks();
-    for (int b : d_.order()) {
-      const auto bi = static_cast<std::size_t>(b);
-      const auto& cb = blocks[bi];
-      const auto task = static_cast<std::size_t>(cb.task);
-      if (!due_[task]) {
-        if (pc) block_ns_[bi] = 0;
-        continue;
-      }
-      const Block& blk = *active_[bi];
-      const Slot& s = slots_[bi];
-      si.dt = task_dt_[task];
-      In u(in_spans_.data() + s.in_begin, static_cast<std::size_t>(s.in_count));
-      Out y(out_spans_.data() + s.out_begin, static_cast<std::size_t>(s.out_count));
-      ConstState x{std::span<const double>(xs_.data() + cb.state_real_offset, static_cast<std::size_t>(blk.state_reals())),
-                   std::span<const std::uint64_t>(xw_.data() + cb.state_word_offset, static_cast<std::size_t>(blk.state_words()))};
-      BlockStatus st = blk.output(si, u, x, y, std::span<double>(work_[task].data(), work_[task].size()));
-      if (st == BlockStatus::Ok) {
-        // Safety net for every block: a non-finite value never leaves a block.
-        const double* o = arena_.data() + s.out_offset;
-        for (int e = 0; e < s.out_size; ++e) {
-          if (!std::isfinite(o[e])) { st = BlockStatus::NonFiniteOutput; break; }
-        }
-      }
-      if (st != BlockStatus::Ok) {
-        raise(b, st);
-        result = ScanResult::Faulted;
-        break;
-      }
-      if (forced_count_[bi] > 0) {
-        for (int e = 0; e < s.out_size; ++e) {
-          auto idx = static_cast<std::size_t>(s.out_offset + e);
-          if (forced_[idx]) arena_[idx] = force_value_[idx];
-        }
-      }
-      if (pc) {
-        const std::int64_t t = pc->now_ns();
-        block_ns_[bi] = t - t_prev;
-        t_prev = t;
-      }
-    }
-    if (!fault_.active) {
-      for (int b : d_.order()) {
-        const auto bi = static_cast<std::size_t>(b);
-        const auto& cb = blocks[bi];
-        const auto task = static_cast<std::size_t>(cb.task);
-        if (!due_[task]) continue;
-        const Block& blk = *active_[bi];
-        if (blk.state_reals() == 0 && blk.state_words() == 0) continue;  // nothing to update (block.hpp)
-        const Slot& s = slots_[bi];
-        si.dt = task_dt_[task];
-        In u(in_spans_.data() + s.in_begin, static_cast<std::size_t>(s.in_count));
-        State x{std::span<double>(xs_.data() + cb.state_real_offset, static_cast<std::size_t>(blk.state_reals())),
-                std::span<std::uint64_t>(xw_.data() + cb.state_word_offset, static_cast<std::size_t>(blk.state_words()))};
-        In y(out_cspans_.data() + s.out_begin, static_cast<std::size_t>(s.out_count));
-        blk.update_with_outputs(si, u, y, x);
-        if (pc) {
-          const std::int64_t t = pc->now_ns();
-          block_ns_[bi] += t - t_prev;
-          t_prev = t;
-        }
-      }
+    BlockStatus st = BlockStatus::Ok;
+    const int failed = run_blocks(main_frame(), d_.order(), run_now_.data(), si, pc, t_prev, st);
+    if (failed >= 0) {
+      raise(failed, st);
+      result = ScanResult::Faulted;
+    } else {
+      // The threaded tasks due now start their jobs, on this scan's values.
+      for (auto& jp : jobs_)
+        if (due_[static_cast<std::size_t>(jp->task)]) release(*jp, si);
+      if (pc && !jobs_.empty()) t_prev = pc->now_ns();  // an inline job's time is its blocks', not the modules'
     }
   }
   si.dt = base;

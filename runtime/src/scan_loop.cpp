@@ -48,7 +48,15 @@ LoopResult run_scan_loop(Executor& ex, Clock& clock, const LoopOptions& opt, Sca
     const std::int64_t woke = clock.now_ns();
     if (rollback_due) roll_back();
     if (changes && !watching) {
-      if (Changeover* c = changes->exchange(nullptr, std::memory_order_acq_rel)) {
+      Changeover* c = changes->exchange(nullptr, std::memory_order_acq_rel);
+      // With threaded tasks the swap waits for a scan boundary where every job in flight is done
+      // and due to be published (executor.hpp): the hand-over then changes no number.
+      if (c && !cur->fault().active && !cur->at_hand_over_point()) {
+        changes->store(c, std::memory_order_release);
+        c = nullptr;
+      }
+      if (c) {
+        cur->hand_over();
         if (cur->fault().active) {
           c->status.store(Changeover::Refused, std::memory_order_release);
         } else {
@@ -107,7 +115,11 @@ LoopResult run_scan_loop(Executor& ex, Clock& clock, const LoopOptions& opt, Sca
       rec.late_ns = done - deadline;
       rec.wake_ns = woke - (deadline - period);
       const auto bn = rec.scan_ns > period ? ex_now.block_ns() : std::span<const std::int64_t>{};
+      const auto& blocks = ex_now.diagram().blocks();
+      const auto& tasks = ex_now.diagram().tasks();
       for (std::size_t b = 0; b < bn.size(); ++b) {
+        // A threaded task's block ran on its own thread, not in this scan.
+        if (ex_now.task_threads_running() && tasks[static_cast<std::size_t>(blocks[b].task)].threaded) continue;
         if (bn[b] > rec.block_ns) {
           rec.block_ns = bn[b];
           rec.block = static_cast<int>(b);

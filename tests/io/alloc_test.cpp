@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <thread>
 
 #include "alloc_counter.hpp"
+#include "harness.hpp"
 #include "io_spec.hpp"
 
 using namespace plcrt;
@@ -42,5 +44,43 @@ TEST(ScanPath, NoAllocationInAnyModule) {
     }
     EXPECT_EQ(allocs, 0) << valve;
     EXPECT_TRUE(ex.fault().active) << valve;
+  }
+}
+
+// A threaded task's jobs, inline (sim) and on their own thread: no allocation on either side, and
+// a force posted from outside the scan is applied without one too.
+TEST(ScanPath, NoAllocationWithAThreadedTask) {
+  auto d = plcrt::testing::compile_yaml(R"(
+period: 1 ms
+tasks: {slow: {period: 5 ms, thread: true}}
+blocks:
+  wave: {type: signal.sine, amplitude: 1.0, frequency: 3 Hz}
+  to_slow: {type: rate.hold, task: slow, in: wave.y}
+  f: {type: discrete.filter1, tau: 20 ms, task: slow, in: to_slow.y}
+  to_fast: {type: rate.hold, in: f.y}
+)");
+  ASSERT_TRUE(d);
+  int f = -1, e = -1;
+  std::string err;
+  ASSERT_TRUE(d->resolve_signal("f.y", f, e, err)) << err;
+  for (bool threads : {false, true}) {
+    Executor ex(*d);
+    if (threads) ex.start_task_threads(0);
+    ex.scan();
+    long long allocs = 0;
+    {
+      CountAllocations count;
+      for (int i = 0; i < 5000; ++i) {
+        if (i == 2500) ex.post(Executor::Request{Executor::Request::Kind::Force, f, 0, 0.5});
+        // Before a scan that publishes, the job has ended (it would only be late otherwise).
+        if (ex.tick() % 5 == 0)
+          while (!ex.at_hand_over_point()) std::this_thread::yield();
+        ex.scan();
+      }
+      allocs = count.count();
+    }
+    EXPECT_EQ(allocs, 0) << (threads ? "threads" : "inline");
+    EXPECT_EQ(ex.task_late(1), 0u);
+    EXPECT_EQ(ex.value(f), 0.5);
   }
 }

@@ -293,3 +293,36 @@ TEST(Run, ATraceThatCannotBeOpenedRunsWithoutItAndSaysSo) {
   EXPECT_EQ(p.code, 0) << p.stderr_text;
   EXPECT_NE(p.stderr_text.find("running without the trace"), std::string::npos) << p.stderr_text;
 }
+
+// A diagram with a threaded task under `plcrt run`: its jobs on their own thread, the statistics
+// list the task with the deadlines it missed, and as long as nothing was late or skipped the
+// trace is the one `plcrt sim` writes, row for row.
+TEST(Run, AThreadedTaskRunsOnItsOwnThreadAndTracesAsSimDoes) {
+  const fs::path diagram = fs::path(PLCRT_SOURCE_DIR) / "diagrams/examples/threaded_planner.yaml";
+  const auto dir = tmpdir();
+  const auto stats = dir / "threaded.stats.json", rtrace = dir / "run.csv", strace = dir / "sim.csv";
+  Proc p = run({"run", diagram.string(), "--duration", "400 ms", "--stats-json", stats.string(), "--trace", rtrace.string(),
+                "--signals", "ref.y,plant.y"});
+  ASSERT_EQ(p.code, 0) << p.stderr_text << p.stdout_text;
+  EXPECT_NE(p.stdout_text.find("threaded task planner (20 ms, own thread): "), std::string::npos) << p.stdout_text;
+  const auto j = nlohmann::json::parse(slurp(stats));
+  ASSERT_EQ(j["tasks"].size(), 2u) << j.dump();
+  EXPECT_EQ(j["tasks"][1]["name"], "planner");
+  EXPECT_TRUE(j["tasks"][1]["threaded"].get<bool>());
+  ASSERT_TRUE(j["tasks"][1].contains("late"));
+  EXPECT_FALSE(j["tasks"][0]["threaded"].get<bool>());
+  Proc s = run({"sim", diagram.string(), "--duration", "400 ms", "--trace", strace.string(), "--signals", "ref.y,plant.y"});
+  ASSERT_EQ(s.code, 0) << s.stderr_text;
+  std::istringstream rs(slurp(rtrace)), ss(slurp(strace));
+  std::string rl, sl;
+  int rows = 0;
+  const bool undisturbed = j["skipped_deadlines"].get<std::uint64_t>() == 0 && j["tasks"][1]["late"].get<std::uint64_t>() == 0;
+  while (std::getline(rs, rl) && std::getline(ss, sl)) {
+    if (undisturbed) {
+      ASSERT_EQ(rl, sl) << "row " << rows;
+    }
+    ++rows;
+  }
+  EXPECT_GE(rows, 300);
+  if (!undisturbed) std::cout << "the run was disturbed (skipped deadlines or a late job): rows not compared\n";
+}

@@ -303,6 +303,22 @@ int do_sim(Env& env, const SimOpts& o) {
   SimResult r;
   for (const auto& ch : changes) {
     SimResult seg = run_virtual(*cur, ch.at - cur->tick(), {}, observe);
+    // With threaded tasks the swap waits for the boundary where each job is due to be
+    // published, as in `plcrt run` (executor.hpp); their results are published there.
+    while (!seg.faulted && !cur->at_hand_over_point()) {
+      SimResult one = run_virtual(*cur, 1, {}, observe);
+      seg.scans += one.scans;
+      seg.t_end = one.t_end;
+      seg.faulted = one.faulted;
+      seg.fault = one.fault;
+    }
+    if (!seg.faulted) {
+      cur->hand_over();
+      if (cur->fault().active) {
+        seg.faulted = true;
+        seg.fault = cur->fault_message();
+      }
+    }
     r.scans += seg.scans;
     r.t_end = seg.t_end;
     if (seg.faulted) {
@@ -323,7 +339,7 @@ int do_sim(Env& env, const SimOpts& o) {
     }
     pc.ex->adopt(*cur, pc.diff);
     if (!o.quiet)
-      env.out << "t = " << fmt(static_cast<double>(ch.at) * d->base_period()) << " s: online change to " << ch.file << ": "
+      env.out << "t = " << fmt(static_cast<double>(cur->tick()) * d->base_period()) << " s: online change to " << ch.file << ": "
               << summarize(pc.diff) << "\n";
     for (const auto& why : pc.diff.reasons) env.out << "  re-initialised " << why << "\n";
     // The trace keeps its columns (a signal the new diagram lacks reads nan) and the metrics
@@ -744,7 +760,14 @@ void add_core_commands(CLI::App& app, Env& env) {
       j["diagram"] = d->name();
       j["period"] = d->base_period();
       ojson tasks = ojson::array();
-      for (const auto& t : d->tasks()) tasks.push_back({{"name", t.name}, {"period", t.period}, {"divisor", t.divisor}});
+      for (const auto& t : d->tasks()) {
+        ojson e{{"name", t.name}, {"period", t.period}, {"divisor", t.divisor}, {"threaded", t.threaded}};
+        if (t.threaded) {
+          e["priority"] = t.priority;
+          e["cpu"] = t.cpu;
+        }
+        tasks.push_back(e);
+      }
       j["tasks"] = tasks;
       ojson order = ojson::array();
       int pos = 0;

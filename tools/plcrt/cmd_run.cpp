@@ -287,6 +287,18 @@ ojson stats_json(const Diagram& d, const ScanStats& st, const std::vector<FaultR
   return j;
 }
 
+// The tasks of the running diagram; a threaded one with the deadlines its jobs missed.
+ojson tasks_json(const Executor& ex) {
+  ojson a = ojson::array();
+  const auto& ts = ex.diagram().tasks();
+  for (std::size_t t = 0; t < ts.size(); ++t) {
+    ojson e{{"name", ts[t].name}, {"period", ts[t].period}, {"threaded", ts[t].threaded}};
+    if (ts[t].threaded) e["late"] = ex.task_late(static_cast<int>(t));
+    a.push_back(e);
+  }
+  return a;
+}
+
 std::string us(double ns) { return fmt_num(std::round(ns / 100.0) / 10.0); }
 
 int do_run(Env& env, RunOpts o) {
@@ -443,6 +455,13 @@ int do_run(Env& env, RunOpts o) {
     }
   }
   gen0->ex = std::make_unique<Executor>(*d, host);
+  // Threaded tasks on their own threads (below the scan's priority); a late job counts against
+  // the overrun policy: `fault` latches after --fault-after deadlines missed in a row.
+  if (o.policy == "fault") gen0->ex->set_task_fault_after(o.fault_after);
+  for (auto& w : gen0->ex->start_task_threads(o.priority)) {
+    warnings.push_back(w);
+    setup_failed = true;
+  }
   MonotonicClock clock;
   if (!o.no_profile) gen0->ex->set_profile_clock(&clock);
   ScanStats stats(d->blocks().size(), d->modules().size());
@@ -629,6 +648,7 @@ int do_run(Env& env, RunOpts o) {
     if (o.stats_json.empty()) return;
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ojson j = stats_json(*d, stats, faults, o, period_ns, wall, warnings, ring ? ring->dropped() : 0, rs, changes);
+    j["tasks"] = tasks_json(*cur->ex);
     j["final"] = final;
     Env quiet{Registry{}, env.out, env.err};
     if (!write_file(quiet, o.stats_json, j.dump(2) + "\n")) log.error("cannot write the statistics to '" + o.stats_json + "'.");
@@ -730,6 +750,8 @@ int do_run(Env& env, RunOpts o) {
     }
     g->ex = std::move(pc.ex);
     if (!o.no_profile) g->ex->set_profile_clock(&clock);
+    if (o.policy == "fault") g->ex->set_task_fault_after(o.fault_after);
+    for (const auto& w : g->ex->start_task_threads(o.priority)) log.warning(w);
     std::vector<std::string> names;
     for (const auto& c : cols) names.push_back(c.first);
     const std::vector<int> offs = column_offsets(*g->d, names);
@@ -947,6 +969,10 @@ int do_run(Env& env, RunOpts o) {
     }
     env.out << "\n";
   }
+  for (std::size_t t = 0; t < ex.diagram().tasks().size(); ++t)
+    if (ex.diagram().tasks()[t].threaded)
+      env.out << "  threaded task " << ex.diagram().tasks()[t].name << " (" << fmt_num(ex.diagram().tasks()[t].period * 1e3)
+              << " ms, own thread): " << ex.task_late(static_cast<int>(t)) << " deadlines missed\n";
   print_module_counters(env, ex.modules());
   for (const auto& fr : faults) env.out << "  fault: " << fr.message << "\n";
   if (!o.stats_json.empty()) env.out << "  statistics " << o.stats_json << "\n";

@@ -65,6 +65,9 @@ struct TaskInfo {
   std::string name;
   double period = 0;
   int divisor = 1;
+  bool threaded = false;  // a job on its own thread, deterministic transfer (executor.hpp)
+  int priority = 0;       // its thread's SCHED_FIFO priority under `plcrt run` (0: the scan's less 10)
+  int cpu = -1;           // its thread's CPU (-1: not pinned)
 };
 
 class Diagram {

@@ -6,7 +6,16 @@
 // A block status other than Ok, or a non-finite output, latches a fault: remaining blocks are
 // not run, state is not updated, every module writes its safe values until clear_fault().
 // Nothing here allocates after construction; the scan reads no clock (time is k * period, or
-// the start time the scan loop passes in). The executor runs a const Diagram and owns what
+// the start time the scan loop passes in).
+//
+// A threaded task (TaskInfo::threaded) runs as a job, with deterministic transfer: released at
+// the end of the scan of its due tick r, with the signals it reads from other tasks sampled
+// then, and published at the start of its next due tick r + D (D its divisor): its outputs and
+// state reach the rest of the diagram then, and never in between. The job works on its own
+// copies of the arena, the state and the forcing, so it can run on its own thread while the
+// scans go on; without threads (sim, test) it runs inline at its release, and the numbers are
+// the same bit for bit. The other tasks therefore see a threaded task's outputs one period of
+// it late (the Simulink multitasking rate transition), and 0 before its first publication. The executor runs a const Diagram and owns what
 // changes while it runs: signal and state arenas, forcing, the active block of each slot.
 #include <cstdint>
 #include <memory>
@@ -27,8 +36,9 @@ enum class ScanResult : std::uint8_t { Ok = 0, Faulted, Halted };
 
 struct Fault {
   bool active = false;
-  int block = -1;          // index into diagram blocks, -1 when raised by a module
+  int block = -1;          // index into diagram blocks, -1 when raised by a module or a task
   int module = -1;         // index into modules, when raised by a module
+  int task = -1;           // index into tasks, when a threaded task missed its deadlines
   BlockStatus status = BlockStatus::Ok;
   std::int64_t tick = 0;
 };
@@ -71,7 +81,28 @@ class Executor {
   // Takes over from `old` at a scan boundary (on the scan thread: copies only, no allocation):
   // the state, signal values and forces that `diff` carries (changeover.hpp), the tick, and the
   // schedule of every task that kept its name and period. Faults are not carried.
+  // With threaded tasks, `old` must have no job in flight: wait for at_hand_over_point(), then
+  // hand_over() (which may raise a fault a job met: look at old.fault() before adopting).
   void adopt(const Executor& old, const StateDiff& diff) noexcept;
+  // True when the next scan would publish every job in flight and each is done, so a hand-over
+  // now loses nothing and changes no number. Always true without threaded tasks.
+  bool at_hand_over_point() const;
+  // Publishes those jobs now, as the next scan would have (call when at_hand_over_point()).
+  void hand_over() noexcept;
+
+  // Threaded tasks on threads of their own (`plcrt run`); before the first scan, off the scan
+  // thread. A task's priority is its TaskInfo::priority, or `scan_priority` less 10 (at least 1)
+  // when the diagram leaves it at 0, normal scheduling when both are 0; its CPU is
+  // TaskInfo::cpu. Returns what was refused (whole sentences); the threads run either way.
+  std::vector<std::string> start_task_threads(int scan_priority);
+  bool task_threads_running() const { return threads_running_; }
+  // Deadlines a threaded task's job missed (it was still running at its next due tick): then
+  // the other tasks keep its last outputs, and it is published at the first scan after it ended.
+  // With a limit set, that many missed in a row latch a fault (Fault::task).
+  std::uint64_t task_late(int task) const;
+  void set_task_fault_after(int n) { task_fault_after_ = n; }
+  // The last job's duration [ns] of a threaded task, with a profile clock set (0 otherwise).
+  std::int64_t task_job_ns(int task) const;
 
   std::int64_t tick() const { return k_; }             // the next scan's tick
   double time() const { return static_cast<double>(k_) * d_.base_period(); }
@@ -141,6 +172,20 @@ class Executor {
   void apply_requests();
   ScanResult run_scan(std::int64_t t_ns);
   std::int64_t period_ns() const;
+  bool is_due(std::size_t task, std::int64_t k) const;
+  struct Frame;
+  struct Job;
+  Frame main_frame();
+  // Runs the outputs of the blocks in `order` whose task `run` marks, then their updates.
+  // Returns the block that failed (-1: none) and its status.
+  int run_blocks(const Frame& f, const std::vector<int>& order, const unsigned char* run, ScanInfo si, Clock* pc,
+                 std::int64_t& t_prev, BlockStatus& status);
+  void build_jobs();
+  void release(Job& j, const ScanInfo& si);
+  bool publish(Job& j);  // true when it raised the fault the job met
+  static void run_job(Executor& ex, Job& j);
+  void retire_deferred();
+  void stop_task_threads();
 
   const Diagram& d_;
   std::vector<double> arena_;
@@ -178,6 +223,14 @@ class Executor {
   std::vector<double> task_dt_;
   Clock* profile_clock_ = nullptr;
   std::vector<std::int64_t> block_ns_, module_ns_;
+  std::vector<unsigned char> run_now_;  // per task: due and not threaded (run by this scan)
+  // Threaded tasks: one job each; job_of_task_[t] indexes jobs_ (-1: not threaded).
+  std::vector<std::unique_ptr<Job>> jobs_;
+  std::vector<int> job_of_task_;
+  // Tuned blocks replaced while their task's job was in flight: retired after its publication.
+  std::vector<TunedBlock*> deferred_;
+  bool threads_running_ = false;
+  int task_fault_after_ = 0;
   struct Mailboxes;
   std::unique_ptr<Mailboxes> mb_;
   Fault fault_;

@@ -38,6 +38,12 @@ struct TaskSpec {
   std::string name;
   double period = 0;  // [s]
   SourceMark mark;
+  // `{period:, thread: true}`: the task runs as a job on its own thread with deterministic
+  // transfer (docs/runtime.md, "Threaded tasks"); priority 1..99 (0: the scan's less 10) and cpu
+  // (-1: not pinned) are its thread's under `plcrt run`.
+  bool thread = false;
+  int priority = 0;
+  int cpu = -1;
 };
 
 // An I/O module instance in the `io:` section: like a block, its `in:` wires diagram signals to
