@@ -3,6 +3,8 @@
 //   ./build/bench/bench_scan --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+
 #include "plcrt/blocks/standard.hpp"
 #include "plcrt/runtime/diagram.hpp"
 #include "plcrt/runtime/executor.hpp"
@@ -63,6 +65,72 @@ void BM_ScanChainOfGains(benchmark::State& st) {
                                                    benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_ScanChainOfGains)->Arg(1000);
+
+// A task of n gains between two rate.hold blocks, at the base period so that every scan releases
+// and publishes it: arg 1 = 0 on the scan thread, 1 threaded inline (sim: the price of the
+// transfer copies), 2 threaded on its own thread (the scan, then the wait for the job: the
+// hand-over round trip).
+DiagramSpec task_chain(int n, bool threaded) {
+  DiagramSpec s;
+  s.name = "task_chain";
+  auto file = std::make_shared<const std::string>("<bench>");
+  SourceMark m{file, 1, 1};
+  TaskSpec t{"t", 0.001, m};
+  t.thread = threaded;
+  s.tasks = {t};
+  auto add = [&](const std::string& name, const char* type, const char* task, const std::string& from) {
+    BlockSpec b;
+    b.name = name;
+    b.type = type;
+    b.mark = m;
+    b.task = task;
+    if (!from.empty()) b.inputs.push_back({"u", -1, PortRef{from, "y", m}});
+    return b;
+  };
+  BlockSpec c = add("c", "math.constant", "", "");
+  c.params.push_back({"value", m, Node::scalar("1", m)});
+  s.blocks.push_back(c);
+  s.blocks.push_back(add("in", "rate.hold", "t", "c"));
+  std::string prev = "in";
+  for (int i = 0; i < n; ++i) {
+    BlockSpec g = add("g" + std::to_string(i), "math.gain", "t", prev);
+    g.params.push_back({"k", m, Node::scalar("1.0000001", m)});
+    prev = g.name;
+    s.blocks.push_back(std::move(g));
+  }
+  s.blocks.push_back(add("out", "rate.hold", "", prev));
+  return s;
+}
+
+void BM_ScanTaskTransfer(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  const int mode = static_cast<int>(st.range(1));
+  Diagnostics diag;
+  auto d = Compiler(reg()).compile(task_chain(n, mode > 0), diag);
+  if (!d) {
+    st.SkipWithError(diag.str().c_str());
+    return;
+  }
+  Executor ex(*d);
+  if (mode == 2) ex.start_task_threads(0);
+  double round_trip = 0;
+  for (auto _ : st) {
+    // The time is the scan's alone (what the scan thread pays); with a thread, the wait for the
+    // job after it is the round trip, reported apart.
+    const auto t0 = std::chrono::steady_clock::now();
+    ex.scan();
+    const auto t1 = std::chrono::steady_clock::now();
+    if (mode == 2)
+      while (!ex.at_hand_over_point()) {
+      }
+    round_trip += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    st.SetIterationTime(std::chrono::duration<double>(t1 - t0).count());
+    benchmark::DoNotOptimize(ex.arena().data());
+  }
+  if (mode == 2) st.counters["round_trip_ns"] = round_trip * 1e9 / static_cast<double>(st.iterations());
+  st.SetLabel(mode == 0 ? "scan thread" : mode == 1 ? "threaded, inline" : "threaded, own thread");
+}
+BENCHMARK(BM_ScanTaskTransfer)->ArgsProduct({{10, 100}, {0, 1, 2}})->UseManualTime();
 
 void BM_CompileChain(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));

@@ -81,6 +81,7 @@ struct Executor::Job {
   // The scan thread's bookkeeping.
   bool in_flight = false;
   std::uint64_t late_run = 0;
+  std::uint64_t config_seen = ~std::uint64_t{0};  // config_gen_ at the last copy of forcing and instances
   std::atomic<std::uint64_t> late{0};  // one writer (the scan thread); read by the service thread
   // Its thread (start_task_threads): woken by a POSIX semaphore, whose sem_post is lock-free
   // and async-signal-safe (one futex wake when the thread sleeps on it).
@@ -231,6 +232,16 @@ void Executor::build_jobs() {
       if (cb.block->state_reals() > 0) j->reals.push_back({cb.state_real_offset, cb.block->state_reals()});
       if (cb.block->state_words() > 0) j->words.push_back({cb.state_word_offset, cb.block->state_words()});
     }
+    // Blocks are laid out in execution order, so the ranges of consecutive blocks of the task
+    // usually touch: merged, a release or a publication is a few copies, not one per block.
+    for (auto* v : {&j->outputs, &j->reals, &j->words}) {
+      std::vector<Job::Range> merged;
+      for (const auto& r : *v) {
+        if (!merged.empty() && merged.back().offset + merged.back().size == r.offset) merged.back().size += r.size;
+        else merged.push_back(r);
+      }
+      *v = std::move(merged);
+    }
     j->frame = Frame{j->arena.data(), j->xs.data(), j->xw.data(), j->in.data(), j->out.data(), j->outc.data(),
                      j->forced.data(), j->force_value.data(), j->forced_count.data(), j->active.data(), j->block_ns.data()};
     jobs_.push_back(std::move(j));
@@ -350,6 +361,7 @@ std::span<const double> Executor::signal(int s) const {
 }
 
 void Executor::force(int signal, int element, double value) {
+  ++config_gen_;
   const auto& si = d_.signals()[static_cast<std::size_t>(signal)];
   int lo = element < 0 ? 0 : element, hi = element < 0 ? si.size : element + 1;
   for (int e = lo; e < hi; ++e) {
@@ -362,6 +374,7 @@ void Executor::force(int signal, int element, double value) {
 }
 
 void Executor::unforce(int signal, int element) {
+  ++config_gen_;
   const auto& si = d_.signals()[static_cast<std::size_t>(signal)];
   int lo = element < 0 ? 0 : element, hi = element < 0 ? si.size : element + 1;
   for (int e = lo; e < hi; ++e) {
@@ -377,6 +390,7 @@ bool Executor::forced(int signal, int element) const {
 }
 
 void Executor::unforce_all() {
+  ++config_gen_;
   std::fill(forced_.begin(), forced_.end(), 0);
   std::fill(forced_count_.begin(), forced_count_.end(), 0);
 }
@@ -457,6 +471,7 @@ void Executor::apply_swaps() {
     const auto b = static_cast<std::size_t>(p->block);
     std::unique_ptr<TunedBlock> in(p);
     active_[b] = in->instance.get();
+    ++config_gen_;
     std::swap(tuned_[b], in);
     // `in` now holds the block swapped in before (none when the diagram's own instance was the
     // active one: that stays with the diagram).
@@ -489,13 +504,18 @@ void Executor::release(Job& j, const ScanInfo& si) {
   for (const auto& r : j.inputs) std::copy_n(arena_.begin() + r.offset, r.size, j.arena.begin() + r.offset);
   for (const auto& r : j.reals) std::copy_n(xs_.begin() + r.offset, r.size, j.xs.begin() + r.offset);
   for (const auto& r : j.words) std::copy_n(xw_.begin() + r.offset, r.size, j.xw.begin() + r.offset);
-  for (const auto& r : j.outputs) {
-    std::copy_n(forced_.begin() + r.offset, r.size, j.forced.begin() + r.offset);
-    std::copy_n(force_value_.begin() + r.offset, r.size, j.force_value.begin() + r.offset);
-  }
-  for (int b : j.order) {
-    j.forced_count[static_cast<std::size_t>(b)] = forced_count_[static_cast<std::size_t>(b)];
-    j.active[static_cast<std::size_t>(b)] = active_[static_cast<std::size_t>(b)];
+  // Forcing and the active instances change rarely: copied only when they did, so that a
+  // release writes nothing else the job's thread must fetch again.
+  if (j.config_seen != config_gen_) {
+    for (const auto& r : j.outputs) {
+      std::copy_n(forced_.begin() + r.offset, r.size, j.forced.begin() + r.offset);
+      std::copy_n(force_value_.begin() + r.offset, r.size, j.force_value.begin() + r.offset);
+    }
+    for (int b : j.order) {
+      j.forced_count[static_cast<std::size_t>(b)] = forced_count_[static_cast<std::size_t>(b)];
+      j.active[static_cast<std::size_t>(b)] = active_[static_cast<std::size_t>(b)];
+    }
+    j.config_seen = config_gen_;
   }
   j.si = si;
   j.si.dt = task_dt_[static_cast<std::size_t>(j.task)];
@@ -545,6 +565,7 @@ void Executor::hand_over() noexcept {
 std::int64_t Executor::period_ns() const { return std::llround(d_.base_period() * 1e9); }
 
 void Executor::adopt(const Executor& old, const StateDiff& diff) noexcept {
+  ++config_gen_;
   for (const auto& c : diff.reals) std::copy_n(old.xs_.begin() + c.from, c.n, xs_.begin() + c.to);
   for (const auto& c : diff.words) std::copy_n(old.xw_.begin() + c.from, c.n, xw_.begin() + c.to);
   for (const auto& c : diff.signals) {

@@ -230,6 +230,7 @@ class Executor {
   // Tuned blocks replaced while their task's job was in flight: retired after its publication.
   std::vector<TunedBlock*> deferred_;
   bool threads_running_ = false;
+  std::uint64_t config_gen_ = 0;  // counts changes of forcing and of active instances (release())
   int task_fault_after_ = 0;
   struct Mailboxes;
   std::unique_ptr<Mailboxes> mb_;
