@@ -1,5 +1,6 @@
 #include "plcrt/diagrams/loader.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -932,6 +933,14 @@ bool apply_overrides(DiagramSpec& spec, const std::vector<std::pair<std::string,
   for (const auto& [key, value] : sets) {
     auto dot = key.rfind('.');
     std::string bname = key.substr(0, dot), pname = key.substr(dot + 1);
+    // tasks.<name>.<field>: a threaded task's deployment settings (priority, cpu) or its
+    // thread flag, so a station sets them per machine without editing the diagram.
+    std::string task_field;
+    if (bname.rfind("tasks.", 0) == 0 && bname.find('.', 6) == std::string::npos) {
+      task_field = pname;
+      pname = bname.substr(6);
+      bname = "tasks";
+    }
     if (bname == "tasks") {
       // tasks.<name>=<period>: the period of a declared task (a block named 'tasks' cannot be
       // overridden this way; the task section wins because it is part of the format).
@@ -946,6 +955,34 @@ bool apply_overrides(DiagramSpec& spec, const std::vector<std::pair<std::string,
         diag.error(value.mark(), "override '" + key + "': no task named '" + pname + "'" +
                                      (sug.empty() ? "" : "; did you mean '" + sug + "'?") + "; tasks: " +
                                      (tnames.empty() ? std::string("none declared") : quoted_list(tnames, " and ")));
+        continue;
+      }
+      if (!task_field.empty()) {
+        const std::vector<std::string> fields = {"thread", "priority", "cpu"};
+        if (std::find(fields.begin(), fields.end(), task_field) == fields.end()) {
+          std::string sug = closest_match(task_field, fields);
+          diag.error(value.mark(), "override '" + key + "': a task has no setting '" + task_field + "'" +
+                                       (sug.empty() ? "" : "; did you mean '" + sug + "'?") +
+                                       "; expected tasks." + pname + "=PERIOD or tasks." + pname + ".thread / .priority / .cpu");
+          continue;
+        }
+        if (task_field == "thread") {
+          bool b = false;
+          if (!value.is_scalar() || !value.as_bool(b)) {
+            diag.error(value.mark(), "override '" + key + "': expected true or false, found '" + value.text() + "'");
+            continue;
+          }
+          task->thread = b;
+          continue;
+        }
+        const long long lo = task_field == "priority" ? 1 : 0, hi = task_field == "priority" ? 99 : 4095;
+        long long v = 0;
+        if (!value.is_scalar() || !value.as_int(v) || v < lo || v > hi) {
+          diag.error(value.mark(), "override '" + key + "': expected an integer in " + std::to_string(lo) + ".." + std::to_string(hi) +
+                                       ", found '" + value.text() + "'");
+          continue;
+        }
+        (task_field == "priority" ? task->priority : task->cpu) = static_cast<int>(v);
         continue;
       }
       double p = 0;

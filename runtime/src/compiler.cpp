@@ -176,6 +176,9 @@ bool CompilePhases::tasks(CompileState& st) {
       diag.error(t.mark, "task '" + t.name + "' declared twice");
       continue;
     }
+    if (!t.thread && (t.priority > 0 || t.cpu >= 0))
+      diag.error(t.mark, "task '" + t.name + "': priority and cpu are settings of a task's own thread, and this task runs on the "
+                         "scan thread; set its 'thread: true' (tasks." + t.name + ".thread=true) or drop them");
     task_index[t.name] = static_cast<int>(d->tasks_.size());
     d->tasks_.push_back({t.name, t.period, static_cast<int>(r), t.thread, t.priority, t.cpu});
   }

@@ -2,6 +2,10 @@
 // deterministic transfer checked against the same diagram with the task on the scan thread,
 // delayed by one period of the task (executor.hpp).
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 
 #include "harness.hpp"
 #include "plcrt/runtime/executor.hpp"
@@ -142,4 +146,34 @@ blocks:
   ASSERT_TRUE(ex.fault().active);
   EXPECT_EQ(d->blocks()[static_cast<std::size_t>(ex.fault().block)].name, "root");
   EXPECT_NE(ex.fault_message().find("block 'root' (math.sqrt) faulted at t = 0.004"), std::string::npos) << ex.fault_message();
+}
+
+// A station (or --set) gives a threaded task its thread's settings per machine; a task on the scan
+// thread takes none, and a misspelt setting is named.
+TEST(ThreadedTask, OverridesSetTheThreadAndItsSettings) {
+  const std::string yaml = multirate("5 ms");
+  // The command line on the diagram written to a file of its own.
+  auto cli_on = [](const std::string& text, std::vector<std::string> args) {
+    const auto path = std::filesystem::temp_directory_path() / ("plcrt_threaded_" + std::to_string(::getpid()) + ".yaml");
+    std::ofstream(path) << text;
+    args.insert(args.begin() + 1, path.string());
+    auto r = plcrt::testing::cli(args);
+    std::filesystem::remove(path);
+    return r;
+  };
+  plcrt::testing::CliRun r = cli_on(yaml, {"inspect", "--json", "--set", "tasks.slow.thread=true", "--set",
+                                                             "tasks.slow.priority=30", "--set", "tasks.slow.cpu=1"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"threaded\": true"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"priority\": 30"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"cpu\": 1"), std::string::npos) << r.out;
+  plcrt::testing::CliRun plain = cli_on(yaml, {"inspect", "--set", "tasks.slow.priority=30"});
+  EXPECT_EQ(plain.code, 2);
+  EXPECT_NE(plain.err.find("priority and cpu are settings of a task's own thread"), std::string::npos) << plain.err;
+  plcrt::testing::CliRun typo = cli_on(yaml, {"inspect", "--set", "tasks.slow.priorty=30"});
+  EXPECT_EQ(typo.code, 2);
+  EXPECT_NE(typo.err.find("a task has no setting 'priorty'; did you mean 'priority'?"), std::string::npos) << typo.err;
+  plcrt::testing::CliRun range = cli_on(yaml, {"inspect", "--set", "tasks.slow.thread=true", "--set", "tasks.slow.priority=120"});
+  EXPECT_EQ(range.code, 2);
+  EXPECT_NE(range.err.find("expected an integer in 1..99, found '120'"), std::string::npos) << range.err;
 }
