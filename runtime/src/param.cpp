@@ -60,17 +60,17 @@ std::string ParamValue::str() const {
     case ParamKind::Int: return std::to_string(integer);
     case ParamKind::Bool: return boolean ? "true" : "false";
     case ParamKind::String:
-    case ParamKind::Enum: return text;
+    case ParamKind::Enum: return text();
     case ParamKind::Vector:
       os << "[";
-      for (std::size_t i = 0; i < vec.size(); ++i) os << (i ? ", " : "") << fmt_num(vec[i]);
+      for (std::size_t i = 0; i < vec().size(); ++i) os << (i ? ", " : "") << fmt_num(vec()[i]);
       os << "]";
       return os.str();
     case ParamKind::Matrix:
       os << "[";
-      for (int r = 0; r < mat.rows; ++r) {
+      for (int r = 0; r < mat().rows; ++r) {
         os << (r ? ", " : "") << "[";
-        for (int c = 0; c < mat.cols; ++c) os << (c ? ", " : "") << fmt_num(mat(r, c));
+        for (int c = 0; c < mat().cols; ++c) os << (c ? ", " : "") << fmt_num(mat()(r, c));
         os << "]";
       }
       os << "]";
@@ -240,7 +240,7 @@ bool convert_param(const ParamSpec& spec, const Node& n, ParamValue& out, Diagno
       break;
     case ParamKind::String:
       if (!n.is_scalar()) diag.error(n.mark(), "parameter '" + spec.name + "': expected a string, found a " + n.kind_name());
-      else out.text = n.text();
+      else out.payload = n.text();
       break;
     case ParamKind::Enum:
       if (!n.is_scalar()) {
@@ -253,17 +253,18 @@ bool convert_param(const ParamSpec& spec, const Node& n, ParamValue& out, Diagno
           diag.error(n.mark(), "parameter '" + spec.name + "': unknown choice '" + n.text() + "'; expected " +
                                    quoted_list(spec.choices) + (sug.empty() ? "" : " (did you mean '" + sug + "'?)"));
         }
-        out.text = n.text();
+        out.payload = n.text();
       }
       break;
     case ParamKind::Vector:
       if (n.is_scalar()) {
         double v;
-        if (read_real(spec, n, v, diag, "a number or a list of numbers") && check_bounds(spec, v, n.mark(), diag)) out.vec = {v};
+        if (read_real(spec, n, v, diag, "a number or a list of numbers") && check_bounds(spec, v, n.mark(), diag)) out.payload = std::vector<double>{v};
       } else if (n.is_list()) {
+        out.vec_mut().reserve(n.items().size());
         for (const auto& it : n.items()) {
           double v;
-          if (read_real(spec, it, v, diag, "a number") && check_bounds(spec, v, it.mark(), diag)) out.vec.push_back(v);
+          if (read_real(spec, it, v, diag, "a number") && check_bounds(spec, v, it.mark(), diag)) out.vec_mut().push_back(v);
         }
       } else {
         diag.error(n.mark(), "parameter '" + spec.name + "': expected a list of numbers, found a " + n.kind_name());
@@ -288,7 +289,7 @@ bool convert_param(const ParamSpec& spec, const Node& n, ParamValue& out, Diagno
       if (n.is_scalar()) {
         // A number is a 1x1 matrix: read in place, without the rows a list needs.
         double v;
-        if (read_real(spec, n, v, diag, "a number")) out.mat = Matrix{1, 1, {v}};
+        if (read_real(spec, n, v, diag, "a number")) out.payload = Matrix{1, 1, {v}};
         break;
       }
       std::vector<std::vector<double>> rows;
@@ -307,8 +308,9 @@ bool convert_param(const ParamSpec& spec, const Node& n, ParamValue& out, Diagno
         diag.error(n.mark(), "parameter '" + spec.name + "': expected a matrix (a list of rows), found a " + n.kind_name());
       }
       if (diag.error_count() == before && !rows.empty()) {
-        out.mat.rows = static_cast<int>(rows.size());
-        out.mat.cols = static_cast<int>(rows[0].size());
+        Matrix& m = out.mat_mut();
+        m.rows = static_cast<int>(rows.size());
+        m.cols = static_cast<int>(rows[0].size());
         for (std::size_t r = 0; r < rows.size(); ++r) {
           if (rows[r].size() != rows[0].size()) {
             diag.error(n.is_list() && r < n.items().size() ? n.items()[r].mark() : n.mark(),
@@ -317,13 +319,13 @@ bool convert_param(const ParamSpec& spec, const Node& n, ParamValue& out, Diagno
                            std::to_string(rows[0].size()) + " like row 1");
             break;
           }
-          out.mat.data.insert(out.mat.data.end(), rows[r].begin(), rows[r].end());
+          m.data.insert(m.data.end(), rows[r].begin(), rows[r].end());
         }
       }
       break;
     }
     case ParamKind::Tree:
-      out.tree = std::make_shared<const Node>(n);
+      out.payload = std::make_shared<const Node>(n);
       break;
   }
   return diag.error_count() == before;

@@ -249,19 +249,19 @@ std::vector<std::string> candidates(const ParamSpec& ps, const ParamValue& v) {
     case ParamKind::Bool: out.push_back(v.boolean ? "false" : "true"); break;
     case ParamKind::Enum:
       for (const auto& c : ps.choices)
-        if (c != v.text) out.push_back(c);
+        if (c != v.text()) out.push_back(c);
       break;
     case ParamKind::Vector:
       for (double f : {1.1, 0.9}) {
         ParamValue w = v;
-        for (auto& x : w.vec) x = x == 0 ? 0.1 : x * f;
+        for (auto& x : w.vec_mut()) x = x == 0 ? 0.1 : x * f;
         out.push_back(w.str());
       }
       break;
     case ParamKind::Matrix:
       for (double f : {1.1, 0.9}) {
         ParamValue w = v;
-        for (auto& x : w.mat.data) x *= f;
+        for (auto& x : w.mat_mut().data) x *= f;
         out.push_back(w.str());
       }
       break;
@@ -296,7 +296,7 @@ TEST(Contract, EveryTunableParameterChangesWhileRunning) {
       TuneResult r;
       std::string tried;
       if (cur.kind == ParamKind::Tree || cur.kind == ParamKind::String) {
-        Node n = cur.kind == ParamKind::Tree ? *cur.tree : Node::scalar(cur.text, cur.mark);
+        Node n = cur.kind == ParamKind::Tree ? *cur.tree() : Node::scalar(cur.text(), cur.mark);
         r = stager.set(static_cast<int>(b), ps.name, n);
         tried = "(the same value)";
       } else {

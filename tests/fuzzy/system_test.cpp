@@ -45,7 +45,7 @@ std::unique_ptr<plcrt::Block> build_inline(const std::string& yaml, plcrt::Diagn
   plcrt::ParamSet ps;
   plcrt::ParamValue tree;
   tree.kind = plcrt::ParamKind::Tree;
-  tree.tree = n;
+  tree.payload = n;
   tree.mark = n->mark();
   ps.put("fis", tree);
   plcrt::ParamValue file;
@@ -53,7 +53,7 @@ std::unique_ptr<plcrt::Block> build_inline(const std::string& yaml, plcrt::Diagn
   ps.put("file", file);
   plcrt::ParamValue mode;
   mode.kind = plcrt::ParamKind::Enum;
-  mode.text = "auto";
+  mode.payload = std::string("auto");
   ps.put("defuzz_mode", mode);
   plcrt::ParamValue res;
   res.kind = plcrt::ParamKind::Int;

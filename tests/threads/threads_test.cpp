@@ -490,7 +490,7 @@ TEST(Threaded, OnlineChangeWithAThreadedTaskIsTakenWhereItsJobIsDue) {
   const StateDiff diff = diff_diagrams(*a, *b);
   const auto& ob = b->signals()[static_cast<std::size_t>(signal_of(*b, "out.y"))];
   const auto& oa = a->signals()[static_cast<std::size_t>(signal_of(*a, "out.y"))];
-  SnapshotRing ring_a({oa.offset}, 1 << 14), ring_b({ob.offset}, 1 << 14);
+  SnapshotRing ring_a({oa.offset}, 1 << 18), ring_b({ob.offset}, 1 << 18);
   std::atomic<std::int64_t> scans{0};
   struct Paced final : public ScanHooks {
     Paced(SnapshotRing& r, std::atomic<std::int64_t>& n) : ring(r), scans(n) {}
@@ -511,13 +511,18 @@ TEST(Threaded, OnlineChangeWithAThreadedTaskIsTakenWhereItsJobIsDue) {
   VirtualClock clock;
   LoopOptions o;
   o.period_ns = 1000000;
-  o.max_scans = 3000;
+  o.max_scans = 2000000;  // a bound only: the service thread stops the loop
   o.start_now = true;
   std::atomic<bool> stop{false};
   std::thread service([&] {
-    // Posted while the loop runs: after its 1000th scan, at whatever boundary that is.
+    // Posted while the loop runs: after its 1000th scan, at whatever boundary that is; then the
+    // loop runs on for 1000 scans after the change committed, however the threads were scheduled.
     while (scans.load() < 1000) std::this_thread::yield();
     slot.store(&c, std::memory_order_release);
+    while (c.status.load(std::memory_order_acquire) != Changeover::Committed && scans.load() < 1000000) std::this_thread::yield();
+    const std::int64_t at = scans.load();
+    while (scans.load() < at + 1000) std::this_thread::yield();
+    stop.store(true);
   });
   const LoopResult r = run_scan_loop(ea, clock, o, nullptr, &hooks_a, stop, nullptr, &slot);
   service.join();
@@ -532,7 +537,8 @@ TEST(Threaded, OnlineChangeWithAThreadedTaskIsTakenWhereItsJobIsDue) {
   ring_a.drain(oa_);
   ring_b.drain(ob_);
   ASSERT_EQ(ring_a.dropped() + ring_b.dropped(), 0u);
-  ASSERT_EQ(ca.ticks.size() + cb.ticks.size(), 3000u);
+  ASSERT_EQ(ca.ticks.size() + cb.ticks.size(), r.scans);
+  EXPECT_GE(cb.ticks.size(), 1000u);
   for (std::size_t i = 0; i < ca.ticks.size(); ++i) ASSERT_EQ(ca.values[i], expected_out(ca.ticks[i], gain)) << ca.ticks[i];
   for (std::size_t i = 0; i < cb.ticks.size(); ++i) ASSERT_EQ(cb.values[i], expected_out(cb.ticks[i], gain)) << cb.ticks[i];
   EXPECT_EQ(cb.ticks.front(), s);

@@ -52,14 +52,14 @@ ojson param_json(const ParamValue& v) {
     case ParamKind::Bool: return ojson(v.boolean);
     case ParamKind::Vector: {
       ojson a = ojson::array();
-      for (double x : v.vec) a.push_back(json_number(x));
+      for (double x : v.vec()) a.push_back(json_number(x));
       return a;
     }
     case ParamKind::Matrix: {
       ojson a = ojson::array();
-      for (int r = 0; r < v.mat.rows; ++r) {
+      for (int r = 0; r < v.mat().rows; ++r) {
         ojson row = ojson::array();
-        for (int c = 0; c < v.mat.cols; ++c) row.push_back(json_number(v.mat(r, c)));
+        for (int c = 0; c < v.mat().cols; ++c) row.push_back(json_number(v.mat()(r, c)));
         a.push_back(row);
       }
       return a;

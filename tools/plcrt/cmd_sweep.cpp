@@ -428,7 +428,7 @@ int do_sweep(Env& env, const Options& o) {
       // --scale-range, and of one element under --set-range (math.constant's value, a gain k).
       const ParamValue& pv = cb->params.get(spec->name);
       const bool vec = spec->kind == ParamKind::Vector, mat = spec->kind == ParamKind::Matrix;
-      const std::vector<double>& elems = mat ? pv.mat.data : pv.vec;
+      const std::vector<double>& elems = mat ? pv.mat().data : pv.vec();
       const bool ok = spec->kind == ParamKind::Real || (spec->kind == ParamKind::Int && !r.scale) ||
                       ((vec || mat) && (r.scale || elems.size() == 1));
       if (!ok) {
@@ -443,7 +443,7 @@ int do_sweep(Env& env, const Options& o) {
       }
       r.specs.push_back(spec);
       r.vectors.push_back(vec || mat ? elems : std::vector<double>{});
-      r.cols.push_back(mat ? pv.mat.cols : 0);
+      r.cols.push_back(mat ? pv.mat().cols : 0);
       if (r.scale) {
         r.base.push_back(vec || mat ? (elems.empty() ? 0.0 : elems[0]) : pv.real);
       } else {

@@ -37,8 +37,8 @@ void params_table(std::ostringstream& os, const std::vector<ParamSpec>& params, 
       return c;
     }() + ")";
     std::string bounds;
-    if (p.min) bounds += (p.min_exclusive ? " > " : " >= ") + ParamValue{ParamKind::Real, *p.min}.str();
-    if (p.max) bounds += " <= " + ParamValue{ParamKind::Real, *p.max}.str();
+    if (p.min) bounds += (p.min_exclusive ? " > " : " >= ") + ParamValue{.kind = ParamKind::Real, .real = *p.min}.str();
+    if (p.max) bounds += " <= " + ParamValue{.kind = ParamKind::Real, .real = *p.max}.str();
     std::string unit = (p.kind == ParamKind::Real || p.kind == ParamKind::Vector || p.kind == ParamKind::Matrix) ? p.unit : "";
     std::string def = p.default_text ? *p.default_text : "required";
     if (md) {
@@ -133,7 +133,7 @@ std::string module_reference(const IoRegistry& reg, const std::string& only, boo
     if (m) {
       std::vector<PortSpec> in, out;
       for (const auto& c : m->channels()) {
-        PortSpec p{c.name, c.size, c.unit, c.doc + (c.dir == Direction::Output ? " (safe value " + ParamValue{ParamKind::Real, c.safe_value}.str() + ")" : "")};
+        PortSpec p{c.name, c.size, c.unit, c.doc + (c.dir == Direction::Output ? " (safe value " + ParamValue{.kind = ParamKind::Real, .real = c.safe_value}.str() + ")" : "")};
         (c.dir == Direction::Output ? out : in).push_back(p);
       }
       ports_table(os, "output channel (wired with in:)", out, md);

@@ -8,6 +8,7 @@
 #include <string>
 #include <unordered_map>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "plcrt/runtime/diagnostics.hpp"
@@ -33,17 +34,40 @@ struct Matrix {
   double operator()(int r, int c) const { return data[static_cast<std::size_t>(r * cols + c)]; }
 };
 
+// One converted value. The text, vector, matrix and tree of the kinds that have one share one
+// slot (`payload`), because a diagram of 100,000 blocks holds several values a block: with a
+// member for each, a value took 160 bytes, most of them empty containers.
 struct ParamValue {
   ParamKind kind = ParamKind::Real;
+  bool boolean = false;  // beside the kind: one word for both
   double real = 0.0;
   long long integer = 0;
-  bool boolean = false;
-  std::string text;              // String, Enum
-  std::vector<double> vec;       // Vector
-  Matrix mat;                    // Matrix
-  std::shared_ptr<const Node> tree;  // Tree (and the source of every value, for marks)
+  // String and Enum: the text; Vector: the numbers; Matrix; Tree (the source of every value, for marks).
+  std::variant<std::monostate, std::string, std::vector<double>, Matrix, std::shared_ptr<const Node>> payload;
   SourceMark mark;
   std::string str() const;       // diagram syntax, SI units
+
+  // Empty (a static empty value) when the value holds another kind.
+  const std::string& text() const { return get_or_empty<std::string>(); }
+  const std::vector<double>& vec() const { return get_or_empty<std::vector<double>>(); }
+  const Matrix& mat() const { return get_or_empty<Matrix>(); }
+  const std::shared_ptr<const Node>& tree() const { return get_or_empty<std::shared_ptr<const Node>>(); }
+  // The slot as that kind (emplaced empty when it held another).
+  std::vector<double>& vec_mut() { return slot<std::vector<double>>(); }
+  Matrix& mat_mut() { return slot<Matrix>(); }
+
+ private:
+  template <class T>
+  const T& get_or_empty() const {
+    static const T empty{};
+    const T* p = std::get_if<T>(&payload);
+    return p ? *p : empty;
+  }
+  template <class T>
+  T& slot() {
+    if (T* p = std::get_if<T>(&payload)) return *p;
+    return payload.emplace<T>();
+  }
 };
 
 struct ParamSpec {
@@ -86,10 +110,10 @@ class ParamSet {
   double real(const std::string& name) const { return get(name).real; }
   long long integer(const std::string& name) const { return get(name).integer; }
   bool boolean(const std::string& name) const { return get(name).boolean; }
-  const std::string& text(const std::string& name) const { return get(name).text; }
-  const std::vector<double>& vec(const std::string& name) const { return get(name).vec; }
-  const Matrix& mat(const std::string& name) const { return get(name).mat; }
-  const Node& tree(const std::string& name) const { return *get(name).tree; }
+  const std::string& text(const std::string& name) const { return get(name).text(); }
+  const std::vector<double>& vec(const std::string& name) const { return get(name).vec(); }
+  const Matrix& mat(const std::string& name) const { return get(name).mat(); }
+  const Node& tree(const std::string& name) const { return *get(name).tree(); }
   const SourceMark& mark(const std::string& name) const { return get(name).mark; }
   // The directory of the diagram file, for blocks that load tables by relative path.
   std::string base_dir;
