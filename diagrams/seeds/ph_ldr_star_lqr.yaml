@@ -2,12 +2,14 @@
 # the corrected emulator: energy chambers, the MPYE-5-1/8-HF device valve (700 l/min, spool
 # dynamics, overlap, NI 9263), SDE1 pressure sensors, the module's friction (50 / 35 N,
 # 11.6 N s/m). The paper's fuzzy-PID + NNPC goes unstable on this plant (docs/plants.md); this
-# diagram goes beyond the paper with a state feedback on the cylinder force
-# (data/ph_ldr_axis_lqr.yaml). Metrics as ph_ldr_star.yaml; the paper measured e_3D <= 6.5 mm,
-# this controller does not reach it yet (docs/seeds/ph_ldr.md, "On the corrected emulator").
+# diagram goes beyond the paper: per axis a force-state LQR with a 25 Hz, 5 V dither on the valve
+# command, the three axes' dithers 120 degrees apart (data/ph_ldr_axis_lqr.yaml, where the
+# physics is). The dither averages the Stribeck friction and removes the stick-slip that held the
+# same LQR without it at 12-15 mm. Metrics as ph_ldr_star.yaml; the paper measured e_3D <= 6.5 mm
+# (docs/seeds/ph_ldr.md, "On the corrected emulator").
 plcrt: 1
 name: ph_ldr_star_lqr
-doc: PH-LDR star loop (seed 000 §5.1), force-state LQR per axis, on the corrected emulator
+doc: PH-LDR star loop (seed 000 §5.1), force-state LQR + 25 Hz valve dither per axis, on the corrected emulator
 period: 1 ms
 duration: 13 s
 
@@ -21,8 +23,8 @@ blocks:
   q: {type: signal.demux, sizes: [1, 1, 1], in: robot.q}
   p: {type: signal.demux, sizes: [1, 1, 1, 1, 1, 1], in: robot.pressure, doc: "chamber pressures A1 B1 A2 B2 A3 B3 (SDE1)"}
   ax1: {type: axis, in: {rho: rho.y1, q: q.y1, pa: p.y1, pb: p.y2}}
-  ax2: {type: axis, in: {rho: rho.y2, q: q.y2, pa: p.y3, pb: p.y4}}
-  ax3: {type: axis, in: {rho: rho.y3, q: q.y3, pa: p.y5, pb: p.y6}}
+  ax2: {type: axis, dith_ph: 2.0944, in: {rho: rho.y2, q: q.y2, pa: p.y3, pb: p.y4}}
+  ax3: {type: axis, dith_ph: 4.1888, in: {rho: rho.y3, q: q.y3, pa: p.y5, pb: p.y6}}
   cmd: {type: signal.mux, sizes: [1, 1, 1], in: [ax1.v, ax2.v, ax3.v]}
   fk: {type: kin.delta_fk, in: robot.q, doc: "platform position from the encoders (eqs 12-15), for display"}
   err_true: {type: math.sum, signs: "+-", width: 3, in: [ref.p, robot.true_p], doc: "(ex, ey, ez) of eq 34, ground truth"}

@@ -1,36 +1,70 @@
-# One axis of a PH-LDR position controller that goes beyond seed 000, for the corrected
-# emulator (energy chambers, the MPYE-5-1/8-HF device valve at 700 l/min, SDE1 pressure
-# sensors, the module's friction; docs/seeds/ph_ldr.md, "On the corrected emulator"), where the
-# paper's fuzzy-PID + NNPC goes unstable: the HF valve is 4.4 times the flow it was tuned on.
+# One axis of a PH-LDR position controller for the corrected emulator (energy chambers, the
+# MPYE-5-1/8-HF device valve at 700 l/min, SDE1 pressure sensors, the module's friction 50 / 35 N
+# with a 0.01 m/s Stribeck speed), where the paper's fuzzy-PID + NNPC goes unstable (the HF valve
+# is 4.4 times the flow it was tuned on): a force-state LQR with a low-frequency dither on the
+# valve command, its weights tuned for the dithered axis (beyond seed 000).
+#
 # State feedback (LQR) on x = (integral of the error, position, speed, cylinder force), the force
-# A (p_A - p_B) from the two pressure sensors: the force state is what the paper's loop lacks,
-# and what damps the chambers' air spring against the larger valve.
+# A (p_A - p_B) from the two pressure sensors, plus feedforward of the reference speed (the valve
+# opening that carries it), the reference acceleration and the Coulomb friction.
 #   Model (linearised at mid-stroke, both chambers at the device valve's centre pressure
-#   p0 = 6.41 bar abs, V0 = 1.477e-4 m^3, 24 degC, derived here, not fitted):
+#   p0 = 6.41 bar abs, V0 = 1.477e-4 m^3, 24 degC):
 #     speed:  m v' = F - b v,                 m = 1.2 kg (carriage + arm and platform shares, assumed), b = 11.6 N s/m
 #     force:  F' = K_u (u - 5 V) - K_v v,     K_v = 2 k p0 A^2 / V0 = 2927 N/m (the air spring),
 #             K_u = A (k R T / V0) (G_A + G_B) / 5 V = 2512 N/(s V), G the ISO 6358 flow gains of
 #             the supply -> A path (subsonic at p0/ps) and the B -> exhaust path (choked)
-#   Weights Q = diag(qz, qe, qv, qf), R = r: a random search on the star at the nominal corrected
-#   plant (as the paper's diagram's base gains were found), from Bryson-like starting values.
-# Feedforward: the valve opening that carries the reference speed (kv [V s/m], K_v / K_u = 1.17
-# in the model; the search took more), and the force m_ff rho'' + F_f sat(rho' / 0.01 m/s) for
-# the reference's acceleration and the Coulomb friction.
-doc: LQR on (integral of the error, position, speed, cylinder force) of one PH-LDR axis (beyond seed 000)
+#
+# Why the dither. Without it the axis stick-slips at every speed of the star (0.05-0.3 m/s): the
+# carriage sticks, the chambers wind up to the 50 N breakaway, it jumps at ~0.3 m/s, the 15 N drop
+# to the 35 N Coulomb level over 0.01 m/s (a negative damping of ~1500 N s/m) is more than the
+# force loop can take back (the spool's 100 rad/s bounds it), and it sticks again; the errors
+# reach 12-15 mm. A periodic pressure difference of a few tens of newtons, well above the position
+# loop's bandwidth and below the spool's roll-off, drives the carriage's velocity through the
+# Stribeck band 50 times a second with an amplitude (~0.12 m/s) far above the Stribeck speed, so
+# the slow motion sees the friction averaged over the dither cycle: a smooth, nearly Coulomb
+# level without the breakaway peak, and the stick-slip limit cycle is gone. For a flow valve on an
+# air spring the dither has to be low in frequency: the force per volt is K_u / w times the
+# spool's second-order roll-off, about 6 N/V at 25 Hz but under 1 N/V at 50 Hz (the 50-200 Hz of
+# proportional-solenoid practice does nothing here). Measured at 5 V, 25 Hz: a +-40 N
+# pressure-difference ripple, +-0.9 mm of carriage ripple (F / (m w^2)), ~1 mm of platform ripple
+# in x and y and 0.15 mm in z; the command sits on its 0 / 10 V limits about 30 % of the time
+# (the dither is clipped, which the loop tolerates). Star, median e_3D over noise seeds 1-6:
+# 25 Hz needs >= 4.5 V (plateau 4.5-6 V, 3.0-3.1 mm; 4 V 3.5 mm, 3.5 V 4.7 mm, 2 V 8.2 mm, none
+# 14.1 mm); 22 Hz and 28 Hz at 5 V give 5.1 and 5.6 mm; 50-200 Hz at 0.1-0.4 V (with the
+# undithered weights) 12.6-14.2 mm. The three axes' dithers are 120 degrees
+# apart (dith_ph per axis instance): 3.1 mm against 3.6 mm with all three in phase.
+#
+# Weights Q = diag(qz, qe, qv, qf), R = r and the feedforward gains: the weights of the same LQR
+# without dither (qz 2.56e8, r 900, kv 5.6, f_ff 21, from a random search on the star), then a
+# coordinate search with the dither on, scored by the worst
+# e_3D over noise seeds 1-6 of the star and the helix against the paper's 6.5 / 6.1 mm. With the
+# friction averaged by the dither the loop can be stiffer: a larger integral weight, a cheaper
+# control (r 900 -> 320), and less speed and Coulomb feedforward (kv 5.6 -> 4.5 V s/m, f_ff
+# 21 -> 19.5 N); qe, qv, qf barely matter here. The re-tuning takes the star from 4.3 to 3.1 mm
+# and the helix from 5.8 to 4.2 mm (median e_3D over seeds 1-6, dither on); without the dither
+# the re-tuned weights are no better than the old ones (14.1 mm).
+# Limits: the dither amplitude needed grows with the breakaway friction. One factor at a time
+# (star, median / worst e_3D over seeds 1-6): friction x 1.3 6.3 / 7.4 mm, x 0.7 4.5 / 4.5 mm
+# (the fixed Coulomb feedforward is then too large), 5 bar supply 5.4 / 5.4 mm, 7 bar 3.6 / 3.7,
+# 35 degC 3.5 / 3.5, valve flow x 0.85 5.0 / 5.1, x 1.15 3.5 / 3.6, payload 0.5 kg 3.2 / 3.4.
+doc: LQR on (integral of the error, position, speed, cylinder force) of one PH-LDR axis, with a 25 Hz valve dither against stick-slip (beyond seed 000)
 inputs: [rho, q, pa, pb]
 outputs: {v: sat.y, e: err.y, f: force.y, u_lqr: lqr.u}
 params:
-  qz: 2.56e8
+  qz: 7.2e8
   qe: 3e4
   qv: 18
   qf: 0.003
-  r: 900
-  kv: 5.6
+  r: 320
+  kv: 4.5
   m_ff: 2.4
-  f_ff: 21
+  f_ff: 19.5
   f_band: 100
   vtau: 5 ms
   atau: 20 ms
+  dith_a: 5
+  dith_f: 25 Hz
+  dith_ph: 0
 blocks:
   err: {type: math.sum, signs: "+-", in: [$q, $rho], doc: "q - rho [m]"}
   z: {type: discrete.integrator, in: err.y, limited: true, lower: -0.05, upper: 0.05, doc: "integral of the error [m s], bounded"}
@@ -59,4 +93,5 @@ blocks:
   kvr: {type: math.gain, k: $kv, in: rdot.y}
   mid: {type: math.constant, value: [5]}
   sum: {type: math.sum, signs: "+++", in: [mid.y, lqr.u, kvr.y]}
-  sat: {type: math.saturation, lower: 0, upper: 10, in: sum.y, doc: "MPYE command range 0..10 V"}
+  dith: {type: valve.dither, amplitude: $dith_a, frequency: $dith_f, phase: $dith_ph, in: sum.y, doc: "25 Hz dither against stick-slip (averages the Stribeck friction)"}
+  sat: {type: math.saturation, lower: 0, upper: 10, in: dith.y, doc: "MPYE command range 0..10 V"}
