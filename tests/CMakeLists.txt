@@ -150,9 +150,14 @@ endif()
 add_test(NAME traces:identical COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_traces.sh $<TARGET_FILE:plcrt> ${PROJECT_SOURCE_DIR})
 set_tests_properties(traces:identical PROPERTIES LABELS diagram TIMEOUT 900)
 
+# The platform's controller tables are what tools/gen_muscle_tables.py writes (not edited by
+# hand); tests/physics/muscle_tables_test.cpp checks them against the emulator's models.
+add_test(NAME tables:muscle COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_muscle_tables.sh)
+set_tests_properties(tables:muscle PROPERTIES LABELS diagram)
+
 # Every seed machine's envelope script runs (a few Monte Carlo samples each; the full grids are
 # the docs' tables, minutes of CPU).
-foreach(seed ph_ldr_star angle_manipulator_lqr rodless_stage_fuzzy parallel_platform_cciarc)
+foreach(seed ph_ldr_star angle_manipulator_lqr rodless_stage_fuzzy parallel_platform_cciarc parallel_platform_cciarc_flowinv)
   add_test(NAME "envelope:${seed}" COMMAND bash ${PROJECT_SOURCE_DIR}/tools/sweep_envelope.sh diagrams/seeds/${seed}.yaml
                                            --samples 2 --jobs 1)
   set_tests_properties("envelope:${seed}" PROPERTIES LABELS diagram TIMEOUT 300
