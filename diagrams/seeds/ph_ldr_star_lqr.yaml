@@ -5,8 +5,9 @@
 # diagram goes beyond the paper: per axis a force-state LQR with a 25 Hz, 5 V dither on the valve
 # command, the three axes' dithers 120 degrees apart (data/ph_ldr_axis_lqr.yaml, where the
 # physics is). The dither averages the Stribeck friction and removes the stick-slip that held the
-# same LQR without it at 12-15 mm. Metrics as ph_ldr_star.yaml; the paper measured e_3D <= 6.5 mm
-# (docs/seeds/ph_ldr.md, "On the corrected emulator").
+# same LQR without it at 12-15 mm; a breakaway force while the reference moves and the carriage
+# rests covers the sticky end of the uncertainty envelope. Metrics as ph_ldr_star.yaml; the paper
+# measured e_3D <= 6.5 mm (docs/seeds/ph_ldr.md, "On the corrected emulator").
 plcrt: 1
 name: ph_ldr_star_lqr
 doc: PH-LDR star loop (seed 000 §5.1), force-state LQR + 25 Hz valve dither per axis, on the corrected emulator

@@ -47,7 +47,34 @@
 # (star, median / worst e_3D over seeds 1-6): friction x 1.3 6.3 / 7.4 mm, x 0.7 4.5 / 4.5 mm
 # (the fixed Coulomb feedforward is then too large), 5 bar supply 5.4 / 5.4 mm, 7 bar 3.6 / 3.7,
 # 35 degC 3.5 / 3.5, valve flow x 0.85 5.0 / 5.1, x 1.15 3.5 / 3.6, payload 0.5 kg 3.2 / 3.4.
-doc: LQR on (integral of the error, position, speed, cylinder force) of one PH-LDR axis, with a 25 Hz valve dither against stick-slip (beyond seed 000)
+# Breakaway force at rest. Where the envelope fails without it (5 bar,
+# friction x 1.3, valve flow x 0.85) the carriage does not slide through a reversal of the
+# reference: the dither's force swing is smaller (less supply, less flow) and the breakaway higher
+# (65 N), the carriage rests for ~0.4 s while the force loop winds the chambers from about -35 N
+# to +65 N, the error grows to ~10 mm and the release overshoots. The fixed Coulomb feedforward
+# cannot be raised to cover it: it then over-compensates the dither-averaged sliding friction at
+# every other point (f_ff 25 / 30 N: worse nominally and at that corner). The force reference
+# therefore gets a term only while the reference moves and the carriage rests:
+#   f_stk = k_stk * sat(1 - |v_lp| k_rest, 0, 1) * fsat,   k_stk = 10 N, k_rest = 200 s/m (5 mm/s),
+# v_lp the encoder speed through a 2nd-order 8 Hz Butterworth (the 25 Hz dither ripple of
+# +-0.12 m/s reduced to a few mm/s, so the indicator reads the mean motion, not the ripple), fsat
+# the smoothed direction of the reference motion. It adds breakaway force exactly while the
+# carriage is stuck and vanishes once it slides, so the sliding feedforward stays at f_ff.
+# Envelope (tools/sweep_envelope.sh, 729 corners), star within 6.5 mm: 597 -> 652 (friction x 1.3:
+# 121 -> 172 of 243; 5 bar: 166 -> 187), worst 14.2 -> 10.8 mm (5 bar, friction x 1.3, valve x
+# 0.85, still failing); helix within 6.1 mm: 554 -> 616 (friction x 1.3: 93 -> 146), worst 19.1 ->
+# 18.3 mm. Nominal (seeds 1-6, median / worst): star 3.05 / 3.21 mm (without the term 3.08 /
+# 3.11), helix 4.26 / 4.31 mm (4.16 / 4.18). Sensitivity: k_stk 15 N gives 669 star corners but
+# 542 helix corners (the helix at friction x 1.0 suffers) and a worst star corner of 14.7 mm;
+# 20 N 625 star corners; at 15 N, rest speed 3 mm/s (5 Hz filter) 655, 10 mm/s (8 Hz) 654, filter
+# 5 / 12 Hz (5 mm/s) 660 / 671 star corners, the 5 and 12 Hz filters at 3.4-3.5 mm nominally.
+# Not kept: a dither amplitude raised with |error| or with the rest indicator (worse at every
+# gain: the larger ripple and the longer clipping on the 0 / 10 V limits cost more than the
+# smaller breakaway gains), a larger constant dither (6-8 V, on 8 corners of the envelope: fewer
+# within 6.5 mm), an online Coulomb level (integrator of error x direction, bounded 15-40 N: no
+# gain on those 8 corners), a larger LQR force weight (qf x 10: 595 corners) or integral weight
+# (no gain on the 8 corners).
+doc: LQR on (integral of the error, position, speed, cylinder force) of one PH-LDR axis, with a 25 Hz valve dither against stick-slip and a breakaway force while the carriage rests (beyond seed 000)
 inputs: [rho, q, pa, pb]
 outputs: {v: sat.y, e: err.y, f: force.y, u_lqr: lqr.u}
 params:
@@ -65,6 +92,9 @@ params:
   dith_a: 5
   dith_f: 25 Hz
   dith_ph: 0
+  k_stk: 10
+  k_rest: 200
+  stk_fc: 8 Hz
 blocks:
   err: {type: math.sum, signs: "+-", in: [$q, $rho], doc: "q - rho [m]"}
   z: {type: discrete.integrator, in: err.y, limited: true, lower: -0.05, upper: 0.05, doc: "integral of the error [m s], bounded"}
@@ -77,7 +107,15 @@ blocks:
   fsat: {type: math.saturation, lower: -1, upper: 1, in: fdir.y, doc: "direction of the reference motion, smoothed"}
   ffr: {type: math.gain, k: $f_ff, in: fsat.y}
   fma: {type: math.gain, k: $m_ff, in: rddot.y}
-  fref: {type: math.sum, signs: "++", in: [ffr.y, fma.y], doc: "reference force [N]"}
+  qlp: {type: filter.butterworth, order: 2, fc: $stk_fc, in: qdot.y, doc: "carriage speed without most of the 25 Hz dither ripple"}
+  qlpa: {type: math.abs, in: qlp.y}
+  one: {type: math.constant, value: [1]}
+  stk_q: {type: math.gain, k: $k_rest, in: qlpa.y, doc: "speed / v_stk, v_stk = 1 / k_rest = 5 mm/s"}
+  stk_d: {type: math.sum, signs: "+-", in: [one.y, stk_q.y]}
+  stk: {type: math.saturation, lower: 0, upper: 1, in: stk_d.y, doc: "rest indicator: 1 at rest, 0 at or above v_stk = 1 / k_rest"}
+  fstk0: {type: math.product, ops: "**", in: [stk.y, fsat.y]}
+  fstk: {type: math.gain, k: $k_stk, in: fstk0.y, doc: "breakaway force asked for while the reference moves and the carriage rests [N]"}
+  fref: {type: math.sum, signs: "+++", in: [ffr.y, fma.y, fstk.y], doc: "reference force [N]: Coulomb + breakaway + acceleration"}
   zero: {type: math.constant, value: [0]}
   x: {type: signal.mux, sizes: [1, 1, 1, 1], in: [z.y, $q, qdot.y, force.y]}
   xr: {type: signal.mux, sizes: [1, 1, 1, 1], in: [zero.y, $rho, rdot.y, fref.y]}
