@@ -411,9 +411,19 @@ int do_run(Env& env, RunOpts o) {
   sigset_t old_mask;
   pthread_sigmask(SIG_BLOCK, &sigs, &old_mask);
   struct MaskRestore {
-    sigset_t m;
-    ~MaskRestore() { pthread_sigmask(SIG_SETMASK, &m, nullptr); }
-  } mask_restore{old_mask};
+    sigset_t m, taken;
+    ~MaskRestore() {
+      // A signal that arrived after the service loop's last sigtimedwait is still pending here:
+      // the DDS listener's wake signal (kill(getpid()) is process-directed, and RT signals
+      // queue), or any other of the set. The run has stopped; they are taken now, before the
+      // mask is restored, or restoring it would deliver them, and the default action of most
+      // ends the process (an exit by signal 35 after a clean stop was seen once under load).
+      const timespec zero{0, 0};
+      while (sigtimedwait(&taken, nullptr, &zero) > 0) {
+      }
+      pthread_sigmask(SIG_SETMASK, &m, nullptr);
+    }
+  } mask_restore{old_mask, sigs};
   // 4b. The station on a DDS domain (its dds: section checked against the diagram first).
   std::unique_ptr<RunDds> dds;
   if (station) {
