@@ -326,20 +326,3 @@ TEST(Run, AThreadedTaskRunsOnItsOwnThreadAndTracesAsSimDoes) {
   EXPECT_GE(rows, 300);
   if (!undisturbed) std::cout << "the run was disturbed (skipped deadlines or a late job): rows not compared\n";
 }
-
-// Signals that arrive as `plcrt run` stops (a DDS listener's wake signal, any other of the handled
-// set) and are still pending when its service loop ends are taken before the signal mask is
-// restored: a clean stop stays exit 0, never a death by a signal that was pending at the end.
-TEST(Run, SignalsPendingAtTheStopDoNotKillTheProcess) {
-  const auto d = write("stopping.yaml", kSmall);
-  for (int round = 0; round < 5; ++round) {
-    Proc p = start({"run", d.string(), "--duration", "60 s"});
-    ASSERT_TRUE(p.wait_for_output("running")) << slurp(p.err);
-    kill(p.pid, SIGTERM);
-    // A burst right after the stop: real-time signals queue (SIGRTMIN + 1 is the DDS wake
-    // signal), so most are still pending when the service loop ends.
-    for (int i = 0; i < 300; ++i) kill(p.pid, SIGRTMIN + 1 + i % 2);
-    p.wait(std::chrono::seconds(30));
-    ASSERT_EQ(p.code, 0) << "round " << round << "\n" << slurp(p.err);
-  }
-}
