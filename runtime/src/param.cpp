@@ -4,7 +4,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <mutex>
 #include <sstream>
+#include <unordered_set>
 
 #include "plcrt/runtime/units.hpp"
 
@@ -80,21 +82,29 @@ std::string ParamValue::str() const {
   return "";
 }
 
+ParamName::ParamName(const std::string& s) {
+  // A node-based set: the strings never move once inserted.
+  static std::mutex m;
+  static std::unordered_set<std::string> names;
+  std::lock_guard<std::mutex> lock(m);
+  p_ = &*names.insert(s).first;
+}
+
 namespace {
 auto by_name(const ParamSet::Values& v, const std::string& name) {
-  return std::lower_bound(v.begin(), v.end(), name, [](const auto& e, const std::string& n) { return e.first < n; });
+  return std::lower_bound(v.begin(), v.end(), name, [](const auto& e, const std::string& n) { return e.first.str() < n; });
 }
 }  // namespace
 
 const ParamValue* ParamSet::find(const std::string& name) const {
   auto it = by_name(values_, name);
-  return it != values_.end() && it->first == name ? &it->second : nullptr;
+  return it != values_.end() && it->first.str() == name ? &it->second : nullptr;
 }
 
 void ParamSet::put(const std::string& name, ParamValue v) {
   auto it = values_.begin() + (by_name(values_, name) - values_.cbegin());
-  if (it != values_.end() && it->first == name) it->second = std::move(v);
-  else values_.emplace(it, name, std::move(v));
+  if (it != values_.end() && it->first.str() == name) it->second = std::move(v);
+  else values_.emplace(it, ParamName(name), std::move(v));
 }
 
 const ParamValue& ParamSet::get(const std::string& name) const {

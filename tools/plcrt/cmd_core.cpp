@@ -690,7 +690,7 @@ void add_core_commands(CLI::App& app, Env& env) {
       // Every requested parameter must exist somewhere: a typo is an error, not an empty picture.
       std::vector<std::string> all;
       for (const auto& cb : d->blocks())
-        for (const auto& [k, v] : cb.params.values()) { all.push_back(k); all.push_back(cb.name + "." + k); }
+        for (const auto& [k, v] : cb.params.values()) { all.push_back(k); all.push_back(cb.name + "." + k.str()); }
       for (const auto& w : wanted) {
         bool found = false;
         for (const auto& cb : d->blocks())

@@ -72,7 +72,7 @@ std::string diagram_dot(const Diagram& d, const std::vector<std::string>& show_p
       // Execution position 1-based, as `plcrt inspect` numbers it.
       std::string values;
       for (const auto& [k, v] : cb.params.values())
-        if (shows_param(show_params, cb.name, k)) values += "\\n" + esc_record(k + " = " + v.str());
+        if (shows_param(show_params, cb.name, k)) values += "\\n" + esc_record(k.str() + " = " + v.str());
       std::string label = "{" + (ins.empty() ? std::string() : "{" + ins + "}|") + esc_record(cb.name) + "\\n" +
                           esc_record(cb.type) + "\\n#" + std::to_string(order_pos[b] + 1) + values +
                           (outs.empty() ? std::string() : "|{" + outs + "}") + "}";

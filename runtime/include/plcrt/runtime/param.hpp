@@ -40,8 +40,11 @@ struct Matrix {
 struct ParamValue {
   ParamKind kind = ParamKind::Real;
   bool boolean = false;  // beside the kind: one word for both
-  double real = 0.0;
-  long long integer = 0;
+  // Real and Int: one word for either (a value is of one kind; the other reads as unset).
+  union {
+    double real = 0.0;
+    long long integer;
+  };
   // String and Enum: the text; Vector: the numbers; Matrix; Tree (the source of every value, for marks).
   std::variant<std::monostate, std::string, std::vector<double>, Matrix, std::shared_ptr<const Node>> payload;
   SourceMark mark;
@@ -99,11 +102,27 @@ ParamSpec vector_param(std::string name, std::string unit, std::string doc);
 ParamSpec matrix_param(std::string name, std::string unit, std::string doc);
 ParamSpec tree_param(std::string name, std::string doc);
 
+// A parameter's name, interned: every block of a type has the same few names, and a diagram may
+// have 100,000 blocks, so each value refers to one shared copy (8 bytes) instead of holding its
+// own std::string (32). Interned strings live as long as the process; interning takes a lock
+// and may allocate, which only compiling does (never a scan).
+class ParamName {
+ public:
+  explicit ParamName(const std::string& s);
+  const std::string& str() const { return *p_; }
+  operator const std::string&() const { return *p_; }  // NOLINT: reads as the name it is
+  friend bool operator==(ParamName a, ParamName b) { return a.p_ == b.p_; }
+  friend bool operator==(ParamName a, const std::string& b) { return *a.p_ == b; }
+
+ private:
+  const std::string* p_;
+};
+
 // The converted parameters of one block instance. Accessors assume the value exists with the
 // declared kind (conversion guaranteed it); they never throw in a scan (they are not called there).
 class ParamSet {
  public:
-  using Values = std::vector<std::pair<std::string, ParamValue>>;
+  using Values = std::vector<std::pair<ParamName, ParamValue>>;
   void put(const std::string& name, ParamValue v);
   bool has(const std::string& name) const { return find(name) != nullptr; }
   const ParamValue& get(const std::string& name) const;
