@@ -40,10 +40,19 @@ std::vector<std::vector<double>> bind_all(M& m) {
   return buf;
 }
 
+// corrected = 1: the models emulator.ph_ldr's parameters default to (energy chambers, the device
+// valve at the MPYE-5-1/8-HF's 2.75e-8, SDE1 sensors), which the seed diagrams run; 0: the
+// config's plain defaults (fixed exponents, the ideal valve).
 void BM_PhLdrWithPController(benchmark::State& state) {
   PhLdrConfig cfg;
   cfg.substeps = static_cast<int>(state.range(0));
   cfg.order = static_cast<int>(state.range(1));
+  if (state.range(2) != 0) {
+    cfg.energy_chambers = true;
+    cfg.device_valves = true;
+    cfg.pressure_sensors = true;
+    cfg.valve.C_max = 2.75e-8;
+  }
   PhLdrPlant plant("ldr", cfg, 1e-3);
   auto buf = bind_all(plant);
   const auto cmd = static_cast<std::size_t>(plant.channel_index("valve_cmd"));
@@ -67,7 +76,11 @@ void BM_PhLdrWithPController(benchmark::State& state) {
   state.counters["rt_factor"] = benchmark::Counter(1e-3 * static_cast<double>(state.iterations()),
                                                    benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_PhLdrWithPController)->Args({4, 2})->Args({5, 4})->ArgNames({"substeps", "order"});
+BENCHMARK(BM_PhLdrWithPController)
+    ->Args({4, 2, 0})
+    ->Args({5, 4, 0})
+    ->Args({4, 2, 1})
+    ->ArgNames({"substeps", "order", "corrected"});
 
 void BM_AngleManipulator(benchmark::State& state) {
   AngleManipulatorPlant plant("am", AngleManipulatorConfig{}, 1e-3);
@@ -81,13 +94,21 @@ void BM_AngleManipulator(benchmark::State& state) {
 }
 BENCHMARK(BM_AngleManipulator);
 
+// valves = 1: the muscles on their MPYE valves with 5 % braid friction (emulator.muscle_platform's
+// parameter defaults); 0: pressure-lag muscles (drive: pressure).
 void BM_MusclePlatform(benchmark::State& state) {
   MusclePlatformConfig cfg;
   cfg.substeps = static_cast<int>(state.range(0));
+  cfg.valve_drive = state.range(1) != 0;
+  if (cfg.valve_drive) cfg.hysteresis = 0.05;
   MusclePlatformPlant plant("mp", cfg, 1e-3);
   auto buf = bind_all(plant);
-  const auto cmd = static_cast<std::size_t>(plant.channel_index("pressure_cmd"));
-  buf[cmd] = {1e5, 1e5, 1e5, 3.5e5};
+  if (cfg.valve_drive) {
+    buf[static_cast<std::size_t>(plant.channel_index("valve_cmd"))] = {6.0, 6.0, 6.0};
+    buf[static_cast<std::size_t>(plant.channel_index("cylinder_pressure_cmd"))] = {3.5e5};
+  } else {
+    buf[static_cast<std::size_t>(plant.channel_index("pressure_cmd"))] = {1e5, 1e5, 1e5, 3.5e5};
+  }
   for (auto _ : state) {
     io_read(plant, {}, buf);
     io_write(plant, {}, buf);
@@ -95,7 +116,7 @@ void BM_MusclePlatform(benchmark::State& state) {
   state.counters["rt_factor"] = benchmark::Counter(1e-3 * static_cast<double>(state.iterations()),
                                                    benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_MusclePlatform)->Arg(5)->Arg(10)->ArgName("substeps");
+BENCHMARK(BM_MusclePlatform)->Args({5, 0})->Args({10, 0})->Args({5, 1})->ArgNames({"substeps", "valves"});
 
 }  // namespace
 

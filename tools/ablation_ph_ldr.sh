@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Ablation of the PH-LDR controller of seed 000 (README table): PID alone, fuzzy-PID alone,
 # fuzzy-PID + the linear pre-compensation of eq (31), fuzzy-PID + NNPC (the paper's controller),
-# each at 24 and 28 degC on the star (§5.1) and the helix (§5.2), and the full controller on the
-# emulator's default (stickier) friction. Prints a Markdown table of the metrics in mm.
+# each at 24 and 28 degC on the star (§5.1) and the helix (§5.2), on the emulator's defaults, and
+# the full controller with a smoother seal friction (30 N / 25 N, 50 N s/m: what the friction
+# decides; no seed diagram runs on it). Prints a Markdown table of the metrics in mm.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PLCRT=${PLCRT:-./build/tools/plcrt}
@@ -28,6 +29,6 @@ for traj in star helix; do
     row "fuzzy-PID + linear PC (eq 31)" "$traj" "$T" --set precomp.value=1
     row "**fuzzy-PID + NNPC**" "$traj" "$T" --set precomp.value=2
   done
-  row "fuzzy-PID + NNPC, default friction (50 N / 35 N / 11.6 N s/m)" "$traj" 24 --set precomp.value=2 \
-    --set robot.static_friction=50 --set robot.coulomb_friction=35 --set robot.viscous_friction=11.6
+  row "fuzzy-PID + NNPC, smoother friction (30 N / 25 N / 50 N s/m)" "$traj" 24 --set precomp.value=2 \
+    --set robot.static_friction=30 --set robot.coulomb_friction=25 --set robot.viscous_friction=50
 done

@@ -24,8 +24,7 @@ case "$(basename "$d")" in
           --set-range "robot.$temp"
           --set-range "robot.payload=0 kg:0.5 kg$n") ;;
   angle_manipulator_*)
-    # Its friction: the viscous shaft term of eq (2.1.1) and the cylinders' seal friction (0 by
-    # default; the corrected diagram sets it).
+    # Its friction: the viscous shaft term of eq (2.1.1) and the cylinders' seal friction.
     args=(--scale-range "friction=plant.viscous,plant.static_friction,plant.coulomb_friction=0.7:1.3$n"
           --scale-range "mass=plant.mass=1:1.2$n"
           --set-range "plant.$supply"

@@ -26,19 +26,31 @@
 #       and takes dm_B/dU = (C/5) rho0 P out of B (choked, exponent 1.0), so
 #       du/dU = (R T / V)(1.4 + 1.0)(C/5) rho0 P
 #             = 287 * 293.15 / 5.0212e-5 * 2.4 * 1.24e-9 * 1.185 * 5.3105e5
-#             = 3.1380e6 Pa/s per V = 31.380 bar/s per V  ->  B = [0, 0, 31.380]', u in V about 5 V.
+#             = 3.1380e6 Pa/s per V = 31.380 bar/s per V with the [S6] area fit C = 6.2e-9, and
+#       x 2.75e-8 / 6.2e-9 = 4.435 with the emulator's valve, the MPYE-5-1/8-HF's catalogue 700 l/min
+#       (docs/devices.md §2a): B = [0, 0, 139.18]', u in V about 5 V. (The model keeps the fixed
+#       exponents and the ideal valve's centre; the emulator's energy chambers and the MPYE's 2 %
+#       overlap are what the design does not see, with the spool's 100 rad/s and the SDE1's 3 ms
+#       lag: after the move the valves limit-cycle at about 20 Hz and the arm creeps past the
+#       target, 0.017 rad at 4 s; docs/seeds/angle_manipulator.md.)
 #   Neglected as in the seed (§2.1, friction << inertia): f(phi') = 0.5/1.25 = 0.4 1/s and the
 #   valve's centre pressure-flow coefficient (leak, about 1.3 1/s on x3); both only add damping.
 #   Open loop: eigenvalues 0, +-j sqrt(a13 a31) = +-4.862j rad/s (0.77 Hz).
 #
-# Cost, eq (2.1.4)/(2.2.2) with Bryson scaling: rho = 1/(5 V)^2 = 0.04 (a half-range valve opening),
-# r2 = 1/(0.1 rad)^2 = 100, r3 = 1/(1 bar)^2 = 1. DECISION: eq (2.1.4) has no x1 term (r1 = 0);
+# Cost, eq (2.1.4)/(2.2.2) with Bryson scaling: rho = 1/(5 V)^2 = 0.04 (a half-range valve opening)
+# on the fit valve's flow, r2 = 1/(0.1 rad)^2 = 100, r3 = 1/(1 bar)^2 = 1. DECISION: the input is
+# weighted by the flow it opens, so with the 4.435 times larger valve rho = 0.04 x 4.435^2 = 0.787;
+# then K B, the closed loop of the design, is the same as on the fit valve (the Riccati solution
+# scales: B -> a B, rho -> a^2 rho gives K -> K / a). With rho = 0.04 the pressure loop's K3 B
+# = 710 rad/s at a 1 ms scan behind the spool and the SDE1's 3 ms lag is unstable: the valves
+# chatter 0 / 10 V and the arm ends on its stop (measured). DECISION: eq (2.1.4) has no x1 term (r1 = 0);
 # that loop has damping 0.71 (linear overshoot 4.3 % = 7.8 deg on 180 deg, more than the 5.5 deg
-# to the end stop) and in the emulator it overshoots 2.5 deg at 5 kg and reaches the end stop with
-# a 7.5 kg gripper. We add r1 = 8 (s/rad)^2 (same Riccati equation 2.2.1, R1 diagonal): no
-# overshoot from 2 kg to 10 kg with the 5 kg gains (swept, docs/seeds/angle_manipulator.md).
+# to the end stop); on the ideal fit valve it overshot 2.5 deg at 5 kg and reached the end stop
+# with a 7.5 kg gripper. This diagram adds r1 = 8 (s/rad)^2 (same Riccati equation 2.2.1, R1
+# diagonal), which kept the move free of overshoot from 2 kg to 10 kg there; on the device valve
+# the move ends 1 deg past the target from 2 kg to 10 kg (docs/seeds/angle_manipulator.md).
 # The paper's r1 = 0 is a test case. K = R^-1 B' P is solved at compile time (`plcrt inspect`):
-#   K = [18.26 V/(rad/s), 50.00 V/rad, 5.431 V/bar] (K2 = sqrt(r2/rho) exactly), closed-loop
+#   K = [18.26 V/(rad/s), 50.00 V/rad, 5.431 V/bar] / 4.435 (K2 = sqrt(r2/rho) exactly), closed-loop
 #   eigenvalues -156.4, -10.29, -3.77 rad/s (all real; SciPy agrees to 2e-13, see the doc).
 #
 # Reference, DECISION: a step -90 -> +90 deg at 0.2 s. Seed 002 §2.2 is a regulator
@@ -85,9 +97,9 @@ blocks:
     type: lqr.gain
     domain: continuous   # eq (2.2.1) is the continuous ARE; fastest pole 156 rad/s = 0.16 rad per 1 ms scan
     a: [[0, 0, 3.8603904], [1, 0, 0], [-6.1242116, 0, 0]]   # eq (2.1.2), a13 [rad/s^2/bar], a31 [bar/rad]
-    b: [[0], [0], [31.379859]]                              # [bar/s per V] about the 5 V centre
+    b: [[0], [0], [139.18]]                                 # [bar/s per V] about the 5 V centre, the HF valve
     q: [[8, 0, 0], [0, 100, 0], [0, 0, 1]]                  # R1 = diag(r1, r2, r3), see above
-    r: [[0.04]]                                             # R2 = rho = 1/(5 V)^2
+    r: [[0.787]]                                            # R2 = rho = 0.04 x 4.435^2, see above
     reference: true
     in: {x: x.y, x_ref: x_ref.y}
     doc: "u = -K (x - x_ref) [V about the valve centre]"

@@ -2,13 +2,14 @@
 # (angle_manipulator_lqr_i.yaml). Paper (seed 002 §2.2): the 180 deg move "inside 2 s". Measured:
 # 0.813 s, final error 0.52 mrad, overshoot 0.045 rad; over the uncertainty envelope (243
 # samples, tools/sweep_envelope.sh) at most 1.12 s and 5.6 mrad. On the same plant the paper's
-# LQR never settles within 2 % (0.096 rad short: the seal friction holds the arm).
+# LQR (angle_manipulator_lqr.yaml) settles within 2 % in 1.75 s, but its valves limit-cycle and
+# the arm creeps past the target (0.017 rad at 4 s).
 diagram: angle_manipulator_lqr_i.yaml
 cases:
   - name: the 180 deg move settles within 2 percent inside the paper's 2 s on the corrected plant
     expect:
       - {metric: settle_2pct, max: 2.0}          # the paper's bound
-      - {metric: settle_2pct, max: 0.9}          # ours (measured 0.813 s): regression margin
+      - {metric: settle_2pct, max: 0.9}          # measured 0.813 s: regression margin
       - {metric: final_error, max: 1.0e-3}
       - {metric: overshoot, max: 0.05}
       - {always: "plant.health[1]", min: 0, max: 0}   # valve_cmd never out of range (the SDE1s may read below 0 bar: health[3])

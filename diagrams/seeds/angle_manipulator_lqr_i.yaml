@@ -2,12 +2,14 @@
 # corrected emulator: energy chambers, the MPYE-5-1/8-HF device valves (700 l/min, spool,
 # overlap, NI 9263), SDE1 pressure sensors and seal friction on both cylinders (50 N breakaway,
 # 40 N Coulomb each: assumed, a 32 mm cylinder's order of magnitude; docs/seeds/angle_manipulator.md).
-# There the paper's LQR stops 0.1 rad short of the target (the friction holds the arm against
-# its proportional action). Beyond the paper: the same LQR structure with the integral of the
+# There the paper's LQR (angle_manipulator_lqr.yaml) settles within 2 % in 1.75 s but not to rest:
+# its valves limit-cycle at 20 Hz and the arm creeps past the target (0.017 rad at 4 s); with a
+# larger input weight the seal friction holds it 0.07 rad short. Beyond the paper: the same LQR structure with the integral of the
 # angle error as a fourth state, and eq (2.1.2)'s input gain scaled to the HF valve's flow.
 #   x = (rate, angle, pressure difference [bar], integral of the angle error [rad s]),
 #   A and B of eq (2.1.2) (B x 4.44 = 2.75e-8 / 6.2e-9, the HF valve against the fit the
-#   paper's numbers were derived on), the integral row d/dt z = angle - target.
+#   paper's numbers were derived on; angle_manipulator_lqr.yaml rounds it to x 4.435), the
+#   integral row d/dt z = angle - target.
 #   Weights: r3 and rho as the paper's, r1, r2, q_z and the integral's bound +-0.02 rad s from a
 #   grid over the settling time and the overshoot (docs/seeds/angle_manipulator.md).
 plcrt: 1
@@ -63,13 +65,8 @@ io:
     type: emulator.angle_manipulator
     initial_angle: -90 deg     # the move is symmetric about mid-stroke (see the range above)
     in: {valve_cmd: cmd.y}
-    # The corrected emulator (docs/plants.md).
-    polytropic: energy
-    valve_model: mpye
-    valve_conductance: 2.75e-8   # MPYE-5-1/8-HF, 700 l/min (Festo catalogue, docs/devices.md §2a)
-    pressure_sensors: sde1
-    static_friction: 50 N        # per cylinder (assumed, see the head of this file)
-    coulomb_friction: 40 N
+    # The emulator's defaults (docs/plants.md): energy chambers, the MPYE-5-1/8-HF device valves,
+    # SDE1 sensors, 50 N / 40 N seal friction per cylinder (assumed).
 
 metrics:
   settle_2pct: {settling_time: plant.true_angle, target: 1.5707963267948966, band: 0.06283185307179587, from: 200 ms,

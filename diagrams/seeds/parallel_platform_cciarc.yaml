@@ -211,7 +211,17 @@ blocks:
   error_mm: {type: signal.selector, width: 3, indices: [2], in: mon_err.y, doc: "height"}
 
 io:
-  plant: {type: emulator.muscle_platform, in: {pressure_cmd: p_cmd.y}, initial_pose: [0, 0.13962634, 0.55]}
+  # The outer loop alone: this diagram commands the four pressures, so the emulator's muscles are
+  # taken as ideal pressure sources (`drive: pressure`, first-order lags, no braid friction), not
+  # the machine's MPYE valves. It isolates the CCIARC of eqs (11)-(24) and is too easy for the
+  # rig's figures; the machine as seed 003 built it (eqs 6-8 through the valves, the emulator's
+  # defaults) is parallel_platform_cciarc_flowinv.yaml (docs/seeds/parallel_platform.md).
+  plant:
+    type: emulator.muscle_platform
+    in: {pressure_cmd: p_cmd.y}
+    initial_pose: [0, 0.13962634, 0.55]
+    drive: pressure
+    hysteresis: 0
 
 metrics:
   # seed 003 eq (42): max and mean |error| over the last two periods, on the emulator's ground truth

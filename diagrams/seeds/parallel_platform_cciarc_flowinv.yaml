@@ -279,8 +279,7 @@ blocks:
 io:
   plant:
     type: emulator.muscle_platform
-    drive: valves
-    hysteresis: 0.05
+    # the defaults: drive: valves (MPYE, energy chambers), braid friction (hysteresis) 5 %
     in: {valve_cmd: v_cmd.y, cylinder_pressure_cmd: p_cyl.y}
     initial_pose: [0, 0.13962634, 0.55]
 

@@ -40,14 +40,9 @@ io:
     in: {valve_cmd: cmd.y}
     temperature: 24 degC
     seed: 1
-    # The rig's friction (docs/seeds/ph_ldr.md): the emulator's generic DGC-25 defaults (50 N
-    # breakaway, 35 N Coulomb, 11.6 N s/m) give a stick-slip limit cycle no controller of the
-    # paper's structure brought below ~7 mm; seed 000 reports 6 mm with it, so its rig slides
-    # more smoothly. These values (within the range reported for slot-sealed rod-less cylinders)
-    # are the ones every seed 000 diagram uses; the README's ablation has the defaults as a row.
-    static_friction: 30 N
-    coulomb_friction: 25 N
-    viscous_friction: 50 N*s/m
+    # The emulator's defaults (docs/plants.md, "Chambers, valves, friction and sensors"): the
+    # rig's valve, the MPYE-5-1/8-HF of seed 000 (device model, 700 l/min, 2 % overlap), energy
+    # chambers, SDE1 pressure sensors, and the module's own friction (50 N / 35 N, 11.6 N s/m).
 
 metrics:
   e3d_max: {max: e3d.y, from: 3 s}

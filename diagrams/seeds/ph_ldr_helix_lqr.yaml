@@ -32,11 +32,7 @@ io:
     in: {valve_cmd: cmd.y}
     temperature: 24 degC
     seed: 1
-    # The corrected emulator (docs/plants.md), as in ph_ldr_star_lqr.yaml.
-    polytropic: energy
-    valve_model: mpye
-    valve_conductance: 2.75e-8   # MPYE-5-1/8-HF, 700 l/min (Festo catalogue, docs/devices.md §2a)
-    pressure_sensors: sde1
+    # The emulator's defaults (docs/plants.md), as in ph_ldr_star_lqr.yaml.
 
 metrics:
   e3d_max: {max: e3d.y, from: 3 s}

@@ -36,10 +36,7 @@ io:
     in: {valve_cmd: cmd.y}
     temperature: 24 degC
     seed: 1
-    # As ph_ldr_star.yaml (docs/seeds/ph_ldr.md).
-    static_friction: 30 N
-    coulomb_friction: 25 N
-    viscous_friction: 50 N*s/m
+    # As ph_ldr_star.yaml (docs/seeds/ph_ldr.md): the emulator's defaults.
   # Before an axis's first command, and when its link fails: the valve's closed centre. An axis
   # whose command is older than 10 ms (10 scans; the star's sliders move at most ~1 mm in that
   # time) faults the controller: the robot's valves go to their safe 5 V.

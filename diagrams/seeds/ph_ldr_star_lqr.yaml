@@ -37,12 +37,8 @@ io:
     in: {valve_cmd: cmd.y}
     temperature: 24 degC
     seed: 1
-    # The corrected emulator (docs/plants.md): every model at its datasheet or literature value,
-    # friction at the module's defaults, nothing softened.
-    polytropic: energy
-    valve_model: mpye
-    valve_conductance: 2.75e-8   # MPYE-5-1/8-HF, 700 l/min (Festo catalogue, docs/devices.md §2a)
-    pressure_sensors: sde1
+    # The emulator's defaults (docs/plants.md): energy chambers, the MPYE-5-1/8-HF device valves
+    # (700 l/min), SDE1 sensors, the module's friction; nothing softened.
 
 metrics:
   e3d_max: {max: e3d.y, from: 3 s}

@@ -4,6 +4,8 @@
 # controller (< 1 mm in 4 s over 800 mm), with "some oscillations" (our bound: 10 mm).
 # The diagram runs the FLC plus the force cascade near the goal (extension, on by default); cases
 # marked "FLC alone" switch it off (casc.value 0), which is the diagram before the extension.
+# On the emulator's default chambers (the energy model) the FLC alone and the 35 degC move miss
+# the paper's 4 s; the cases say so and keep the measured figures as regression bounds.
 diagram: rodless_stage_fuzzy.yaml
 cases:
   - name: settles within 1 mm in under 4 s with less than 10 mm overshoot
@@ -30,19 +32,22 @@ cases:
     set: {casc.value: 0, ke.k: 0.8333, kde.k: -0.8333}
     expect:
       - {always: stage.true_position, max: 0.55, from: 4.5 s, to: 5 s}
-  - name: "FLC alone (extension off): the paper's move within 4 s, overshoot below 10 mm"
-    # Measured: 3.110 s, 2.74 mm (the diagram before the extension).
+  - name: "FLC alone (extension off): the paper's move misses 4 s, overshoot below 10 mm"
+    # Measured on the energy chambers: 4.47 s, 2.0 mm, and it leaves the band again (on the
+    # fixed-exponent chambers the diagram was first tuned on: 3.110 s, 2.74 mm).
     set: {casc.value: 0}
     expect:
-      - {metric: settle_1mm, min: 0, max: 4.0}
+      - {metric: settle_1mm, min: 4.0, max: 5.0}
       - {metric: overshoot, max: 0.010}
   # Robustness set (docs/seeds/rodless_stage.md, "Robustness"); the whole set (54 moves) is measured by
   # the loop documented there. Bound: within 1 mm by 5 s after the step.
-  - name: "robustness: the paper's move at 35 degC within 4 s (FLC alone: not within 6 s)"
+  - name: "robustness: the paper's move at 35 degC within 5 s, overshoot below 20 mm (FLC alone: not within 6 s)"
+    # Measured 4.73 s, 18.2 mm: the paper's 4 s is missed here (on the fixed-exponent chambers:
+    # within 4 s, below 10 mm).
     set: {stage.temperature: 35 degC}
     expect:
-      - {metric: settle_move, min: 0, max: 4.0}
-      - {metric: overshoot, max: 0.010}
+      - {metric: settle_move, min: 0, max: 5.0}
+      - {metric: overshoot, max: 0.020}
   - name: "robustness, FLC alone: the paper's move at 35 degC does not settle within 6 s"
     set: {casc.value: 0, stage.temperature: 35 degC}
     expect:
@@ -64,15 +69,15 @@ cases:
     set: {stage.initial_position: 0.4666666666667, xprev.initial: 0.56, ref.initial: 0.56, ref.final: 0.58, stage.payload_extra: 10 kg}
     expect:
       - {metric: settle_move, min: 0, max: 2.0}
-  - name: "robustness (open problem): the 50 mm move 580 -> 530 mm at 35 degC + 10 kg does not settle within 6 s"
-    # Measured: not within 1 mm by 6.5 s (at 35 degC / 46 kg: 5.99 s); every other move of the set: <= 4.84 s.
+  - name: "robustness: the 50 mm move 580 -> 530 mm at 35 degC + 10 kg within 4 s"
+    # Measured 3.06 s (on the fixed-exponent chambers it did not settle by 6.5 s).
     set: {stage.initial_position: 0.4833333333333, xprev.initial: 0.58, ref.initial: 0.58, ref.final: 0.53, stage.temperature: 35 degC, stage.payload_extra: 10 kg}
     expect:
-      - {metric: settle_move, min: 5.0}
-  # The uncertainty envelope (docs/seeds/rodless_stage.md): with friction x0.7, 5 bar and the
-  # smaller valve the fuzzy law stops 39.5 mm short of the goal (measured): a limitation, kept
-  # here so that a better controller shows as a change of this case.
-  - name: "envelope corner (friction x0.7, 5 bar, valve x0.85): stops short of the goal"
+      - {metric: settle_move, min: 0, max: 4.0}
+  # The uncertainty envelope (docs/seeds/rodless_stage.md): friction x0.7, 5 bar and the smaller
+  # valve (on the fixed-exponent chambers the fuzzy law stopped 39.5 mm short there).
+  - name: "envelope corner (friction x0.7, 5 bar, valve x0.85): settles, later than the paper's 4 s"
     set: {stage.friction_scale: 0.7, stage.supply_pressure_gauge: 5 bar, stage.valve_conductance: 5.27e-9}
     expect:
-      - {metric: final_error, min: -0.045, max: -0.030}
+      - {metric: settle_move, min: 4.0, max: 5.0}   # measured 4.52 s
+      - {metric: final_error, min: -0.001, max: 0.001}

@@ -176,7 +176,6 @@ io:
     valve: current5
     initial_position: 0          # the paper's 0 mm: chamber-A end
     encoder_resolution: 20 um    # seed 002: rotary encoder, 20 um accuracy
-    polytropic: energy           # corrected chamber model: gas temperature as a state (first law, open chamber, wall heat)
     in: {valve_cmd: dac.v_q}
 
 metrics:

@@ -62,7 +62,7 @@ IoModuleType EmulatorCylinder::type() {
                  "chamber model: fixed exponents of Richer & Hurmuzlu 2000 (1.4 in, 1.0 out, 1.2 motion; not mass-conserving), "
                  "all 1, all 1.4, or energy: the gas temperature as a state, mass- and energy-conserving, heat exchanged with the "
                  "wall (docs/plants.md, Chambers)")
-          .def("richer_hurmuzlu"),
+          .def("energy"),
       real_param("heat_transfer", "W/m^2*K", "convection coefficient gas-wall of the energy chamber model (assumed; plausible 10 ... 100)")
           .def("30")
           .at_least(0),

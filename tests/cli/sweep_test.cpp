@@ -109,7 +109,7 @@ TEST(Sweep, ASampleEqualsPlcrtSimWithTheSameOverridesBitForBit) {
   EXPECT_TRUE(r.out.empty()) << r.out;
   const json j = json::parse(slurp(js));
   ASSERT_EQ(j["samples"].size(), 2u);
-  const double fs0[] = {30.0, 25.0};  // the seed diagram's static and Coulomb friction [N]
+  const double fs0[] = {50.0, 35.0};  // the module's static and Coulomb friction the diagram runs on [N]
   for (const auto& s : j["samples"]) {
     const double f = s["values"]["friction"];
     const fs::path m = dir() / "star_sim.json";

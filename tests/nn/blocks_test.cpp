@@ -133,6 +133,29 @@ TEST(NnNnpc, NonFiniteInputLeavesTheStateAlone) {
   EXPECT_NEAR(h.y(), 0.0005, 1e-15);  // against 0.001, the last finite target
 }
 
+TEST(NnNnpc, ClampTemperatureHoldsTheInputToTheTrainingRange) {
+  // A pass-through of the temperature behind an input normalization fitted on 24 .. 28 degC:
+  // mapminmax sends 24 -> -1, 28 -> 1, and the purelin layer returns it, so the output shows the
+  // normalized temperature the network was fed: (T - 24) / 2 - 1.
+  const char* net = "{input: {xmin: [24, -1, -1], xmax: [28, 1, 1]}, layers: [[purelin, [[1, 0, 0]], [0]]]}";
+  auto fed = [&](const char* clamp, double t) {
+    BlockHarness h("nn.nnpc", {{"net", net}, {"source", "differences"}, {"v_min", "-10 V"}, {"clamp_temperature", clamp}});
+    EXPECT_TRUE(h.ok()) << h.errors();
+    h.set_input(0, t);
+    h.set_input(1, 0.0);
+    h.set_input(2, 0.0);
+    EXPECT_EQ(h.step(), BlockStatus::Ok);
+    return h.y();
+  };
+  EXPECT_DOUBLE_EQ(fed("false", 35.0), 4.5);  // extrapolated: (35 - 24) / 2 - 1
+  EXPECT_DOUBLE_EQ(fed("true", 35.0), 1.0);   // held at 28 degC
+  EXPECT_DOUBLE_EQ(fed("true", 20.0), -1.0);  // held at 24 degC
+  EXPECT_DOUBLE_EQ(fed("true", 25.0), fed("false", 25.0));  // inside the range: untouched
+  EXPECT_DOUBLE_EQ(fed("true", 25.0), -0.5);
+  EXPECT_NE(build_errors("nn.nnpc", {{"net", kPickD1}, {"clamp_temperature", "true"}}).find("needs the network's input normalization"),
+            std::string::npos);
+}
+
 TEST(NnNnpc, NeedsThreeInputsOneOutput) {
   EXPECT_EQ(build_errors("nn.nnpc", {{"net", "[[purelin, [[1, 0]], [0]]]"}}),
             "<test>:1:1: error: block 'b': 'net' has 2 inputs and 1 outputs; the NNPC needs 3 inputs (temperature, "

@@ -36,11 +36,11 @@ struct Errors {
 // One period from each traced state with `substeps` against the reference; rows: t, cmd.y (3),
 // robot.true_q (3), robot.true_qdot (3), robot.pressure (6, gauge).
 Errors one_period_errors(const std::vector<std::vector<double>>& rows, int substeps, int order = 4) {
+  // The module's friction and 24 degC, as ph_ldr_star.yaml runs. The chambers and the valve are
+  // the config's fixed-exponent, ideal ones: the states replayed here are (q, qdot, p) of the
+  // trace, and the energy model's temperatures and the device valve's spool are not traced. The
+  // energy chambers are held to the first law by the mass- and energy-balance tests instead.
   PhLdrConfig cfg;
-  // The seed diagram's friction (ph_ldr_star.yaml), 24 degC (the module's default).
-  cfg.friction.static_fwd = cfg.friction.static_bwd = 30.0;
-  cfg.friction.coulomb_fwd = cfg.friction.coulomb_bwd = 25.0;
-  cfg.friction.viscous_fwd = cfg.friction.viscous_bwd = 50.0;
   PhLdrConfig ref_cfg = cfg;
   cfg.substeps = substeps;
   cfg.order = order;
@@ -146,7 +146,7 @@ Eigen::Vector3d angle_period_error(const std::vector<std::vector<double>>& rows,
 
 }  // namespace
 
-TEST(PhLdrIntegration, DefaultStepIsWellWithinTheEncoderResolutionOfTheReference) {
+TEST(PhLdrIntegration, DefaultStepIsWithinTheEncoderResolutionOfTheReference) {
   const auto rows = seed_trace("ph_ldr_star", "cmd.y,robot.true_q,robot.true_qdot,robot.pressure");
   ASSERT_EQ(rows.size(), 13000u);
   ASSERT_EQ(rows[0].size(), 16u);
@@ -158,17 +158,21 @@ TEST(PhLdrIntegration, DefaultStepIsWellWithinTheEncoderResolutionOfTheReference
               << " m/s, pressure " << e.pressure << " Pa\n";
     (o == 2 ? heun : rk4) = e;
   }
-  // Measured: q 0.171 um, qdot 0.18 mm/s, 0.68 Pa (docs/plants.md). A sixth of the 1 um encoder
-  // step; the pressure channel is unquantized, and 0.68 Pa is 1e-6 of the chamber pressure.
+  // Measured: q 1.01 um, qdot 0.65 mm/s, 4.4 Pa (docs/plants.md): about the 1 um encoder step;
+  // 4.4 Pa is 1e-5 of the chamber pressure and under the SDE1's 10 mbar noise. (0.17 um with
+  // the softer friction the star was first tuned on: the stick-slip of the module's 50 N / 35 N
+  // is what the error is made of, and its maximum moves with the run's trajectory.)
   ASSERT_EQ(def.order, 2);
-  EXPECT_LT(heun.q, 0.25e-6);
-  EXPECT_LT(heun.pressure, 2.0);
+  EXPECT_LT(heun.q, 1.5e-6);
+  EXPECT_LT(heun.pressure, 6.0);
   // Why not RK4: at the same step its error is the same (the stick/slip switching, once per
   // step, dominates both), at twice the evaluations.
   EXPECT_NEAR(rk4.q, heun.q, 0.1 * heun.q);
   EXPECT_NEAR(rk4.pressure, heun.pressure, 0.1 * heun.pressure);
   // And the step matters: half of it halves the position error at least (first order or better).
   const Errors half = one_period_errors(rows, 2 * def.substeps, 2);
+  std::cout << "order 2, " << 2 * def.substeps << " substeps: one-period error q " << half.q << " m, qdot " << half.qdot
+            << " m/s, pressure " << half.pressure << " Pa\n";
   EXPECT_LT(half.q, 0.5 * heun.q);
 }
 

@@ -383,8 +383,10 @@ struct BoundLdr {
   std::vector<std::vector<double>> buf;
   int cmd = -1, health = -1;
   long long k = 0;
+  // The ideal valve: commands() is then the command as the policy left it, not the NI 9263's
+  // 16-bit code of it (the device model's DAC, tested with devices/mpye.hpp).
   explicit BoundLdr(const std::string& policy) {
-    m = build("emulator.ph_ldr", {{"fault_policy", policy}});
+    m = build("emulator.ph_ldr", {{"fault_policy", policy}, {"valve_model", "ideal"}});
     if (!m) return;
     plant = dynamic_cast<PhLdrPlant*>(m.get());
     for (const auto& ch : m->channels()) buf.emplace_back(static_cast<std::size_t>(ch.size), 0.0);
@@ -658,7 +660,7 @@ TEST(MusclePlatform, EnergyConservedWithoutDampingAndDissipatedWithIt) {
 }
 
 TEST(MusclePlatform, PressuresFollowCommandsFirstOrderAndPlateRises) {
-  auto m = build("emulator.muscle_platform", {});
+  auto m = build("emulator.muscle_platform", {{"drive", "pressure"}});
   ASSERT_TRUE(m);
   auto* plant = dynamic_cast<MusclePlatformPlant*>(m.get());
   plant->set_commands(Eigen::Vector4d(1e5, 1e5, 1e5, 3.5e5));

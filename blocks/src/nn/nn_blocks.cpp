@@ -88,6 +88,19 @@ class Nnpc final : public Block {
                                  std::to_string(net_.outputs()) +
                                  " outputs; the NNPC needs 3 inputs (temperature, dTarget, d2Target) and 1 output "
                                  "(seed 000 §4.2)");
+    if (p.boolean("clamp_temperature")) {
+      // The training range is the one the network's input normalization was fitted on
+      // (mapminmax of the samples, as `plcrt nn train` writes it).
+      if (!net_.input_map || net_.input_map->size() < 1) {
+        d.error(p.mark("clamp_temperature"), blk::where(c) +
+                                                 ": clamp_temperature needs the network's input normalization (its "
+                                                 "'input: {xmin, xmax}', the range it was trained on); this 'net' has none");
+      } else {
+        clamp_ = true;
+        tmin_ = net_.input_map->xmin[0];
+        tmax_ = net_.input_map->xmax[0];
+      }
+    }
     add_input("temperature", 1, "", "ambient temperature, in the unit the network was trained with (seed 000: degC)");
     if (source_ == Source::Target) {
       ts_ = period_of(c, d);
@@ -103,7 +116,7 @@ class Nnpc final : public Block {
   BlockStatus output(const ScanInfo&, In u, ConstState x, Out y, std::span<double> work) const override {
     if (!all_finite(u)) return BlockStatus::NonFiniteInput;
     double in[3];
-    in[0] = u[0][0];
+    in[0] = clamp_ ? std::clamp(u[0][0], tmin_, tmax_) : u[0][0];
     if (source_ == Source::Target) {
       const Differences dd = Differences::of(u[1][0], x, ts_);
       in[1] = dd.d1;
@@ -126,6 +139,8 @@ class Nnpc final : public Block {
   nn::Mlp net_;
   Source source_;
   double vmin_, vmax_, ts_ = 0.0;
+  bool clamp_ = false;
+  double tmin_ = 0.0, tmax_ = 0.0;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -247,6 +262,11 @@ void register_nn_blocks_impl(Registry& r) {
                      tree_param("net", "a 3-input, 1-output network (as for nn.mlp), inputs in the order "
                                        "temperature, dTarget, d2Target")
                          .tune());
+  nnpc_params.push_back(bool_param("clamp_temperature",
+                                   "hold the temperature input within the range the network was trained on (its input "
+                                   "normalization's xmin .. xmax): a network extrapolates outside its data, and a "
+                                   "tansig layer with large weights does so wildly")
+                            .def("false"));
   r.add({.name = "nn.nnpc",
          .summary = "Neural-network pre-compensation V_NNPC = net(temperature, dTarget, d2Target) (seed 000 §4.2).",
          .doc = "Feeds [temperature, dTarget, d2Target] to a 3-input 1-output MLP (seed 000 Fig. 6: 3-10-1, tansig "
@@ -254,7 +274,9 @@ void register_nn_blocks_impl(Registry& r) {
                 "takes rho_i(t) and forms dTarget = rho(t) - rho(t-Ts) (eq 27; a difference per scan in m, not a "
                 "rate) and d2Target = (dTarget(t) - dTarget(t-Ts))/Ts (eq 30, in m/s) from its state, Ts being the "
                 "block's task period; on the first scan both are 0. With source: differences they are inputs. The "
-                "network must have been trained on the same units (the seed used degC for temperature). A "
+                "network must have been trained on the same units (the seed used degC for temperature). With "
+                "clamp_temperature the temperature is held to the network's training range before it is fed in "
+                "(the default, false, evaluates the network wherever the input is, as MATLAB's sim does). A "
                 "non-finite input raises NonFiniteInput and leaves the state unchanged.",
          .reference = "seed 000 §4.2 eqs (27), (30), (32), (33) and Fig. 6",
          .params = nnpc_params,

@@ -4,6 +4,3 @@
 type: emulator.ph_ldr
 temperature: 24 degC
 seed: 1
-static_friction: 30 N
-coulomb_friction: 25 N
-viscous_friction: 50 N*s/m

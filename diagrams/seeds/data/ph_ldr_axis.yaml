@@ -13,33 +13,40 @@ doc: fuzzy-PID + NNPC position loop of one PH-LDR axis (seed 000 §4)
 inputs: [rho, q, temp, precomp]
 outputs: {v: sat.y, e: err.y, u_pid: pid.u, v_pc: ff.y, kp: gains.kp, ki: gains.ki, kd: gains.kd}
 params:
-  # Gains in V/m, V/(m s), V s/m (error in m, PID output in V). The base gains K0 were tuned on
-  # the emulated rig (a Nelder-Mead search of PID + eq 31 on the star, then a random search over
-  # star and helix at 24 and 28 degC; docs/seeds/ph_ldr.md). The scheduler is seed 000's eq (28):
-  # K(t) = K(t-1) + dK(e, de), dK from Tables 2-4 on an output universe [-1, 1] scaled by dk*
-  # per scan. At 1 kHz the increments must be small: dk* = 0.01 moves kp by at most 10 V/m per
-  # second (kp drifts 125 -> 132 over the 34 s helix); dk* >= 0.5 drove the gains to their bounds
-  # within a second (e_3D 28..55 mm, measured). mode: absolute (K = K0 + dK) is the alternative.
+  # Gains in V/m, V/(m s), V s/m (error in m, PID output in V), retuned for the corrected plant
+  # (MPYE-5-1/8-HF device valve at 700 l/min, 2 % overlap, energy chambers, SDE1, the module's
+  # friction 50 / 35 N, 11.6 N s/m): a random search of PID + eq 31, then local random searches
+  # over the base gains, eq 31, ge, gde, de_tau, the PID's tf and dkp / dki, scored by the worst
+  # ratio of e_3D max to the paper's figure over star and helix at 24 and 28 degC, subject to
+  # the NNPC excitation (ph_ldr_excitation.yaml) staying stable at 24 and 28 degC (about 1,750
+  # candidates; docs/seeds/ph_ldr.md). On this plant the loop holds only near kp ~ 20 V/m
+  # (4.4x the valve of the earlier tuning), so the eq (28) increments are small (dkp 0.0005,
+  # dki 0.0013 per scan) and kp is bounded to [10, 30]: at dk* = 0.01 kp drifts past ~35 V/m
+  # within the helix and the loop goes unstable (measured).
+  # The scheduler is seed 000's eq (28): K(t) = K(t-1) + dK(e, de), dK from Tables 2-4 on an
+  # output universe [-1, 1] scaled by dk* per scan.
   mode: incremental
-  kp0: 125
-  ki0: 42
-  kd0: 1.13
-  ge: 300
-  gde: 10
-  dkp: 0.01
-  dki: 0.01
+  kp0: 17
+  ki0: 8.948
+  kd0: 0.9705
+  ge: 176.5571
+  gde: 12.58
+  dkp: 0.0005
+  dki: 0.0013
   dkd: 0
-  kp_range: [20, 300]
+  kp_range: [10, 30]
   ki_range: [0, 1000]
   kd_range: [0, 5]
-  de_tau: 5 ms
+  de_tau: 2.7 ms
   net: ~
   # eq (31) pre-compensation (data collection and the linear ablation row): K1 on dTarget per
-  # scan [V/m], K2 on d2Target [V s/m], offsets Vo,F > 5 V > Vo,N.
-  k1: 5481
-  k2: 1
-  vo_f: 5.094
-  vo_n: 4.906
+  # scan [V/m], K2 on d2Target [V s/m], offsets Vo,F > 5 V > Vo,N. Refitted for the 4.4x valve
+  # (K1 5481 -> 1578) and the MPYE's 2 % overlap plus covered-land leakage (Vo 5 +- 0.094 ->
+  # 5 +- 0.1685 V; the overlap alone is 0.1 V of command).
+  k1: 1577.61
+  k2: 1.0707
+  vo_f: 5.1685
+  vo_n: 4.8315
 blocks:
   err: {type: math.sum, signs: "+-", in: [$rho, $q], doc: "e_i = rho_i - q_i (eq 26)"}
   de: {type: discrete.derivative, tau: $de_tau, in: err.y, doc: "de_i/dt, filtered against encoder quantization"}
@@ -62,11 +69,15 @@ blocks:
     type: control.pid
     gain_inputs: true
     in: {r: $rho, y: $q, kp: gains.kp, ki: gains.ki, kd: gains.kd}
-    tf: 5 ms
+    tf: 3.9 ms
     u_min: -5
     u_max: 5
     anti_windup: clamping
-  nnpc: {type: nn.nnpc, net: $net, source: target, in: {temperature: $temp, target: $rho}}
+  # DECISION: the temperature is held to the range the network was trained on (24 .. 28 degC,
+  # seed 000 §5). Beyond it the 3-10-1 net extrapolates (some hidden neurons have biases near
+  # 300): at 35 degC the star and the helix went unstable in every envelope corner with friction
+  # x 0.7 or 7 bar and the larger valve (68 and 66 of 729; measured). Held, 35 degC runs as 28.
+  nnpc: {type: nn.nnpc, net: $net, source: target, clamp_temperature: true, in: {temperature: $temp, target: $rho}}
   median: {type: math.constant, value: [5], doc: "MPYE median voltage: no flow"}
   linpc:
     type: nn.linear_precomp

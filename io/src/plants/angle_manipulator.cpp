@@ -84,8 +84,8 @@ void AngleManipulatorPlant::derivative(const State& x, State& dx, double* applie
   // the Stribeck curve, and at rest (w == 0 exactly) whatever holds the arm up to breakaway.
   const double drive = torque - cfg_.viscous * w;
   if (applied) *applied = drive;
-  // Without seal friction (the default) the term is left out, not added as a zero: the
-  // shipped diagrams' traces stay the bits they were.
+  // Without seal friction (all set to 0) the term is left out, not added as a zero, so a
+  // frictionless arm computes exactly eq (2.1.1).
   const double f = cfg_.friction.static_fwd > 0.0 || cfg_.friction.static_bwd > 0.0 || cfg_.friction.coulomb_fwd > 0.0 ||
                            cfg_.friction.coulomb_bwd > 0.0 || cfg_.friction.viscous_fwd > 0.0 || cfg_.friction.viscous_bwd > 0.0
                        ? 2.0 * l * phys::friction_force(cfg_.friction, sdot, drive / (2.0 * l), T)
@@ -171,8 +171,8 @@ IoModuleType angle_manipulator_type() {
       real_param("stroke", "m", "cylinder stroke (assumed)").def("100 mm").above(0),
       real_param("dead_volume", "m^3", "dead volume per chamber (assumed)").def("1e-5").above(0),
       real_param("viscous", "N*m*s", "viscous friction torque coefficient, f = c phi'/J (assumed)").def("0.5").at_least(0),
-      vector_param("static_friction", "N", "breakaway force of each cylinder's seals, [forward, backward] or one value (forward = +angle)").def("0 N").at_least(0),
-      vector_param("coulomb_friction", "N", "Coulomb friction of each cylinder, [forward, backward] or one value").def("0 N").at_least(0),
+      vector_param("static_friction", "N", "breakaway force of each cylinder's seals, [forward, backward] or one value (forward = +angle; assumed, plausible 30 ... 80 N for a 32 mm bore)").def("50 N").at_least(0),
+      vector_param("coulomb_friction", "N", "Coulomb friction of each cylinder, [forward, backward] or one value (assumed, plausible 20 ... 60 N)").def("40 N").at_least(0),
       vector_param("viscous_friction", "N*s/m", "viscous friction of each cylinder's piston, [forward, backward] or one value").def("0").at_least(0),
       real_param("stribeck_speed", "m/s", "Stribeck speed v_s of the seals (assumed)").def("0.01").above(0),
       real_param("temperature", "K", "gas temperature").def("20 degC").range(263.15, 333.15),

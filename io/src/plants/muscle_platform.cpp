@@ -267,15 +267,16 @@ IoModuleType muscle_platform_type() {
       real_param("cylinder_viscous", "N*s/m", "viscous friction of the central cylinder (assumed)").def("50").at_least(0),
       enum_param("drive", {"pressure", "valves"},
                  "pressure: every pressure follows pressure_cmd as a first-order lag; valves: the muscles on MPYE valves "
-                 "(valve_cmd, V; the energy chamber model in the muscle's volume), the cylinder on cylinder_pressure_cmd")
-          .def("pressure"),
+                 "(valve_cmd, V; the energy chamber model in the muscle's volume; seed 003 §2: MPYE valves), the cylinder on "
+                 "cylinder_pressure_cmd")
+          .def("valves"),
       real_param("valve_conductance", "m^3/s*Pa", "C of the muscles' MPYE valves, drive: valves (assumed the 1/8-HF, 700 l/min)")
           .def("2.75e-8")
           .above(0),
       real_param("temperature", "K", "supply, ambient and wall temperature (drive: valves)").def("20 degC").range(263.15, 333.15),
       real_param("heat_transfer", "W/m^2*K", "gas-wall convection in the muscles (drive: valves; assumed, plausible 10 ... 100)").def("30").at_least(0),
-      real_param("hysteresis", "1", "braid friction as a fraction of the muscle's force at zero contraction (assumed; 0 = none)")
-          .def("0")
+      real_param("hysteresis", "1", "braid friction as a fraction of the muscle's force at zero contraction (assumed 5 %, plausible 0 ... 10 %; 0 = none)")
+          .def("0.05")
           .range(0.0, 0.5),
       real_param("supply_pressure_gauge", "Pa(g)", "supply pressure, gauge (muscles rated 0-6 bar [S40])").def("6 bar").range(1e5, 1e6),
       vector_param("initial_pose", "1", "initial roll [rad], pitch [rad], height [m]").def("[0, 0, 0.40]"),

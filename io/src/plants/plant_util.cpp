@@ -14,8 +14,9 @@ std::vector<ParamSpec> pneumatic_params(const char* substeps_default, const char
   return {
       real_param("supply_pressure_gauge", "Pa(g)", "supply pressure, gauge (seed 000 §2: six bar)").def("6 bar").range(1e5, 1e6),
       real_param("valve_conductance", "m^3/s*Pa",
-                 "MPYE sonic conductance C at full opening, ISO 6358 (devices-facts §2: 6.2e-9, Δ from the [S6] area fit)")
-          .def("6.2e-9")
+                 "MPYE sonic conductance C at full opening, ISO 6358: 2.75e-8 passes the MPYE-5-1/8-HF's catalogue 700 l/min "
+                 "(the -LF's 350 l/min: 1.375e-8; the [S6] area fit: 6.2e-9, 158 l/min; docs/devices.md §2a)")
+          .def("2.75e-8")
           .above(0),
       real_param("valve_b", "1", "critical pressure ratio b (assumed 0.3; literature 0.21 [S7] ... 0.52 [S6])")
           .def("0.3")
@@ -27,7 +28,7 @@ std::vector<ParamSpec> pneumatic_params(const char* substeps_default, const char
                  "chamber model: fixed exponents of Richer & Hurmuzlu 2000 (1.4 in, 1.0 out, 1.2 motion; gas held at the "
                  "supply temperature, not mass-conserving), all 1, all 1.4, or energy: the gas temperature as a state, mass- "
                  "and energy-conserving, heat exchanged with the wall (docs/plants.md, Chambers)")
-          .def("richer_hurmuzlu"),
+          .def("energy"),
       real_param("heat_transfer", "W/m^2*K",
                  "convection coefficient gas-wall of the energy chamber model (assumed; plausible 10 ... 100)")
           .def("30")
@@ -36,11 +37,11 @@ std::vector<ParamSpec> pneumatic_params(const char* substeps_default, const char
                  "ideal: opening linear in the command, no spool dynamics, one centre leak (valve_leak); mpye: the device model of "
                  "emulator.cylinder (NI 9263 16-bit command, spool omega 100 rad/s zeta 0.7, 2 % overlap, land leakage 3.8 / 2 % of "
                  "C fading over 10 % travel; docs/devices.md §2a), valve_conductance and valve_b applying")
-          .def("ideal"),
+          .def("mpye"),
       enum_param("pressure_sensors", {"ideal", "sde1"},
                  "ideal: the true chamber pressures; sde1: through the SDE1 model (0-10 bar, 3 ms lag, 0.1 % FS noise) and the NI 9215's "
                  "16 bits, as emulator.cylinder reads them")
-          .def("ideal"),
+          .def("sde1"),
       int_param("substeps", std::string("fixed ") + scheme + " substeps per base period").def(substeps_default).range(1, 1000),
       int_param("seed", "seed of the sensor noise (seeded, deterministic)").def("1").at_least(0),
   };
