@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <set>
 
 namespace plcrt::fuzzy {
@@ -431,14 +432,66 @@ Engine::Engine(const FisSpec& fis, int resolution, Mode mode)
     exact_.push_back(analytic && pwl ? 1 : analytic && quad ? 2 : 0);
   }
   out_term_off_.push_back(static_cast<int>(out_type_.size()));
+  for (std::size_t t = 0; t < out_type_.size(); ++t) {
+    const double* p = &out_par_[static_cast<std::size_t>(out_par_off_[t])];
+    double i0 = 0.0, i1 = 0.0;
+    switch (out_type_[t]) {
+      case MfType::Trimf: i0 = 1.0 / (p[1] - p[0]), i1 = 1.0 / (p[2] - p[1]); break;
+      case MfType::Trapmf:
+      case MfType::Pimf: i0 = 1.0 / (p[1] - p[0]), i1 = 1.0 / (p[3] - p[2]); break;
+      case MfType::Smf:
+      case MfType::Zmf: i0 = 1.0 / (p[1] - p[0]); break;
+      default: break;
+    }
+    QuadTerm q{{0.0, 0.0, 0.0, 0.0}, {i0, i1}, out_type_[t]};
+    const std::size_t end = t + 1 < out_type_.size() ? static_cast<std::size_t>(out_par_off_[t + 1]) : out_par_.size();
+    const std::size_t np = std::min<std::size_t>(4, end - static_cast<std::size_t>(out_par_off_[t]));
+    for (std::size_t j = 0; j < np; ++j) q.p[j] = p[j];
+    out_q_.push_back(q);
+  }
+  knot_first_.assign(out_type_.size(), 0);
+  for (int o = 0; o < n_out_; ++o) {
+    knot_begin_.push_back(static_cast<int>(knot_x_.size()));
+    const int t0 = out_term_off_[static_cast<std::size_t>(o)], nt = out_term_off_[static_cast<std::size_t>(o) + 1] - t0;
+    if (exact_[static_cast<std::size_t>(o)] != 2 || nt > 64) continue;
+    // The knots walk_quadratic's breakpoints take from each term (the same expressions).
+    std::vector<std::pair<double, std::uint64_t>> kn;
+    for (int lt = 0; lt < nt; ++lt) {
+      const auto t = static_cast<std::size_t>(t0 + lt);
+      const double* p = &out_par_[static_cast<std::size_t>(out_par_off_[t])];
+      const std::uint64_t bit = std::uint64_t{1} << lt;
+      auto add = [&](double x) { kn.emplace_back(x, bit); };
+      switch (out_type_[t]) {
+        case MfType::Trimf: add(p[0]), add(p[1]), add(p[2]); break;
+        case MfType::Trapmf: add(p[0]), add(p[1]), add(p[2]), add(p[3]); break;
+        case MfType::Smf:
+        case MfType::Zmf: add(p[0]), add(0.5 * (p[0] + p[1])), add(p[1]); break;
+        default:
+          add(p[0]), add(0.5 * (p[0] + p[1])), add(p[1]);
+          add(p[2]), add(0.5 * (p[2] + p[3])), add(p[3]);
+          break;
+      }
+    }
+    std::stable_sort(kn.begin(), kn.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& [x, bit] : kn) {
+      if (static_cast<int>(knot_x_.size()) > knot_begin_.back() && knot_x_.back() == x) knot_mask_.back() |= bit;
+      else knot_x_.push_back(x), knot_mask_.push_back(bit);
+    }
+    for (int lt = 0; lt < nt; ++lt) {
+      int i = knot_begin_.back();
+      while (!(knot_mask_[static_cast<std::size_t>(i)] >> lt & 1u)) ++i;
+      knot_first_[static_cast<std::size_t>(t0 + lt)] = i;
+    }
+  }
+  knot_begin_.push_back(static_cast<int>(knot_x_.size()));
   reduce_per_term_ = agg_ == AggMethod::Max || (agg_ == AggMethod::Sum && imp_ == ImpMethod::Prod);
   max_imp_ = std::max<std::size_t>(1, reduce_per_term_ ? max_terms : max_cons);
   const std::size_t m = max_imp_;
   // Linear path: breakpoints (6 per set + 2), two values per set, a crossing per pair. Quadratic
   // path: breakpoints (10 per set + 2), three coefficients per set, up to two crossings per pair,
-  // the sets' supports and order.
+  // the sets' supports, terms and levels in order, the clip points (2 per set).
   const std::size_t exact_scratch =
-      std::max((6 * m + 2) + 2 * m + (m * (m - 1)) / 2 + 2, (10 * m + 2) + 3 * m + m * (m - 1) + 2 + 3 * m);
+      std::max((6 * m + 2) + 2 * m + (m * (m - 1)) / 2 + 2, (10 * m + 2) + 3 * m + m * (m - 1) + 2 + 4 * m + 2 * m);
   bool all_exact = true;
   for (auto e : exact_) all_exact = all_exact && e != 0;
   if (type_ == FisType::Sugeno) all_exact = true;  // no set to sample
@@ -746,13 +799,14 @@ inline double zmf_at(double a, double b, double L) {
 struct SplinePiece {
   int kind;  // 0: 0, 1: 1, 2: 2 ((x - a) k)^2, 3: 1 - 2 ((x - a) k)^2, 4: 2 ((x - b) k)^2, 5: 1 - 2 ((x - b) k)^2
   double a, b, k;
-  SplinePiece(bool rising, double a_, double b_, double xm) : kind(0), a(a_), b(b_), k(0.0) {
+  // inv: 1 / (b - a), computed once (Engine::out_q_).
+  SplinePiece(bool rising, double a_, double b_, double inv, double xm) : kind(0), a(a_), b(b_), k(0.0) {
     const double mid = 0.5 * (a + b);
     if (a >= b) kind = (xm >= mid) == rising ? 1 : 0;
     else if (xm <= a) kind = rising ? 0 : 1;
     else if (xm >= b) kind = rising ? 1 : 0;
     else {
-      k = 1.0 / (b - a);
+      k = inv;
       kind = xm <= mid ? (rising ? 2 : 3) : (rising ? 5 : 4);
     }
   }
@@ -768,10 +822,12 @@ struct SplinePiece {
   }
 };
 // A piecewise-quadratic term on an interval inside one of its knot intervals (chosen by the
-// midpoint xm): its values at the ends and the midpoint, v[0..2].
+// midpoint xm): its values at the ends and the midpoint, v[0..2]. inv: the reciprocals of the
+// widths (Engine::out_q_), the same divisions made once.
 // Inlined into the walk's inner loop (measured with callgrind: 4417 -> 4338 instructions an
 // evaluation of seed 002's base).
-[[gnu::always_inline]] inline void term_piece(MfType t, const double* p, double xa, double xm, double xb, double* v) {
+[[gnu::always_inline]] inline void term_piece(MfType t, const double* p, const double* inv, double xa, double xm,
+                                              double xb, double* v) {
   auto lin = [&](double x0, double k, double sign) {  // sign (x - x0) k
     v[0] = sign * (xa - x0) * k, v[1] = sign * (xm - x0) * k, v[2] = sign * (xb - x0) * k;
   };
@@ -779,23 +835,23 @@ struct SplinePiece {
   switch (t) {
     case MfType::Trimf:  // trimf.m
       if (xm <= p[0] || xm >= p[2]) konst(0.0);
-      else if (xm < p[1]) lin(p[0], 1.0 / (p[1] - p[0]), 1.0);
-      else lin(p[2], 1.0 / (p[2] - p[1]), -1.0);
+      else if (xm < p[1]) lin(p[0], inv[0], 1.0);
+      else lin(p[2], inv[1], -1.0);
       return;
     case MfType::Trapmf:  // trapmf.m
       if (xm <= p[0] || xm >= p[3]) konst(0.0);
-      else if (xm < p[1]) lin(p[0], 1.0 / (p[1] - p[0]), 1.0);
+      else if (xm < p[1]) lin(p[0], inv[0], 1.0);
       else if (xm <= p[2]) konst(1.0);
-      else lin(p[3], 1.0 / (p[3] - p[2]), -1.0);
+      else lin(p[3], inv[1], -1.0);
       return;
     case MfType::Smf:
     case MfType::Zmf: {
-      const SplinePiece sp(t == MfType::Smf, p[0], p[1], xm);
+      const SplinePiece sp(t == MfType::Smf, p[0], p[1], inv[0], xm);
       v[0] = sp.at(xa), v[1] = sp.at(xm), v[2] = sp.at(xb);
       return;
     }
     default: {  // Pimf = smf .* zmf (pimf.m); one factor is constant where the halves do not overlap
-      const SplinePiece s(true, p[0], p[1], xm), z(false, p[2], p[3], xm);
+      const SplinePiece s(true, p[0], p[1], inv[0], xm), z(false, p[2], p[3], inv[1], xm);
       v[0] = s.at(xa) * z.at(xa), v[1] = s.at(xm) * z.at(xm), v[2] = s.at(xb) * z.at(xb);
       return;
     }
@@ -847,50 +903,116 @@ template <class F>
 void Engine::walk_quadratic(int o, const Implied& s, double* scratch, F&& emit) const {
   double lo = 0.0, hi = 0.0;
   if (!support_hull(o, s, lo, hi)) return;
+  const std::size_t m = max_imp_;
   double* bp = scratch;
   int nb = 0;
-  bp[nb++] = lo;
-  bp[nb++] = hi;
-  auto add = [&](double x) {
-    if (x > lo && x < hi) bp[nb++] = x;
-  };
   const bool clip = imp_ == ImpMethod::Min;
-  for (int k = 0; k < s.n; ++k) {
-    const auto t = static_cast<std::size_t>(static_cast<int>(s.tid[k]));
-    const double* p = &out_par_[static_cast<std::size_t>(out_par_off_[t])];
-    const double L = s.lev[k];
-    const bool cl = clip && L < 1.0;
-    switch (out_type_[t]) {
-      // In ascending order, so that the insertion sort below has little to move.
-      case MfType::Trimf:
-        add(p[0]);
-        if (cl) add(p[0] + L * (p[1] - p[0]));
-        add(p[1]);
-        if (cl) add(p[2] - L * (p[2] - p[1]));
-        add(p[2]);
-        break;
-      case MfType::Trapmf:
-        add(p[0]);
-        if (cl) add(p[0] + L * (p[1] - p[0]));
-        add(p[1]), add(p[2]);
-        if (cl) add(p[3] - L * (p[3] - p[2]));
-        add(p[3]);
-        break;
-      case MfType::Smf:
-      case MfType::Zmf:
-        add(p[0]), add(0.5 * (p[0] + p[1])), add(p[1]);
-        if (cl && p[0] < p[1]) add(out_type_[t] == MfType::Smf ? smf_at(p[0], p[1], L) : zmf_at(p[0], p[1], L));
-        break;
-      default:  // Pimf
-        add(p[0]), add(0.5 * (p[0] + p[1])), add(p[1]);
-        if (cl && p[0] < p[1]) add(smf_at(p[0], p[1], L));
-        add(p[2]), add(0.5 * (p[2] + p[3])), add(p[3]);
-        if (cl && p[2] < p[3]) add(zmf_at(p[2], p[3], L));
-        break;
+  const auto uo = static_cast<std::size_t>(o);
+  if (knot_begin_[uo] < knot_begin_[uo + 1]) {
+    // The breakpoints, sorted and unique, without sorting them: the fired terms' knots come in
+    // order from the output's knot list, the clip points (a few) are sorted, and the two are
+    // merged. The same values as the general path below.
+    double* cx = scratch + (10 * m + 2) + 3 * m + m * (m - 1) + 2 + 4 * m;
+    int nc = 0;
+    auto add_clip = [&](double x) { cx[nc++] = x; };
+    const int t0 = out_term_off_[uo];
+    std::uint64_t fired = 0;
+    int first = knot_begin_[uo + 1];
+    for (int k = 0; k < s.n; ++k) {
+      const auto t = static_cast<std::size_t>(static_cast<int>(s.tid[k]));
+      fired |= std::uint64_t{1} << (static_cast<int>(t) - t0);
+      first = std::min(first, knot_first_[t]);
+      const double L = s.lev[k];
+      if (!(clip && L < 1.0)) continue;
+      const double* p = &out_par_[static_cast<std::size_t>(out_par_off_[t])];
+      switch (out_type_[t]) {
+        case MfType::Trimf:
+          add_clip(p[0] + L * (p[1] - p[0]));
+          add_clip(p[2] - L * (p[2] - p[1]));
+          break;
+        case MfType::Trapmf:
+          add_clip(p[0] + L * (p[1] - p[0]));
+          add_clip(p[3] - L * (p[3] - p[2]));
+          break;
+        case MfType::Smf:
+          if (p[0] < p[1]) add_clip(smf_at(p[0], p[1], L));
+          break;
+        case MfType::Zmf:
+          if (p[0] < p[1]) add_clip(zmf_at(p[0], p[1], L));
+          break;
+        default:  // Pimf
+          if (p[0] < p[1]) add_clip(smf_at(p[0], p[1], L));
+          if (p[2] < p[3]) add_clip(zmf_at(p[2], p[3], L));
+          break;
+      }
     }
+    // Those inside (lo, hi), sorted in place (a few, mostly in order already).
+    int nin = 0;
+    for (int a = 0; a < nc; ++a) {
+      const double x = cx[a];
+      if (!(x > lo && x < hi)) continue;
+      int i = nin - 1;
+      for (; i >= 0 && cx[i] > x; --i) cx[i + 1] = cx[i];
+      cx[i + 1] = x;
+      ++nin;
+    }
+    nc = nin;
+    bp[nb++] = lo;
+    double last = lo;
+    int j = 0;
+    for (int i = first; i < knot_begin_[uo + 1]; ++i) {
+      const double x = knot_x_[static_cast<std::size_t>(i)];
+      if (!(x < hi)) break;
+      if (!(x > lo) || !(knot_mask_[static_cast<std::size_t>(i)] & fired)) continue;
+      for (; j < nc && cx[j] <= x; ++j)
+        if (cx[j] != last) bp[nb++] = last = cx[j];
+      if (x != last) bp[nb++] = last = x;
+    }
+    for (; j < nc; ++j)
+      if (cx[j] != last) bp[nb++] = last = cx[j];
+    bp[nb++] = hi;
+  } else {
+    bp[nb++] = lo;
+    bp[nb++] = hi;
+    auto add = [&](double x) {
+      if (x > lo && x < hi) bp[nb++] = x;
+    };
+    for (int k = 0; k < s.n; ++k) {
+      const auto t = static_cast<std::size_t>(static_cast<int>(s.tid[k]));
+      const double* p = &out_par_[static_cast<std::size_t>(out_par_off_[t])];
+      const double L = s.lev[k];
+      const bool cl = clip && L < 1.0;
+      switch (out_type_[t]) {
+        // In ascending order, so that the insertion sort below has little to move.
+        case MfType::Trimf:
+          add(p[0]);
+          if (cl) add(p[0] + L * (p[1] - p[0]));
+          add(p[1]);
+          if (cl) add(p[2] - L * (p[2] - p[1]));
+          add(p[2]);
+          break;
+        case MfType::Trapmf:
+          add(p[0]);
+          if (cl) add(p[0] + L * (p[1] - p[0]));
+          add(p[1]), add(p[2]);
+          if (cl) add(p[3] - L * (p[3] - p[2]));
+          add(p[3]);
+          break;
+        case MfType::Smf:
+        case MfType::Zmf:
+          add(p[0]), add(0.5 * (p[0] + p[1])), add(p[1]);
+          if (cl && p[0] < p[1]) add(out_type_[t] == MfType::Smf ? smf_at(p[0], p[1], L) : zmf_at(p[0], p[1], L));
+          break;
+        default:  // Pimf
+          add(p[0]), add(0.5 * (p[0] + p[1])), add(p[1]);
+          if (cl && p[0] < p[1]) add(smf_at(p[0], p[1], L));
+          add(p[2]), add(0.5 * (p[2] + p[3])), add(p[3]);
+          if (cl && p[2] < p[3]) add(zmf_at(p[2], p[3], L));
+          break;
+      }
+    }
+    nb = sort_unique(bp, nb);
   }
-  nb = sort_unique(bp, nb);
-  const std::size_t m = max_imp_;
   double* qa = bp + (10 * m + 2);  // each set on the interval as qc + qb u + qa u^2 (Quad)
   double* qb = qa + m;
   double* qc = qb + m;
@@ -899,28 +1021,34 @@ void Engine::walk_quadratic(int o, const Implied& s, double* scratch, F&& emit) 
   // only look at the sets up to the first that begins beyond it.
   double* slo = cr + m * (m - 1) + 2;
   double* shi = slo + m;
-  double* ord = shi + m;
+  double* ord = shi + m;  // their terms
+  double* olev = ord + m;  // and levels
   for (int k = 0; k < s.n; ++k) {
     const auto t = static_cast<std::size_t>(static_cast<int>(s.tid[k]));
     int i = k - 1;
-    for (; i >= 0 && slo[i] > out_sup_lo_[t]; --i) slo[i + 1] = slo[i], shi[i + 1] = shi[i], ord[i + 1] = ord[i];
+    for (; i >= 0 && slo[i] > out_sup_lo_[t]; --i)
+      slo[i + 1] = slo[i], shi[i + 1] = shi[i], ord[i + 1] = ord[i], olev[i + 1] = olev[i];
     slo[i + 1] = out_sup_lo_[t];
     shi[i + 1] = out_sup_hi_[t];
-    ord[i + 1] = k;
+    ord[i + 1] = s.tid[k];
+    olev[i + 1] = s.lev[k];
   }
+  int i0 = 0;
   for (int j = 0; j + 1 < nb; ++j) {
     const double xa = bp[j], xb = bp[j + 1], h = xb - xa;
     if (!(h > 0.0)) continue;
     const double xm = xa + 0.5 * h;
     int nl = 0;
     double s0 = 0.0, sm = 0.0, s1 = 0.0;
-    for (int i = 0; i < s.n && slo[i] < xb; ++i) {
-      if (xa >= shi[i]) continue;
-      const int k = static_cast<int>(ord[i]);
-      const auto t = static_cast<std::size_t>(static_cast<int>(s.tid[k]));
+    for (int i = i0; i < s.n && slo[i] < xb; ++i) {
+      if (xa >= shi[i]) {
+        i0 += i == i0;  // the sets before i0 end at or before xa, which only grows: done
+        continue;
+      }
       double v[3];
-      term_piece(out_type_[t], &out_par_[static_cast<std::size_t>(out_par_off_[t])], xa, xm, xb, v);
-      const double L = s.lev[k];
+      const QuadTerm& qt = out_q_[static_cast<std::size_t>(static_cast<int>(ord[i]))];
+      term_piece(qt.type, qt.p, qt.inv, xa, xm, xb, v);
+      const double L = olev[i];
       // The clip points are breakpoints, so min(L, mu) is L or mu on the whole interval.
       if (clip) v[0] = std::min(L, v[0]), v[1] = std::min(L, v[1]), v[2] = std::min(L, v[2]);
       else v[0] *= L, v[1] *= L, v[2] *= L;
@@ -1210,15 +1338,21 @@ std::uint32_t Engine::evaluate(const double* in, double* out, std::span<double> 
     double* nz = scratch + scratch_size_;
     const int na = in_term_off_[1], nb = in_term_off_[2] - na;
     int nza = 0, nzb = 0;
-    for (int t = 0; t < na + nb; ++t) {
-      const auto ut = static_cast<std::size_t>(t);
-      const double x = in[in_of_term_[ut]];
-      const double m = x < in_sup_lo_[ut] || x > in_sup_hi_[ut]
-                           ? 0.0
-                           : mf_eval(in_type_[ut], &in_par_[static_cast<std::size_t>(in_par_off_[ut])], x);
-      mu[ut] = m;
-      if (m > 0.0) nz[t < na ? nza++ : na + nzb++] = t;  // a NaN membership fires nothing
-    }
+    // One input at a time (its value read once); a NaN membership fires nothing.
+    auto fuzzify_input = [&](int t_begin, int t_end, double x, double* list, int& count) {
+      const double* slo_in = in_sup_lo_.data();
+      const double* shi_in = in_sup_hi_.data();
+      for (int t = t_begin; t < t_end; ++t) {
+        const auto ut = static_cast<std::size_t>(t);
+        const double m = x < slo_in[ut] || x > shi_in[ut]
+                             ? 0.0
+                             : mf_eval(in_type_[ut], &in_par_[static_cast<std::size_t>(in_par_off_[ut])], x);
+        mu[ut] = m;
+        if (m > 0.0) list[count++] = t;
+      }
+    };
+    fuzzify_input(0, na, in[0], nz, nza);
+    fuzzify_input(na, na + nb, in[1], nz + na, nzb);
     for (int i = 0; i < nza; ++i)
       for (int j = 0; j < nzb; ++j) {
         const int ta = static_cast<int>(nz[i]), tb = static_cast<int>(nz[na + j]);

@@ -54,6 +54,8 @@
 //   accumulated over each term's support only, and the exact walks run over the hull of the
 //   fired sets' supports. All of this skips exact zeros, so results are the same bits as a full
 //   evaluation (for finite inputs: the blocks refuse others before evaluating, NonFiniteInput).
+//   The quadratic walk takes the fired terms' knots in order from a sorted list made at compile
+//   time (knot_x_) instead of sorting breakpoints per evaluation; the same breakpoints.
 #include <cstdint>
 #include <span>
 #include <string>
@@ -227,6 +229,24 @@ class Engine {
   std::vector<double> out_sup_lo_, out_sup_hi_;
   // Per output: 0 sampled, 1 piecewise linear (walk_pieces), 2 piecewise quadratic (walk_quadratic).
   std::vector<std::uint8_t> exact_;
+  // Piecewise-quadratic outputs with at most 64 terms (knot_begin_[o] < knot_begin_[o + 1]): the
+  // knots of all their terms (the breakpoints that do not depend on the clip level), sorted and
+  // unique, each with the mask of the terms (local index) it belongs to, so that walk_quadratic
+  // selects the fired terms' knots in order instead of sorting them per evaluation.
+  std::vector<int> knot_begin_;
+  std::vector<double> knot_x_;
+  std::vector<std::uint64_t> knot_mask_;
+  std::vector<int> knot_first_;  // per flat output term: the index of its first knot in knot_x_
+  // Per flat output term, what walk_quadratic's inner loop reads, in one place: the parameters
+  // (up to 4), two reciprocals of the widths its pieces divide by (trimf / trapmf: rising and
+  // falling slope; smf / zmf: 1 / (b - a); pimf: both halves: the same divisions term_piece
+  // made per interval, made once) and the kind.
+  struct QuadTerm {
+    double p[4];
+    double inv[2];
+    MfType type;
+  };
+  std::vector<QuadTerm> out_q_;
   // Rule pruning: when prune_input_ >= 0, every rule is an AND with a positive clause on that
   // input; the rules of flat input term t are term_rules_[term_rule_begin_[t] .. [t+1]).
   int prune_input_ = -1;
