@@ -485,6 +485,20 @@ std::string xml_escape(const std::string& s) {
 }  // namespace
 
 namespace {
+// The last file's diagram is not torn down: the command ends after it, and freeing a diagram of
+// 100,000 blocks one small object at a time took a tenth of `plcrt check`'s time (as a
+// compiler leaves its syntax tree to the process's exit). Held from a static pointer, so leak
+// checkers see it as reachable; only a real process does this (env.process_exits: the
+// in-process test harness frees as before).
+void keep_until_exit(std::unique_ptr<Diagram> d, DiagramDoc doc) {
+  struct Kept {
+    std::unique_ptr<Diagram> d;
+    DiagramDoc doc;
+  };
+  static auto* kept = new std::vector<Kept>();
+  kept->push_back({std::move(d), std::move(doc)});
+}
+
 void print_check_notes(Env& env, const Diagram& d) {
   for (const auto& m : d.modules())
     for (const auto& n : m.check_notes) env.out << "  module '" << m.name << "': " << n << "\n";
@@ -617,6 +631,7 @@ void add_core_commands(CLI::App& app, Env& env) {
         env.out << f << ": ok (" << summary_counts(*d) << ", " << d->signals().size() << " signals, period "
                 << fmt(d->base_period()) << " s)\n";
         print_check_notes(env, *d);
+        if (env.process_exits && &f == &files->back()) keep_until_exit(std::move(d), std::move(doc));
       }
       env.exit_code = worst;
     });

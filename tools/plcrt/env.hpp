@@ -18,6 +18,9 @@ struct Env {
   std::ostream& err;
   int exit_code = 0;
   bool err_is_tty = false;
+  // The process ends when the command returns (main's run, not the in-process test harness):
+  // what it built may be left to the exit instead of being torn down.
+  bool process_exits = false;
 };
 
 // Runs the command line in-process: args exclude the program name.

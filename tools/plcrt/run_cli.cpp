@@ -11,6 +11,7 @@ namespace plcrt::cli {
 int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   Env env{Registry{}, out, err};
   env.err_is_tty = (&err == &std::cerr) && isatty(STDERR_FILENO);
+  env.process_exits = &out == &std::cout;
   register_standard_blocks(env.registry);
   CLI::App app{"plcrt: a PLC-style scan-cycle runtime for block diagrams", "plcrt"};
   app.require_subcommand(1);
