@@ -539,7 +539,7 @@ class Loader {
     }
     const auto kinds = metric_kind_names();
     std::vector<std::string> allowed = kinds;
-    for (const char* k : {"minus", "from", "to", "target", "band", "at", "doc"}) allowed.emplace_back(k);
+    for (const char* k : {"minus", "from", "to", "target", "band", "hold", "at", "doc"}) allowed.emplace_back(k);
     for (const auto& e : n.entries()) {
       if (!e.value.is_map()) {
         diag_.error(e.value.mark(), "metric '" + e.key + "' must be a mapping like {max: block.port}");
@@ -574,6 +574,12 @@ class Loader {
       }
       if (const Node* s = e.value.find("band")) {
         if (!s->as_double(m.band) || m.band < 0) diag_.error(s->mark(), "metric '" + e.key + "': 'band' must be a non-negative number (SI)");
+      }
+      if (const Node* s = e.value.find("hold")) {
+        if (m.kind != MetricKind::SettlingTime)
+          diag_.error(s->mark(), "metric '" + e.key + "': 'hold' is for settling_time (how long the final in-band run must last)");
+        else if (read_quantity(*s, "s", m.hold, diag_, "metric '" + e.key + "' 'hold'") && m.hold < 0)
+          diag_.error(s->mark(), "metric '" + e.key + "': 'hold' is negative (" + format_seconds(m.hold) + "); expected a duration >= 0");
       }
       if (m.kind == MetricKind::SettlingTime && !e.value.find("band"))
         diag_.error(e.key_mark, "metric '" + e.key + "': settling_time needs 'band' (and 'target', default 0)");

@@ -90,6 +90,7 @@ void MetricProbe::sample(double t, std::span<const double> arena) {
     case MetricKind::ValueAt: break;
   }
   last_ = x;
+  last_t_ = t;
   ++n_;
 }
 
@@ -108,6 +109,7 @@ double MetricProbe::value() const {
     case MetricKind::SettlingTime:
       if (last_out_ < 0) return std::numeric_limits<double>::infinity();  // outside at the end
       if (!any_out_) return 0.0;
+      if (last_t_ - last_out_ + 1e-12 < spec_.hold) return std::numeric_limits<double>::infinity();  // not held
       return last_out_ - spec_.from;
     case MetricKind::ValueAt: return at_value_;
   }

@@ -313,6 +313,14 @@ TEST(Silent, ReversedOrNegativeMetricWindowIsRefused) {
   EXPECT_NE(r.err.find("metric 'n': 'from' is negative"), std::string::npos) << r.err;
 }
 
+TEST(Silent, AHoldOnTheWrongMetricOrANegativeOneIsRefused) {
+  auto r = cli({"check", loop_with("metrics:\n  m: {max: plant.y, hold: 1 s}\n"
+                                   "  n: {settling_time: plant.y, band: 0.1, hold: -1 s}\n", "hold.yaml")});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("metric 'm': 'hold' is for settling_time"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("metric 'n': 'hold' is negative"), std::string::npos) << r.err;
+}
+
 TEST(Silent, TestFileBoundsThatCannotPassAreRefusedByCheck) {
   loop_with("", "tb.yaml");
   const std::string f = write("tb.test.yaml", R"(diagram: tb.yaml

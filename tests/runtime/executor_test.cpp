@@ -199,6 +199,36 @@ blocks:
   EXPECT_NEAR(p[4].value(), 0.25, 1e-12);
 }
 
+TEST(Probe, SettlingTimeWithHoldRefusesARunThatEndsWithTheWindow) {
+  // A square wave of period 0.2 s (1 for 0.1 s, then 0 for 0.1 s), sampled at 1 ms for 1 s:
+  // inside the band |x - 0| <= 0.5 from t = 0.9 to 0.999 (the last half period). Without hold
+  // that is "settled at 0.9"; a hold of 0.1 s (the run lasts 0.099 s) refuses it, 0.05 s accepts.
+  auto d = compile_text(R"(
+blocks:
+  w: {type: signal.square, frequency: 5 Hz, amplitude: 0.5, bias: 0.5}
+)");
+  ASSERT_TRUE(d);
+  Executor ex(*d);
+  Diagnostics diag;
+  std::vector<MetricProbe> p(3);
+  MetricSpec m;
+  m.signal = "w.y";
+  m.kind = MetricKind::SettlingTime;
+  m.target = 0;
+  m.band = 0.5;
+  p[0].bind(*d, m, diag);
+  m.hold = 0.1;
+  p[1].bind(*d, m, diag);
+  m.hold = 0.05;
+  p[2].bind(*d, m, diag);
+  ASSERT_FALSE(diag.has_errors()) << diag.str();
+  auto arena = ex.arena();
+  run_virtual(ex, 1000, {}, [&](double t) { for (auto& x : p) x.sample(t, arena); });
+  EXPECT_NEAR(p[0].value(), 0.9, 1e-12);
+  EXPECT_EQ(p[1].value(), std::numeric_limits<double>::infinity());
+  EXPECT_NEAR(p[2].value(), 0.9, 1e-12);
+}
+
 TEST(ScanLoop, MonotonicClockRunsTheRequestedScansAndStopsOnRequest) {
   auto d = compile_text(R"(
 blocks:

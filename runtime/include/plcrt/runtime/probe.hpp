@@ -28,13 +28,16 @@ struct MetricSpec {
   double to = std::numeric_limits<double>::infinity();  // window end [s]
   double target = 0;   // SettlingTime: value to settle at
   double band = 0;     // SettlingTime: |x - target| <= band
+  double hold = 0;     // SettlingTime: the final in-band run must last this long [s]
   double at = 0;       // ValueAt: time [s]
   SourceMark mark;
 };
 
 // Accumulates one metric. Settling time is measured from `from`: the time of the first sample
 // of the last in-band run (the signal stays inside the band from there to the end of the
-// window), minus `from`; 0 when it never leaves the band; +inf when it is outside at the end.
+// window), minus `from`; 0 when it never leaves the band; +inf when it is outside at the end,
+// or when the final in-band run is shorter than `hold` (a limit cycle that happens to be inside
+// the band when the window closes has not settled).
 class MetricProbe {
  public:
   MetricProbe() = default;
@@ -48,7 +51,7 @@ class MetricProbe {
  private:
   MetricSpec spec_;
   int a_ = -1, b_ = -1;  // arena offsets; b_ < 0 when no `minus`
-  double acc_ = 0, acc2_ = 0, last_ = 0;
+  double acc_ = 0, acc2_ = 0, last_ = 0, last_t_ = 0;
   double last_out_ = -1;  // SettlingTime: start of the current in-band run, -1 when outside
   double at_value_ = std::numeric_limits<double>::quiet_NaN();
   long long n_ = 0;
