@@ -128,7 +128,9 @@ TEST_F(Distributed, FourRealTimeRuntimesCloseTheLoopOverDds) {
   // Deadlines generous for a loaded test machine (the shipped 10 ms are for a real-time one):
   // this checks the loop, the next test checks the deadline.
   const std::vector<std::string> slack_coord = {"v1.deadline=500ms", "v2.deadline=500ms", "v3.deadline=500ms", "to_axes.deadline=100ms"};
-  const std::vector<std::string> slack_axis = {"coord.deadline=500ms", "to_coord.deadline=100ms"};
+  // The axes offer 50 ms (DDS matches a reader only to a writer that offers at most the
+  // deadline it requests).
+  const std::vector<std::string> slack_axis = {"coord.deadline=500ms", "to_coord.deadline=50ms"};
   std::vector<Proc> axes;
   for (int i = 1; i <= 3; ++i) axes.push_back(plcrt_service::start(axis(i, "run", {"--duration", "60 s"}, slack_axis)));
   const fs::path trace = dir / "coord.csv";
@@ -170,18 +172,22 @@ TEST_F(Distributed, FourRealTimeRuntimesCloseTheLoopOverDds) {
 }
 
 TEST_F(Distributed, AFrozenAxisRuntimeFaultsTheCoordinatorByItsDeadline) {
-  const std::vector<std::string> slack_axis = {"coord.deadline=500ms", "to_coord.deadline=100ms"};
+  // The axes offer 50 ms (DDS matches a reader only to a writer that offers at most the
+  // deadline it requests).
+  const std::vector<std::string> slack_axis = {"coord.deadline=500ms", "to_coord.deadline=50ms"};
   std::vector<Proc> axes;
   for (int i = 1; i <= 3; ++i) axes.push_back(plcrt_service::start(axis(i, "run", {"--duration", "60 s"}, slack_axis)));
-  // v2 watches axis 2 with a 200 ms deadline; the others are generous.
+  // v2 watches axis 2 with a 50 ms deadline; the others are generous. Until the deadline the
+  // coordinator keeps axis 2's last command, and the rig's 700 l/min valve held off centre
+  // moves a carriage out of the workspace within about 150 ms (an FK fault would come first
+  // with 200 ms); the deadline is what is under test, so it must be the shorter.
   Proc coord = plcrt_service::start(
-      coordinator("run", {"--duration", "30 s"}, {"v1.deadline=5s", "v2.deadline=200ms", "v3.deadline=5s", "to_axes.deadline=100ms"}));
+      coordinator("run", {"--duration", "30 s"}, {"v1.deadline=5s", "v2.deadline=50ms", "v3.deadline=5s", "to_axes.deadline=100ms"}));
   ASSERT_TRUE(coord.wait_for_output("running"));
   // Let the axes' samples flow, then freeze axis 2 as a hung runtime would be. Early in the
   // approach, while the carriages are still slow: the paper's controller, tuned on the
   // in-process loop, has little margin left for the distributed loop's extra delay and a loaded
-  // machine's jitter, and from about 1.5 s on it can leave the workspace (an FK fault) before
-  // the frozen axis's deadline runs out.
+  // machine's jitter, and from about 1.5 s on it can leave the workspace by itself.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   kill(axes[1].pid, SIGSTOP);
   const bool faulted = coord.wait_for_output("I/O module 'v2' faulted the diagram", std::chrono::seconds(20));
@@ -191,7 +197,7 @@ TEST_F(Distributed, AFrozenAxisRuntimeFaultsTheCoordinatorByItsDeadline) {
   for (auto& a : axes) kill(a.pid, SIGTERM);
   for (auto& a : axes) a.wait(std::chrono::seconds(30));
   ASSERT_TRUE(faulted) << coord.stdout_text << coord.stderr_text;
-  EXPECT_NE(coord.stderr_text.find("no sample on plcrt_signal_ph_ldr_star_v2 within its deadline (0.2 s)"), std::string::npos)
+  EXPECT_NE(coord.stderr_text.find("no sample on plcrt_signal_ph_ldr_star_v2 within its deadline (0.05 s)"), std::string::npos)
       << coord.stderr_text;
   EXPECT_NE(coord.stderr_text.find("outputs driven to their safe values"), std::string::npos) << coord.stderr_text;
   // The axes see the coordinator's safe values and fault in turn: the controller is one.
