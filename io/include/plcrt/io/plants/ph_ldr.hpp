@@ -19,6 +19,10 @@
 
 namespace plcrt::plants {
 
+// A value-initialised config is the simplest model (fixed exponents, the ideal valve, ideal
+// sensors), for unit tests that isolate one effect. The module's parameters default to the
+// corrected models instead (plant_util.cpp: energy chambers, the device valve at 2.75e-8,
+// SDE1), and that is what every diagram runs.
 struct PhLdrConfig {
   LdrGeometry geometry;
   LdrMasses masses;  // platform includes the payload
