@@ -77,14 +77,6 @@ void Block::declare_state(const std::vector<StateVar>& reals, const std::vector<
   state_words_ = off[1];
 }
 
-bool all_finite(std::span<const double> v) {
-  for (double d : v) if (!std::isfinite(d)) return false;
-  return true;
-}
-bool all_finite(In u) {
-  for (auto s : u) if (!all_finite(s)) return false;
-  return true;
-}
 
 
 }  // namespace plcrt

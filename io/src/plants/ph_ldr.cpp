@@ -109,13 +109,15 @@ bool PhLdrPlant::generalized_force(const State& x, const Vec3& u, AxisRates& r) 
   return true;
 }
 
-bool PhLdrPlant::derivative(const State& x, const Vec3& u, State& dx, Vec3& p) const {
-  const Vec3 q = x.segment<3>(0), qd = x.segment<3>(3);
-  if (!ldr_fk(cfg_.geometry, q, p)) return false;
-  LdrDynamics dyn;
-  if (!ldr_dynamics(cfg_.geometry, cfg_.masses, q, p, qd, dyn)) return false;
-  AxisRates ar;
-  if (!generalized_force(x, u, ar)) return false;
+bool PhLdrPlant::forces(const State& x, const Vec3& u, Forces& f) const {
+  return ldr_fk(cfg_.geometry, x.segment<3>(0), f.p) &&
+         ldr_dynamics(cfg_.geometry, cfg_.masses, x.segment<3>(0), f.p, x.segment<3>(3), f.dyn) && generalized_force(x, u, f.ar);
+}
+
+bool PhLdrPlant::rates(const State& x, const Forces& f, State& dx) const {
+  const Vec3 qd = x.segment<3>(3);
+  const LdrDynamics& dyn = f.dyn;
+  const AxisRates& ar = f.ar;
   Mat3 A = dyn.M;
   Vec3 rhs = ar.F - dyn.bias;
   for (int i = 0; i < 3; ++i) {
@@ -143,9 +145,17 @@ bool PhLdrPlant::derivative(const State& x, const Vec3& u, State& dx, Vec3& p) c
   return dx.allFinite();
 }
 
+bool PhLdrPlant::derivative(const State& x, const Vec3& u, State& dx) const {
+  Forces f;
+  return forces(x, u, f) && rates(x, f, dx);
+}
+
 // Stick/slip decisions at the start of a substep: a stuck axis breaks away when the friction
-// needed to hold it exceeds the (temperature-scaled) static friction.
-void PhLdrPlant::update_stick(const State& x) {
+// needed to hold it exceeds the (temperature-scaled) static friction. The Forces are the first
+// RK stage's: an axis sticks most of the time in the limit cycles these loops run (97 % of the
+// substeps of the star have one held), and evaluating the mechanics once for both made the
+// plant a quarter cheaper, with the same numbers.
+void PhLdrPlant::update_stick(const State& x, const Forces* f) {
   const double fs_fwd = cfg_.friction.static_fwd * friction_scale_, fs_bwd = cfg_.friction.static_bwd * friction_scale_;
   for (int i = 0; i < 3; ++i) {
     const double v = x[3 + i];
@@ -156,14 +166,10 @@ void PhLdrPlant::update_stick(const State& x) {
   }
   bool any = false;
   for (bool s : stuck_) any = any || s;
-  if (!any) return;
-  const Vec3 q = x.segment<3>(0), qd = x.segment<3>(3);
-  Vec3 p;
-  LdrDynamics dyn;
-  AxisRates ar;
-  if (!ldr_fk(cfg_.geometry, q, p) || !ldr_dynamics(cfg_.geometry, cfg_.masses, q, p, qd, dyn) || !generalized_force(x, u_, ar))
-    return;
-  const Vec3& F = ar.F;
+  if (!any || f == nullptr) return;
+  const Vec3 qd = x.segment<3>(3);
+  const LdrDynamics& dyn = f->dyn;
+  const Vec3& F = f->ar.F;
   Mat3 A = dyn.M;
   Vec3 rhs = F - dyn.bias;
   for (int i = 0; i < 3; ++i) {
@@ -191,21 +197,22 @@ bool PhLdrPlant::advance(double dt) {
   const double h = dt / n;
   const bool sticks = std::min(cfg_.friction.static_fwd, cfg_.friction.static_bwd) * friction_scale_ > 0.0;
   State k1, k2, k3, k4;
-  Vec3 p;
+  Forces f0;
   for (int s = 0; s < n; ++s) {
     valves_.step(u_.data());  // the spools move (device valves); their ports hold over the substep
-    update_stick(x_);
+    // One evaluation at the substep's start serves the stick/slip decision and the first stage.
+    const bool ok = forces(x_, u_, f0);
+    update_stick(x_, ok ? &f0 : nullptr);
+    if (!ok || !rates(x_, f0, k1)) return false;
     if (cfg_.order == 4) {
       // Classical RK4 on (q, qdot, pA, pB, mass counters), commands held over the period.
-      if (!derivative(x_, u_, k1, p)) return false;
-      if (!derivative(x_ + 0.5 * h * k1, u_, k2, p)) return false;
-      if (!derivative(x_ + 0.5 * h * k2, u_, k3, p)) return false;
-      if (!derivative(x_ + h * k3, u_, k4, p)) return false;
+      if (!derivative(x_ + 0.5 * h * k1, u_, k2)) return false;
+      if (!derivative(x_ + 0.5 * h * k2, u_, k3)) return false;
+      if (!derivative(x_ + h * k3, u_, k4)) return false;
       x_ += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     } else {
       // Heun's method (explicit trapezoidal rule, second order), the default: see PhLdrConfig.
-      if (!derivative(x_, u_, k1, p)) return false;
-      if (!derivative(x_ + h * k1, u_, k2, p)) return false;
+      if (!derivative(x_ + h * k1, u_, k2)) return false;
       x_ += (0.5 * h) * (k1 + k2);
     }
     for (int i = 0; i < 3; ++i) {

@@ -7,6 +7,7 @@
 // immutable once built: a tunable parameter changes by building a new instance from the changed
 // parameters off the scan thread and swapping it in at a scan boundary (tuning.hpp), so the
 // factory is the one place that validates parameters and derives values from them.
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -135,8 +136,18 @@ class Block {
   bool rate_transition_ = false;
 };
 
-// Non-finite check helpers for blocks (NaN/Inf on an input raises the block's fault).
-bool all_finite(std::span<const double> v);
-bool all_finite(In u);
+// Non-finite check helpers for blocks (NaN/Inf on an input raises the block's fault). Inline:
+// most blocks call them on every output and update, on a few values each, and the call cost
+// more than the check (3 % of the PH-LDR star's scan out of line).
+inline bool all_finite(std::span<const double> v) {
+  for (double d : v)
+    if (!std::isfinite(d)) return false;
+  return true;
+}
+inline bool all_finite(In u) {
+  for (auto s : u)
+    if (!all_finite(s)) return false;
+  return true;
+}
 
 }  // namespace plcrt

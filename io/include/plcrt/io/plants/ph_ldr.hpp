@@ -110,12 +110,24 @@ class PhLdrPlant final : public ModuleBase {
   void on_reset() override;
 
  private:
-  bool derivative(const State& x, const Vec3& u, State& dx, Vec3& p_guess) const;
   struct AxisRates {
     Vec3 F, dpA, dpB, mA, mB, dTA, dTB;
   };
+  // Everything the rates at one state need but the stick/slip switch: the platform (FK), the
+  // mechanics, the cylinder forces and chamber rates.
+  struct Forces {
+    Vec3 p;
+    LdrDynamics dyn;
+    AxisRates ar;
+  };
+  bool forces(const State& x, const Vec3& u, Forces& f) const;
+  // The state's derivative from its Forces under the current stick/slip switch (stuck_).
+  bool rates(const State& x, const Forces& f, State& dx) const;
+  bool derivative(const State& x, const Vec3& u, State& dx) const;
   bool generalized_force(const State& x, const Vec3& u, AxisRates& r) const;
-  void update_stick(const State& x);
+  // The stick/slip decisions at the start of a substep, from the Forces at that state (nullptr:
+  // they could not be evaluated; then only the moving axes are updated).
+  void update_stick(const State& x, const Forces* f);
   void publish();
 
   PhLdrConfig cfg_;
