@@ -91,6 +91,23 @@ BENCHMARK(BM_Plcrt49RuleExactCentroid);
 void BM_Fuzzylite49RuleCentroid1000(benchmark::State& st) { run_fuzzylite(st, base49(), inputs(-3, 3)); }
 BENCHMARK(BM_Fuzzylite49RuleCentroid1000);
 
+// The whole fuzzy.pid_gains rule base (dKp, dKi, dKd: three outputs of the same 49 rules), as
+// each PH-LDR axis evaluates it every scan.
+void BM_PlcrtPidGains3Outputs(benchmark::State& st) {
+  const FisSpec f = pid_gain_fis();
+  const Engine e(f);
+  const std::vector<double> xs = inputs(-3, 3);
+  std::vector<double> work(e.work_size());
+  double y[3] = {0, 0, 0};
+  std::size_t k = 0;
+  for (auto _ : st) {
+    e.evaluate(&xs[k], y, work);
+    benchmark::DoNotOptimize(y);
+    k = (k + 2) & 2047;
+  }
+}
+BENCHMARK(BM_PlcrtPidGains3Outputs);
+
 void BM_PlcrtSeed002Matlab101(benchmark::State& st) {
   const FisSpec f = seed002();
   run_plcrt(st, f, Engine(f, Engine::kMatlabSamples, Engine::Mode::Matlab), inputs(-1, 1));

@@ -238,6 +238,45 @@ TEST(FuzzyExact, MaximaFollowMatlabAbsoluteValueRule) {
   EXPECT_NEAR(run(Defuzz::Centroid), 0.15, 1e-12);  // equal triangles: midpoint of the centres
 }
 
+// A tiny clip level L = 5e-5 on one trimf [a, b, c]: the implied set is a plateau between the
+// clip points a + L (b - a) and c - L (c - b), cut by the output range. At a clip point the
+// term's own value carries the rounding of x - a or c - x (4e-12 of L), more than the 1e-12 the
+// maxima allow, which once lost the maximiser there (som of [0.17, 2.71, 2.93] came out 2.93, the
+// far end). The plateau's ends by hand: som, lom and mom from them; on the term's mirror image
+// too, and with both walks (an unfired spline term makes the output piecewise quadratic).
+TEST(FuzzyExact, MaximaOfATinyClipLevelAreThePlateausEnds) {
+  const double L = 5e-5;
+  const std::vector<std::vector<double>> shapes = {
+      {0.17048431288498112, 2.7111794477631417, 2.9344840396169545},  // inside the range [-2, 3]
+      {-2.315073397465475, 2.276575470496226, 2.8308141007309686},   // cut by it on the left
+  };
+  for (const auto& p : shapes)
+    for (int mirror = 0; mirror < 2; ++mirror)
+      for (int quadratic = 0; quadratic < 2; ++quadratic) {
+        const double s = mirror ? -1.0 : 1.0;
+        const double r_lo = mirror ? -3.0 : -2.0, r_hi = mirror ? 2.0 : 3.0;
+        const std::vector<double> q = mirror ? std::vector<double>{-p[2], -p[1], -p[0]} : p;
+        FisSpec f;
+        // mu_A(x) = x on [0, 1]: the rule fires at L.
+        f.inputs = {Variable{"x", 0, 1, {{"A", MfType::Trimf, {0, 1, 2}, {}}}, {}}};
+        Variable out{"y", r_lo, r_hi, {Term{"R", MfType::Trimf, q, {}}}, {}};
+        if (quadratic) out.terms.push_back(Term{"S", MfType::Smf, {s * 2.95, s * 3.0}, {}});
+        f.outputs = {out};
+        f.rules = {Rule{{1}, {1}, 1.0, false, {}}};
+        auto run = [&](Defuzz df) {
+          f.defuzz = df;
+          return Engine(f)({L})[0];
+        };
+        const double lo = std::max(r_lo, q[0] + L * (q[1] - q[0])), hi = std::min(r_hi, q[2] - L * (q[2] - q[1]));
+        const double som = lo <= 0.0 && hi >= 0.0 ? 0.0 : std::abs(lo) < std::abs(hi) ? lo : hi;
+        const double lom = std::abs(lo) > std::abs(hi) ? lo : hi;
+        const std::string what = "shape a = " + std::to_string(p[0]) + (mirror ? ", mirrored" : "") + (quadratic ? ", quadratic walk" : "");
+        EXPECT_NEAR(run(Defuzz::Som), som, 1e-12) << what;
+        EXPECT_NEAR(run(Defuzz::Lom), lom, 1e-12) << what;
+        EXPECT_NEAR(run(Defuzz::Mom), 0.5 * (lo + hi), 1e-12) << what;
+      }
+}
+
 // No rule fires: MATLAB returns the midpoint of the output range (and warns); so do we, and the
 // evaluator reports it in its return mask.
 TEST(FuzzyExact, NoRuleFiresGivesMidRange) {

@@ -453,8 +453,8 @@ Engine::Engine(const FisSpec& fis, int resolution, Mode mode)
   for (int o = 0; o < n_out_; ++o) {
     knot_begin_.push_back(static_cast<int>(knot_x_.size()));
     const int t0 = out_term_off_[static_cast<std::size_t>(o)], nt = out_term_off_[static_cast<std::size_t>(o) + 1] - t0;
-    if (exact_[static_cast<std::size_t>(o)] != 2 || nt > 64) continue;
-    // The knots walk_quadratic's breakpoints take from each term (the same expressions).
+    if (exact_[static_cast<std::size_t>(o)] == 0 || nt > 64) continue;
+    // The knots the walks' breakpoints take from each term (the same expressions).
     std::vector<std::pair<double, std::uint64_t>> kn;
     for (int lt = 0; lt < nt; ++lt) {
       const auto t = static_cast<std::size_t>(t0 + lt);
@@ -487,11 +487,10 @@ Engine::Engine(const FisSpec& fis, int resolution, Mode mode)
   reduce_per_term_ = agg_ == AggMethod::Max || (agg_ == AggMethod::Sum && imp_ == ImpMethod::Prod);
   max_imp_ = std::max<std::size_t>(1, reduce_per_term_ ? max_terms : max_cons);
   const std::size_t m = max_imp_;
-  // Linear path: breakpoints (6 per set + 2), two values per set, a crossing per pair. Quadratic
-  // path: breakpoints (10 per set + 2), three coefficients per set, up to two crossings per pair,
-  // the sets' supports, terms and levels in order, the clip points (2 per set).
-  const std::size_t exact_scratch =
-      std::max((6 * m + 2) + 2 * m + (m * (m - 1)) / 2 + 2, (10 * m + 2) + 3 * m + m * (m - 1) + 2 + 4 * m + 2 * m);
+  // Both walks (the linear one in the quadratic one's layout): breakpoints (10 per set + 2), three
+  // coefficients per set, up to two crossings per pair, the sets' supports, terms and levels in
+  // order, the clip points (2 per set).
+  const std::size_t exact_scratch = (10 * m + 2) + 3 * m + m * (m - 1) + 2 + 4 * m + 2 * m;
   bool all_exact = true;
   for (auto e : exact_) all_exact = all_exact && e != 0;
   if (type_ == FisType::Sugeno) all_exact = true;  // no set to sample
@@ -651,137 +650,6 @@ bool Engine::support_hull(int o, const Implied& s, double& lo, double& hi) const
   return lo < hi;
 }
 
-// Walks the aggregated set of output o from lo to hi as linear pieces emit(x0, x1, f0, f1). Valid
-// only for piecewise-linear terms with max or sum aggregation (exact_[o]).
-template <class F>
-void Engine::walk_pieces(int o, const Implied& s, double* scratch, F&& emit) const {
-  double lo = 0.0, hi = 0.0;
-  if (!support_hull(o, s, lo, hi)) return;
-  double* bp = scratch;
-  int nb = 0;
-  bp[nb++] = lo;
-  bp[nb++] = hi;
-  auto add = [&](double x) {
-    if (x > lo && x < hi) bp[nb++] = x;
-  };
-  for (int k = 0; k < s.n; ++k) {
-    const auto t = static_cast<std::size_t>(static_cast<int>(s.tid[k]));
-    const double* p = &out_par_[static_cast<std::size_t>(out_par_off_[t])];
-    const int np = out_type_[t] == MfType::Trimf ? 3 : 4;
-    const double L = s.lev[k];
-    const bool cl = imp_ == ImpMethod::Min && L < 1.0;  // where the clip level meets the slopes
-    // In ascending order, so that the insertion sort below has little to move.
-    add(p[0]);
-    if (cl) add(p[0] + L * (p[1] - p[0]));
-    for (int j = 1; j < np - 1; ++j) add(p[j]);
-    if (cl) add(p[np - 1] - L * (p[np - 1] - p[np - 2]));
-    add(p[np - 1]);
-  }
-  nb = sort_unique(bp, nb);
-  double* la = bp + (6 * max_imp_ + 2);  // line values at the left end of an interval
-  double* lb = la + max_imp_;            // ... and at the right end
-  double* cr = lb + max_imp_;            // crossings of pairs of lines (fractions of the interval)
-  for (int j = 0; j + 1 < nb; ++j) {
-    const double xa = bp[j], xb = bp[j + 1], h = xb - xa;
-    if (!(h > 0.0)) continue;
-    // Each implied set is linear inside (xa, xb); sampling at interior points and extrapolating
-    // gives the one-sided limits at the ends, also where a term has a vertical edge.
-    const double q1 = xa + 0.25 * h, q3 = xa + 0.75 * h;
-    int nl = 0;
-    double sa = 0.0, sb = 0.0;
-    for (int k = 0; k < s.n; ++k) {
-      const auto t = static_cast<std::size_t>(static_cast<int>(s.tid[k]));
-      const double* p = &out_par_[static_cast<std::size_t>(out_par_off_[t])];
-      // Outside the term's support both samples are 0 and the set is skipped below anyway.
-      if (xb <= out_sup_lo_[t] || xa >= out_sup_hi_[t]) continue;
-      const double m1 = pwl_mf(out_type_[t], p, q1), m3 = pwl_mf(out_type_[t], p, q3);
-      const double v1 = imp_ == ImpMethod::Min ? std::min(s.lev[k], m1) : s.lev[k] * m1;
-      const double v3 = imp_ == ImpMethod::Min ? std::min(s.lev[k], m3) : s.lev[k] * m3;
-      if (v1 <= 0.0 && v3 <= 0.0) continue;
-      const double a = std::max(0.0, 1.5 * v1 - 0.5 * v3), b = std::max(0.0, 1.5 * v3 - 0.5 * v1);
-      sa += a;
-      sb += b;
-      la[nl] = a;
-      lb[nl] = b;
-      ++nl;
-    }
-    if (agg_ == AggMethod::Sum || nl <= 1) {
-      emit(xa, xb, sa, sb);
-      continue;
-    }
-    // Max of lines: linear between consecutive pairwise crossings (the order of the lines only
-    // changes there), so the envelope is exact from its values at those points.
-    int nc = 0;
-    for (int i = 0; i < nl; ++i)
-      for (int k = i + 1; k < nl; ++k) {
-        const double d0 = la[i] - la[k], d1 = lb[i] - lb[k];
-        if ((d0 > 0.0 && d1 < 0.0) || (d0 < 0.0 && d1 > 0.0)) cr[nc++] = d0 / (d0 - d1);
-      }
-    if (nc > 1) std::sort(cr, cr + nc);
-    auto env = [&](double u) {
-      double m = 0.0;
-      for (int i = 0; i < nl; ++i) m = std::max(m, la[i] + (lb[i] - la[i]) * u);
-      return m;
-    };
-    double u0 = 0.0, f0 = env(0.0);
-    for (int c = 0; c <= nc; ++c) {
-      const double u1 = c < nc ? cr[c] : 1.0;
-      if (u1 <= u0) continue;
-      const double f1 = env(u1);
-      emit(xa + u0 * h, c < nc ? xa + u1 * h : xb, f0, f1);
-      u0 = u1;
-      f0 = f1;
-    }
-  }
-}
-
-bool Engine::defuzz_exact(int o, const Implied& s, double* scratch, double& y) const {
-  double area = 0.0, moment = 0.0, fmax = 0.0;
-  walk_pieces(o, s, scratch, [&](double x0, double x1, double f0, double f1) {
-    const double h = x1 - x0;
-    area += 0.5 * h * (f0 + f1);
-    moment += h * (x0 * (2.0 * f0 + f1) + x1 * (f0 + 2.0 * f1)) / 6.0;  // integral of x f(x), f linear
-    fmax = std::max(fmax, std::max(f0, f1));
-  });
-  if (!(area > 0.0)) return false;
-  switch (defuzz_) {
-    case Defuzz::Centroid: y = moment / area; return true;
-    case Defuzz::Bisector: {
-      // The x splitting the area in halves: on the piece where the running area crosses A/2,
-      // solve f0 t + (f1 - f0) t^2 / (2h) = r for t in [0, h] (stable form of the root).
-      const double half = 0.5 * area;
-      double run = 0.0;
-      bool done = false;
-      y = out_hi_[static_cast<std::size_t>(o)];
-      walk_pieces(o, s, scratch, [&](double x0, double x1, double f0, double f1) {
-        if (done) return;
-        const double h = x1 - x0, pa = 0.5 * h * (f0 + f1);
-        if (run + pa >= half && pa > 0.0) {
-          const double r = half - run, c = (f1 - f0) / (2.0 * h);
-          const double disc = std::max(0.0, f0 * f0 + 4.0 * c * r);
-          const double t = 2.0 * r / (f0 + std::sqrt(disc));
-          y = x0 + std::clamp(t, 0.0, h);
-          done = true;
-        }
-        run += pa;
-      });
-      return true;
-    }
-    case Defuzz::Mom:
-    case Defuzz::Som:
-    case Defuzz::Lom: {
-      Maxima mx(fmax);
-      walk_pieces(o, s, scratch, [&](double x0, double x1, double f0, double f1) {
-        const bool a0 = mx.at_max(f0), a1 = mx.at_max(f1);
-        mx.piece(x0, x1, a0, a1, a0 && a1, false, 0.0);
-      });
-      y = mx.result(defuzz_);
-      return true;
-    }
-    default: return false;
-  }
-}
-
 namespace {
 // Where a spline meets a clip level 0 < L < 1, solved from its halves (smf.m: 2 t^2 below the
 // joint (a+b)/2 with t = (x - a)/(b - a), 1 - 2 t^2 above it with t = (x - b)/(b - a)); a < b.
@@ -857,6 +725,25 @@ struct SplinePiece {
     }
   }
 }
+// A trimf / trapmf term on an interval inside one of its linear pieces (chosen by the midpoint
+// xm): its values at the ends, the one-sided limits from inside where the term has a vertical
+// edge. inv: the reciprocals of the slopes' widths (Engine::out_q_).
+[[gnu::always_inline]] inline void line_piece(MfType t, const double* p, const double* inv, double xa, double xm,
+                                              double xb, double& va, double& vb) {
+  switch (t) {
+    case MfType::Trimf:  // trimf.m
+      if (xm <= p[0] || xm >= p[2]) va = vb = 0.0;
+      else if (xm < p[1]) va = (xa - p[0]) * inv[0], vb = (xb - p[0]) * inv[0];
+      else va = (p[2] - xa) * inv[1], vb = (p[2] - xb) * inv[1];
+      return;
+    default:  // Trapmf, trapmf.m
+      if (xm <= p[0] || xm >= p[3]) va = vb = 0.0;
+      else if (xm < p[1]) va = (xa - p[0]) * inv[0], vb = (xb - p[0]) * inv[0];
+      else if (xm <= p[2]) va = vb = 1.0;
+      else va = (p[3] - xa) * inv[1], vb = (p[3] - xb) * inv[1];
+      return;
+  }
+}
 // The quadratic on u in [0, 1] through (0, f0), (1/2, fm), (1, f1), as f0 + B u + A u^2.
 struct Quad {
   double a, b, c;
@@ -899,12 +786,11 @@ inline double inner_peak(double f0, double fm, double f1, double& u) {
 // aggregation (exact_[o] == 2). Between consecutive breakpoints (the terms' knots and the points
 // where a clip level meets a slope) every implied set is one polynomial of degree <= 2, the
 // term's piece there (term_piece).
-template <class F>
-void Engine::walk_quadratic(int o, const Implied& s, double* scratch, F&& emit) const {
-  double lo = 0.0, hi = 0.0;
-  if (!support_hull(o, s, lo, hi)) return;
-  const std::size_t m = max_imp_;
-  double* bp = scratch;
+// The breakpoints of output o's aggregated set from lo to hi (its support hull), sorted and
+// unique, into bp; returns their count. They are lo, hi, the fired terms' knots and the points
+// where a clip level meets a slope inside (lo, hi): between two of them every implied set is one
+// piece of its term. cx: room for the clip points (2 per set). Both walks take them from here.
+int Engine::breakpoints(int o, const Implied& s, double lo, double hi, double* bp, double* cx) const {
   int nb = 0;
   const bool clip = imp_ == ImpMethod::Min;
   const auto uo = static_cast<std::size_t>(o);
@@ -912,7 +798,6 @@ void Engine::walk_quadratic(int o, const Implied& s, double* scratch, F&& emit) 
     // The breakpoints, sorted and unique, without sorting them: the fired terms' knots come in
     // order from the output's knot list, the clip points (a few) are sorted, and the two are
     // merged. The same values as the general path below.
-    double* cx = scratch + (10 * m + 2) + 3 * m + m * (m - 1) + 2 + 4 * m;
     int nc = 0;
     auto add_clip = [&](double x) { cx[nc++] = x; };
     const int t0 = out_term_off_[uo];
@@ -1013,16 +898,13 @@ void Engine::walk_quadratic(int o, const Implied& s, double* scratch, F&& emit) 
     }
     nb = sort_unique(bp, nb);
   }
-  double* qa = bp + (10 * m + 2);  // each set on the interval as qc + qb u + qa u^2 (Quad)
-  double* qb = qa + m;
-  double* qc = qb + m;
-  double* cr = qc + m;  // crossings of pairs of sets (fractions of the interval)
-  // The sets by where their supports begin (a few, mostly in order already): an interval need
-  // only look at the sets up to the first that begins beyond it.
-  double* slo = cr + m * (m - 1) + 2;
-  double* shi = slo + m;
-  double* ord = shi + m;  // their terms
-  double* olev = ord + m;  // and levels
+  return nb;
+}
+
+// The implied sets in the order their supports begin (slo, shi; ord: the flat term, olev: the
+// level), by insertion (a few, mostly in order already), so that an interval need only look at
+// the sets up to the first that begins beyond it.
+void Engine::sets_by_support(const Implied& s, double* slo, double* shi, double* ord, double* olev) const {
   for (int k = 0; k < s.n; ++k) {
     const auto t = static_cast<std::size_t>(static_cast<int>(s.tid[k]));
     int i = k - 1;
@@ -1033,6 +915,27 @@ void Engine::walk_quadratic(int o, const Implied& s, double* scratch, F&& emit) 
     ord[i + 1] = s.tid[k];
     olev[i + 1] = s.lev[k];
   }
+}
+
+template <class F>
+void Engine::walk_quadratic(int o, const Implied& s, double* scratch, F&& emit) const {
+  double lo = 0.0, hi = 0.0;
+  if (!support_hull(o, s, lo, hi)) return;
+  const std::size_t m = max_imp_;
+  double* bp = scratch;
+  const bool clip = imp_ == ImpMethod::Min;
+  double* qa = bp + (10 * m + 2);  // each set on the interval as qc + qb u + qa u^2 (Quad)
+  double* qb = qa + m;
+  double* qc = qb + m;
+  double* cr = qc + m;  // crossings of pairs of sets (fractions of the interval)
+  // The sets by where their supports begin (a few, mostly in order already): an interval need
+  // only look at the sets up to the first that begins beyond it.
+  double* slo = cr + m * (m - 1) + 2;
+  double* shi = slo + m;
+  double* ord = shi + m;  // their terms
+  double* olev = ord + m;  // and levels
+  const int nb = breakpoints(o, s, lo, hi, bp, olev + m);
+  sets_by_support(s, slo, shi, ord, olev);
   int i0 = 0;
   for (int j = 0; j + 1 < nb; ++j) {
     const double xa = bp[j], xb = bp[j + 1], h = xb - xa;
@@ -1049,9 +952,14 @@ void Engine::walk_quadratic(int o, const Implied& s, double* scratch, F&& emit) 
       const QuadTerm& qt = out_q_[static_cast<std::size_t>(static_cast<int>(ord[i]))];
       term_piece(qt.type, qt.p, qt.inv, xa, xm, xb, v);
       const double L = olev[i];
-      // The clip points are breakpoints, so min(L, mu) is L or mu on the whole interval.
-      if (clip) v[0] = std::min(L, v[0]), v[1] = std::min(L, v[1]), v[2] = std::min(L, v[2]);
-      else v[0] *= L, v[1] *= L, v[2] *= L;
+      // The clip points are breakpoints, so min(L, mu) is L or mu on the whole interval: L where
+      // the middle reaches it (as in walk_pieces: an end at a clip point stays exactly L).
+      if (clip) {
+        if (v[1] >= L) v[0] = v[1] = v[2] = L;
+        else v[0] = std::min(L, v[0]), v[1] = std::min(L, v[1]), v[2] = std::min(L, v[2]);
+      } else {
+        v[0] *= L, v[1] *= L, v[2] *= L;
+      }
       if (v[0] <= 0.0 && v[1] <= 0.0 && v[2] <= 0.0) continue;
       s0 += v[0];
       sm += v[1];
@@ -1092,6 +1000,140 @@ void Engine::walk_quadratic(int o, const Implied& s, double* scratch, F&& emit) 
     }
   }
 }
+
+// Walks the aggregated set of output o from lo to hi as linear pieces emit(x0, x1, f0, f1). Valid
+// only for piecewise-linear terms with max or sum aggregation (exact_[o] == 1). The breakpoints
+// and the order of the sets are walk_quadratic's; on each interval every implied set is one
+// line, its term's piece there (line_piece) clipped or scaled, and the max of a few lines is
+// linear between their crossings.
+template <class F>
+void Engine::walk_pieces(int o, const Implied& s, double* scratch, F&& emit) const {
+  double lo = 0.0, hi = 0.0;
+  if (!support_hull(o, s, lo, hi)) return;
+  const std::size_t m = max_imp_;
+  // walk_quadratic's layout (the scratch is sized for it): la / lb in its first two coefficient
+  // rows, the crossings (m (m - 1) / 2 at most) in its crossings' room.
+  double* bp = scratch;
+  double* la = bp + (10 * m + 2);  // line values at the left end of an interval
+  double* lb = la + m;             // ... and at the right end
+  double* cr = lb + 2 * m;         // crossings of pairs of lines (fractions of the interval)
+  double* slo = cr + m * (m - 1) + 2;
+  double* shi = slo + m;
+  double* ord = shi + m;
+  double* olev = ord + m;
+  const int nb = breakpoints(o, s, lo, hi, bp, olev + m);
+  sets_by_support(s, slo, shi, ord, olev);
+  const bool clip = imp_ == ImpMethod::Min;
+  int i0 = 0;
+  for (int j = 0; j + 1 < nb; ++j) {
+    const double xa = bp[j], xb = bp[j + 1], h = xb - xa;
+    if (!(h > 0.0)) continue;
+    const double xm = xa + 0.5 * h;
+    int nl = 0;
+    double sa = 0.0, sb = 0.0;
+    for (int i = i0; i < s.n && slo[i] < xb; ++i) {
+      if (xa >= shi[i]) {
+        i0 += i == i0;  // the sets before i0 end at or before xa, which only grows: done
+        continue;
+      }
+      const QuadTerm& qt = out_q_[static_cast<std::size_t>(static_cast<int>(ord[i]))];
+      double a = 0.0, b = 0.0;
+      line_piece(qt.type, qt.p, qt.inv, xa, xm, xb, a, b);
+      const double L = olev[i];
+      // The clip points are breakpoints, so min(L, mu) is L or mu on the whole interval: L where
+      // the piece's middle reaches it. Deciding there keeps an end at a clip point exactly L; the
+      // line's own value there carries the rounding of x - x0, large relative to a small L
+      // (L = 5e-5 on a width of 0.55: 4e-12), enough to lose the maximiser there (mom, som, lom).
+      if (clip) {
+        if (0.5 * (a + b) >= L) a = b = L;
+        else a = std::min(L, a), b = std::min(L, b);
+      } else {
+        a *= L, b *= L;
+      }
+      if (a <= 0.0 && b <= 0.0) continue;
+      sa += a;
+      sb += b;
+      la[nl] = a;
+      lb[nl] = b;
+      ++nl;
+    }
+    if (agg_ == AggMethod::Sum || nl <= 1) {
+      emit(xa, xb, sa, sb);
+      continue;
+    }
+    // Max of lines: linear between consecutive pairwise crossings (the order of the lines only
+    // changes there), so the envelope is exact from its values at those points.
+    int nc = 0;
+    for (int i = 0; i < nl; ++i)
+      for (int k = i + 1; k < nl; ++k) {
+        const double d0 = la[i] - la[k], d1 = lb[i] - lb[k];
+        if ((d0 > 0.0 && d1 < 0.0) || (d0 < 0.0 && d1 > 0.0)) cr[nc++] = d0 / (d0 - d1);
+      }
+    if (nc > 1) std::sort(cr, cr + nc);
+    auto env = [&](double u) {
+      double mx = 0.0;
+      for (int i = 0; i < nl; ++i) mx = std::max(mx, la[i] + (lb[i] - la[i]) * u);
+      return mx;
+    };
+    double u0 = 0.0, f0 = env(0.0);
+    for (int c = 0; c <= nc; ++c) {
+      const double u1 = c < nc ? cr[c] : 1.0;
+      if (u1 <= u0) continue;
+      const double f1 = env(u1);
+      emit(xa + u0 * h, c < nc ? xa + u1 * h : xb, f0, f1);
+      u0 = u1;
+      f0 = f1;
+    }
+  }
+}
+
+bool Engine::defuzz_exact(int o, const Implied& s, double* scratch, double& y) const {
+  double area = 0.0, moment = 0.0, fmax = 0.0;
+  walk_pieces(o, s, scratch, [&](double x0, double x1, double f0, double f1) {
+    const double h = x1 - x0;
+    area += 0.5 * h * (f0 + f1);
+    moment += h * (x0 * (2.0 * f0 + f1) + x1 * (f0 + 2.0 * f1)) / 6.0;  // integral of x f(x), f linear
+    fmax = std::max(fmax, std::max(f0, f1));
+  });
+  if (!(area > 0.0)) return false;
+  switch (defuzz_) {
+    case Defuzz::Centroid: y = moment / area; return true;
+    case Defuzz::Bisector: {
+      // The x splitting the area in halves: on the piece where the running area crosses A/2,
+      // solve f0 t + (f1 - f0) t^2 / (2h) = r for t in [0, h] (stable form of the root).
+      const double half = 0.5 * area;
+      double run = 0.0;
+      bool done = false;
+      y = out_hi_[static_cast<std::size_t>(o)];
+      walk_pieces(o, s, scratch, [&](double x0, double x1, double f0, double f1) {
+        if (done) return;
+        const double h = x1 - x0, pa = 0.5 * h * (f0 + f1);
+        if (run + pa >= half && pa > 0.0) {
+          const double r = half - run, c = (f1 - f0) / (2.0 * h);
+          const double disc = std::max(0.0, f0 * f0 + 4.0 * c * r);
+          const double t = 2.0 * r / (f0 + std::sqrt(disc));
+          y = x0 + std::clamp(t, 0.0, h);
+          done = true;
+        }
+        run += pa;
+      });
+      return true;
+    }
+    case Defuzz::Mom:
+    case Defuzz::Som:
+    case Defuzz::Lom: {
+      Maxima mx(fmax);
+      walk_pieces(o, s, scratch, [&](double x0, double x1, double f0, double f1) {
+        const bool a0 = mx.at_max(f0), a1 = mx.at_max(f1);
+        mx.piece(x0, x1, a0, a1, a0 && a1, false, 0.0);
+      });
+      y = mx.result(defuzz_);
+      return true;
+    }
+    default: return false;
+  }
+}
+
 
 bool Engine::defuzz_quadratic(int o, const Implied& s, double* scratch, double& y) const {
   // Simpson's rule, exact for the quadratic piece (area) and for x times it, a cubic (moment);

@@ -54,8 +54,10 @@
 //   accumulated over each term's support only, and the exact walks run over the hull of the
 //   fired sets' supports. All of this skips exact zeros, so results are the same bits as a full
 //   evaluation (for finite inputs: the blocks refuse others before evaluating, NonFiniteInput).
-//   The quadratic walk takes the fired terms' knots in order from a sorted list made at compile
-//   time (knot_x_) instead of sorting breakpoints per evaluation; the same breakpoints.
+//   Both exact walks take the fired terms' knots in order from a sorted list made at compile
+//   time (knot_x_) instead of sorting breakpoints per evaluation, visit on each interval only the
+//   sets whose supports reach it, and evaluate each set there from its piece's line (reciprocal
+//   widths made once) instead of sampling the membership function.
 #include <cstdint>
 #include <span>
 #include <string>
@@ -191,6 +193,8 @@ class Engine {
   bool singletons(int o, const Implied& s, double& y) const;
   double out_mf(std::size_t t, double x) const;
   bool support_hull(int o, const Implied& s, double& lo, double& hi) const;
+  int breakpoints(int o, const Implied& s, double lo, double hi, double* bp, double* cx) const;
+  void sets_by_support(const Implied& s, double* slo, double* shi, double* ord, double* olev) const;
   template <class F>
   void walk_pieces(int o, const Implied& s, double* scratch, F&& emit) const;
   // The piecewise-quadratic path (outputs with smf / zmf / pimf terms): pieces emit(x0, x1, f0,
@@ -229,15 +233,15 @@ class Engine {
   std::vector<double> out_sup_lo_, out_sup_hi_;
   // Per output: 0 sampled, 1 piecewise linear (walk_pieces), 2 piecewise quadratic (walk_quadratic).
   std::vector<std::uint8_t> exact_;
-  // Piecewise-quadratic outputs with at most 64 terms (knot_begin_[o] < knot_begin_[o + 1]): the
-  // knots of all their terms (the breakpoints that do not depend on the clip level), sorted and
-  // unique, each with the mask of the terms (local index) it belongs to, so that walk_quadratic
-  // selects the fired terms' knots in order instead of sorting them per evaluation.
+  // Exact outputs with at most 64 terms (knot_begin_[o] < knot_begin_[o + 1]): the knots of all
+  // their terms (the breakpoints that do not depend on the clip level), sorted and unique, each
+  // with the mask of the terms (local index) it belongs to, so that the walks select the fired
+  // terms' knots in order instead of sorting them per evaluation.
   std::vector<int> knot_begin_;
   std::vector<double> knot_x_;
   std::vector<std::uint64_t> knot_mask_;
   std::vector<int> knot_first_;  // per flat output term: the index of its first knot in knot_x_
-  // Per flat output term, what walk_quadratic's inner loop reads, in one place: the parameters
+  // Per flat output term, what the walks' inner loops read, in one place: the parameters
   // (up to 4), two reciprocals of the widths its pieces divide by (trimf / trapmf: rising and
   // falling slope; smf / zmf: 1 / (b - a); pimf: both halves: the same divisions term_piece
   // made per interval, made once) and the kind.
