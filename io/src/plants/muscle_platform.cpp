@@ -12,24 +12,29 @@ using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
 MuscleModel::Coefficients MuscleModel::coefficients() const {
-  const double ta = std::tan(alpha0), sa = std::sin(alpha0);
-  return {3.0 / (ta * ta), 1.0 / (sa * sa)};
+  const double ta = std::tan(alpha0), sa = std::sin(alpha0), ca = std::cos(alpha0);
+  return {3.0 / (ta * ta),
+          1.0 / (sa * sa),
+          std::numbers::pi * r0 * r0,
+          std::numbers::pi * 4.0 * r0 * r0 * length0 / (4.0 * sa * sa),
+          std::numbers::pi * 4.0 * r0 * r0 / (4.0 * sa * sa),
+          ca};
 }
 
 double MuscleModel::force(double p, double L, const Coefficients& c) const {
   const double eps = (length0 - L) / length0;
   const double s = 1.0 - k * eps;
-  return std::max(0.0, std::numbers::pi * r0 * r0 * std::max(p, 0.0) * (c.a * s * s - c.b));
+  return std::max(0.0, c.area * std::max(p, 0.0) * (c.a * s * s - c.b));
 }
 
-double MuscleModel::volume(double L) const {
-  const double ca = std::cos(alpha0), sa = std::sin(alpha0), lam = L / length0;
-  return std::numbers::pi * 4.0 * r0 * r0 * length0 / (4.0 * sa * sa) * lam * (1.0 - lam * lam * ca * ca);
+double MuscleModel::volume(double L, const Coefficients& c) const {
+  const double ca = c.cos_alpha0, lam = L / length0;
+  return c.volume_scale * lam * (1.0 - lam * lam * ca * ca);
 }
 
-double MuscleModel::volume_rate(double L) const {
-  const double ca = std::cos(alpha0), sa = std::sin(alpha0), lam = L / length0;
-  return std::numbers::pi * 4.0 * r0 * r0 / (4.0 * sa * sa) * (1.0 - 3.0 * lam * lam * ca * ca);
+double MuscleModel::volume_rate(double L, const Coefficients& c) const {
+  const double ca = c.cos_alpha0, lam = L / length0;
+  return c.rate_scale * (1.0 - 3.0 * lam * lam * ca * ca);
 }
 
 double MuscleModel::potential(double p, double L) const {
@@ -74,6 +79,15 @@ MusclePlatformPlant::MusclePlatformPlant(std::string name, const MusclePlatformC
   ch_pressure_ = add_in("pressure", 4, "Pa", "gauge pressures of muscles 1..3 and cylinder");
   ch_true_pose_ = add_in("true_pose", 3, "", "ground truth roll [rad], pitch [rad], height [m] (mixed units)");
   finish_channels(p);
+  k_.muscle = cfg_.muscle.coefficients();
+  k_.hysteresis_scale = cfg_.hysteresis * std::numbers::pi * cfg_.muscle.r0 * cfg_.muscle.r0;
+  k_.a_minus_b = k_.muscle.a - k_.muscle.b;
+  for (std::size_t i = 0; i < 3; ++i) {
+    k_.plate_attach[i] = cfg_.plate_radius * kMuscleDirections[i];
+    k_.base_attach[i] = cfg_.base_radius * kMuscleDirections[i];
+  }
+  k_.wall = phys::ChamberWall(std::numbers::pi * cfg_.muscle.r0 * cfg_.muscle.r0);
+  k_.sqrt_t0_ambient = std::sqrt(phys::kRefTemperature / cfg_.temperature);
   x0_.setZero();
   x0_.head<3>() = cfg_.initial_pose;
   x0_.segment<3>(10).setConstant(cfg_.temperature);
@@ -92,20 +106,29 @@ void MusclePlatformPlant::on_reset() {
 }
 
 void MusclePlatformPlant::muscle_geometry(const Vector3d& X, Vector3d& L, Matrix3d& dLdX) const {
-  const double cx = std::cos(X[0]), sx = std::sin(X[0]), cy = std::cos(X[1]), sy = std::sin(X[1]);
+  double cy, sy;
+  geometry(X, L, dLdX, cy, sy);
+}
+
+void MusclePlatformPlant::geometry(const Vector3d& X, Vector3d& L, Matrix3d& dLdX, double& cy, double& sy) const {
+  const double cx = std::cos(X[0]), sx = std::sin(X[0]), cp = std::cos(X[1]), sp = std::sin(X[1]);
+  cy = cp;
+  sy = sp;
   Matrix3d Rx, Ry, dRx, dRy;
   Rx << 1, 0, 0, 0, cx, -sx, 0, sx, cx;
-  Ry << cy, 0, sy, 0, 1, 0, -sy, 0, cy;
+  Ry << cp, 0, sp, 0, 1, 0, -sp, 0, cp;
   dRx << 0, 0, 0, 0, -sx, -cx, 0, cx, -sx;
-  dRy << -sy, 0, cy, 0, 0, 0, -cy, 0, -sy;
+  dRy << -sp, 0, cp, 0, 0, 0, -cp, 0, -sp;
+  // The rotation products are the same for the three muscles.
+  const Matrix3d R = Rx * Ry, dR_dx = dRx * Ry, dR_dy = Rx * dRy;
   for (int i = 0; i < 3; ++i) {
-    const Vector3d& u = kMuscleDirections[static_cast<std::size_t>(i)];
-    const Vector3d r = cfg_.plate_radius * u, A = cfg_.base_radius * u;
-    const Vector3d d = Vector3d(0.0, 0.0, X[2]) + Rx * Ry * r - A;
+    const Vector3d& r = k_.plate_attach[static_cast<std::size_t>(i)];
+    const Vector3d& A = k_.base_attach[static_cast<std::size_t>(i)];
+    const Vector3d d = Vector3d(0.0, 0.0, X[2]) + R * r - A;
     L[i] = d.norm();
     const Vector3d n = d / L[i];
-    dLdX(i, 0) = n.dot(dRx * Ry * r);
-    dLdX(i, 1) = n.dot(Rx * dRy * r);
+    dLdX(i, 0) = n.dot(dR_dx * r);
+    dLdX(i, 1) = n.dot(dR_dy * r);
     dLdX(i, 2) = n[2];
   }
 }
@@ -114,17 +137,18 @@ void MusclePlatformPlant::derivative(const State& x, State& dx) const {
   const Vector3d X = x.head<3>(), V = x.segment<3>(3);
   Vector3d L;
   Matrix3d dL;
-  muscle_geometry(X, L, dL);
+  double c, s;  // cos and sin of the pitch
+  geometry(X, L, dL, c, s);
   const Vector3d Ldot = dL * V;
   Vector3d Q = Vector3d::Zero();
-  const MuscleModel::Coefficients mc = cfg_.muscle.coefficients();
+  const MuscleModel::Coefficients& mc = k_.muscle;
   for (int i = 0; i < 3; ++i) {
     double F = cfg_.muscle.force(x[6 + i], L[i], mc);
     if (F > 0.0) {
       // Damping and braid friction (hysteresis) only while taut.
-      const double fh = cfg_.hysteresis > 0.0 ? cfg_.hysteresis * std::numbers::pi * cfg_.muscle.r0 * cfg_.muscle.r0 *
-                                                   std::max(x[6 + i], 0.0) * (mc.a - mc.b) * std::tanh(Ldot[i] / 1e-3)
-                                             : 0.0;
+      const double fh = cfg_.hysteresis > 0.0
+                            ? k_.hysteresis_scale * std::max(x[6 + i], 0.0) * k_.a_minus_b * std::tanh(Ldot[i] / 1e-3)
+                            : 0.0;
       F = std::max(0.0, F + cfg_.muscle_damping * Ldot[i] + fh);
     }
     Q -= F * dL.row(i).transpose();
@@ -137,7 +161,6 @@ void MusclePlatformPlant::derivative(const State& x, State& dx) const {
   Q[2] += FN - fric - m * cfg_.gravity + stops.force(X[2], vz);
   Q[0] -= cfg_.rotational_damping * V[0];
   Q[1] -= cfg_.rotational_damping * V[1];
-  const double c = std::cos(X[1]), s = std::sin(X[1]);
   const double I = cfg_.plate_inertia, Iz = cfg_.plate_inertia_z;
   dx.head<3>() = V;
   dx[3] = (Q[0] - 2.0 * (Iz - I) * s * c * V[0] * V[1]) / (I * c * c + Iz * s * s);
@@ -149,12 +172,13 @@ void MusclePlatformPlant::derivative(const State& x, State& dx) const {
     constexpr double pa = phys::kAtmosphere;
     const double ps = cfg_.supply_gauge + pa, T = cfg_.temperature;
     for (int i = 0; i < 3; ++i) {
-      const phys::ValvePorts pt = valves_.ports(i, cmd_[i]);
+      const phys::ValvePorts& pt = ports_[static_cast<std::size_t>(i)];
       const double p = x[6 + i] + pa, Tg = x[10 + i];
-      const double vol = cfg_.muscle.volume(L[i]) + cfg_.muscle_dead_volume;
-      const double dvol = cfg_.muscle.volume_rate(L[i]) * Ldot[i];
-      const phys::ChamberFlows f = chamber_port_flows(pt.pa, pt.ar, ps, pa, T, p, Tg);
-      const double Qh = cfg_.heat.h * cfg_.heat.wall_area(vol, std::numbers::pi * cfg_.muscle.r0 * cfg_.muscle.r0) * (T - Tg);
+      const double vol = cfg_.muscle.volume(L[i], mc) + cfg_.muscle_dead_volume;
+      const double dvol = cfg_.muscle.volume_rate(L[i], mc) * Ldot[i];
+      const phys::ChamberFlows f =
+          chamber_port_flows_at(pt.pa, pt.ar, ps, pa, T, k_.sqrt_t0_ambient, p, std::sqrt(phys::kRefTemperature / Tg));
+      const double Qh = cfg_.heat.h * k_.wall.at(vol) * (T - Tg);
       const phys::ChamberRates r = phys::chamber_energy_rates(p, Tg, vol, dvol, f, Qh);
       dx[6 + i] = r.dp;
       dx[10 + i] = r.dT;
@@ -172,6 +196,8 @@ bool MusclePlatformPlant::advance(double dt) {
   State k1, k2, k3, k4;
   for (int i = 0; i < n; ++i) {
     valves_.step(cmd_.data());  // drive: valves: the spools move; their ports hold over the substep
+    if (cfg_.valve_drive)
+      for (int j = 0; j < 3; ++j) ports_[static_cast<std::size_t>(j)] = valves_.ports(j, cmd_[j]);
     derivative(x_, k1);
     derivative(x_ + 0.5 * h * k1, k2);
     derivative(x_ + 0.5 * h * k2, k3);

@@ -138,16 +138,34 @@ inline void add_port_flow(ChamberFlows& f, const Iso6358& o, double p_far, doubl
     f.out += iso6358_mass_flow(o, p, p_far, T);
   }
 }
+// Same, with sqrt(T0 / T_far) and sqrt(T0 / T) given (see iso6358_mass_flow_at), the same flows.
+inline void add_port_flow_at(ChamberFlows& f, const Iso6358& o, double p_far, double T_far, double sqrt_t0_far, double p,
+                             double sqrt_t0_t) {
+  if (p_far > p) {
+    const double m = iso6358_mass_flow_at(o.C, o.b, o.beta_lam, p_far, p, sqrt_t0_far);
+    f.in += m;
+    f.in_T += m * T_far;
+  } else {
+    f.out += iso6358_mass_flow_at(o.C, o.b, o.beta_lam, p, p_far, sqrt_t0_t);
+  }
+}
 
 // Heat exchange of the chamber gas with its wall: a convection coefficient h over the wall area
 // of a cylinder chamber of bore area A holding volume V (two end faces and the barrel of length
 // V / A; the dead volume is counted as barrel).
+// Wall: the area's constant parts for one bore, for a plant that evaluates it in every
+// derivative (its square root depends on the bore alone); the same value as wall_area() bit for bit.
+struct ChamberWall {
+  double two_area = 0.0, pi_d = 0.0, area = 1.0;
+  explicit ChamberWall(double bore_area)
+      : two_area(2.0 * bore_area), pi_d(3.141592653589793 * std::sqrt(4.0 * bore_area / 3.141592653589793)), area(bore_area) {}
+  ChamberWall() = default;
+  double at(double V) const { return two_area + pi_d * V / area; }
+};
+
 struct ChamberHeat {
   double h = 30.0;  // [W/(m^2 K)] assumed, see docs/plants.md ("Chambers")
-  double wall_area(double V, double bore_area) const {
-    const double d = std::sqrt(4.0 * bore_area / 3.141592653589793);
-    return 2.0 * bore_area + 3.141592653589793 * d * V / bore_area;
-  }
+  double wall_area(double V, double bore_area) const { return ChamberWall(bore_area).at(V); }
 };
 
 struct ChamberRates {

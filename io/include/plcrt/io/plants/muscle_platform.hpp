@@ -29,10 +29,16 @@ struct MuscleModel {
   double alpha0 = 0.4416;     // [rad] 25.3 deg, fitted (see above)
   double k = 1.446;           // end-effect factor, fitted (see above)
   double length0 = 0.6;       // [m] seed 003 §5
-  // a = 3/tan^2 alpha0 and b = 1/sin^2 alpha0 of the force law, for a caller that evaluates
-  // force() several times with the same alpha0 (the plant: three muscles per RK stage).
+  // The parts of the force and volume laws that depend on the parameters alone: a = 3/tan^2
+  // alpha0 and b = 1/sin^2 alpha0, pi r0^2, the volume's factors and cos alpha0. For a caller that
+  // evaluates them many times with the same parameters (the plant: three muscles in every RK
+  // stage), so that the trigonometry is not redone; the overloads without them compute them.
   struct Coefficients {
     double a, b;
+    double area;          // pi r0^2
+    double volume_scale;  // pi D0^2 L0 / (4 sin^2 alpha0) (D0 = 2 r0)
+    double rate_scale;    // pi D0^2 / (4 sin^2 alpha0)
+    double cos_alpha0;
   };
   Coefficients coefficients() const;
   double force(double p_gauge, double length) const { return force(p_gauge, length, coefficients()); }
@@ -40,8 +46,10 @@ struct MuscleModel {
   // Gas volume of the braided muscle at a length (McKibben geometry: thread length and turns
   // constant, D0 = 2 r0 at L0): V = pi D0^2 L0 / (4 sin^2 alpha0) lambda (1 - lambda^2 cos^2
   // alpha0), lambda = L / L0; and dV/dL.
-  double volume(double length) const;
-  double volume_rate(double length) const;
+  double volume(double length) const { return volume(length, coefficients()); }
+  double volume(double length, const Coefficients& c) const;
+  double volume_rate(double length) const { return volume_rate(length, coefficients()); }
+  double volume_rate(double length, const Coefficients& c) const;
   // Potential of the force at constant pressure, U(L) = integral of F dL (taut region only).
   double potential(double p_gauge, double length) const;
 };
@@ -102,8 +110,8 @@ class MusclePlatformPlant final : public ModuleBase {
   bool advance(double dt);
   const State& state() const { return x_; }
   State& mutable_state() { return x_; }
+  // Read only: the constants of the derivative are computed from it once, at construction.
   const MusclePlatformConfig& config() const { return cfg_; }
-  MusclePlatformConfig& mutable_config() { return cfg_; }
   // Muscle lengths and dL/dX (rows) at a pose.
   void muscle_geometry(const Eigen::Vector3d& X, Eigen::Vector3d& L, Eigen::Matrix3d& dLdX) const;
   // Kinetic + gravity + muscle (at current pressures) + cylinder potential: conserved with all
@@ -119,7 +127,24 @@ class MusclePlatformPlant final : public ModuleBase {
 
  private:
   void derivative(const State& x, State& dx) const;
+  // muscle_geometry(), also returning cos and sin of the pitch (the dynamics need them too).
+  void geometry(const Eigen::Vector3d& X, Eigen::Vector3d& L, Eigen::Matrix3d& dLdX, double& cy, double& sy) const;
   MusclePlatformConfig cfg_;
+  // What the derivative needs of cfg_ that depends on cfg_ alone, computed once by the same
+  // expressions as before (so the results are the same bit for bit): the derivative runs 20 times
+  // a scan (RK4 x 5), and these took trigonometry and square roots each time.
+  struct Constants {
+    MuscleModel::Coefficients muscle;
+    double hysteresis_scale = 0.0;  // hysteresis pi r0^2, multiplied in the force law's order
+    double a_minus_b = 0.0;
+    std::array<Eigen::Vector3d, 3> plate_attach, base_attach;  // attachment points, plate and base frame
+    phys::ChamberWall wall;         // the muscle as a chamber of bore pi r0^2
+    double sqrt_t0_ambient = 1.0;   // sqrt(T0 / temperature), the inflows' ISO 6358 factor
+  };
+  Constants k_;
+  // The valves' ports over the current substep: the spools move once per substep, so every RK
+  // stage of it sees the same ports.
+  std::array<phys::ValvePorts, 3> ports_{};
   double base_period_;
   State x_, x0_;
   Eigen::Vector4d cmd_ = Eigen::Vector4d::Zero();  // pressures, or valve volts 1..3 + cylinder pressure

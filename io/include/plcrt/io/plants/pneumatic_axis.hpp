@@ -90,6 +90,14 @@ inline phys::ChamberFlows chamber_port_flows(const phys::Iso6358& from_supply, c
   phys::add_port_flow(f, to_exhaust, pa, T_ambient, p, T);
   return f;
 }
+// Same, with sqrt(T0 / T_ambient) and sqrt(T0 / T) given: the same flows.
+inline phys::ChamberFlows chamber_port_flows_at(const phys::Iso6358& from_supply, const phys::Iso6358& to_exhaust, double ps,
+                                                double pa, double T_ambient, double sqrt_t0_ambient, double p, double sqrt_t0_t) {
+  phys::ChamberFlows f;
+  phys::add_port_flow_at(f, from_supply, ps, T_ambient, sqrt_t0_ambient, p, sqrt_t0_t);
+  phys::add_port_flow_at(f, to_exhaust, pa, T_ambient, sqrt_t0_ambient, p, sqrt_t0_t);
+  return f;
+}
 
 // Net mass flow [kg/s] into a chamber at p fed from supply ps through C_in and vented to pa
 // through C_out (signed ISO 6358 flows, so backflow into the supply is possible).
