@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <limits>
 
 #include "plcrt/io/physics/cylinder.hpp"
 #include "plcrt/io/physics/pneumatics.hpp"
@@ -148,4 +150,18 @@ TEST(Chamber, IsothermalMassBalance) {
   EXPECT_GT(std::abs(ma1 - ma0), 1e-5);  // flow did happen
   EXPECT_NEAR((ma1 - ma0) / ia, 1.0, 1e-4);
   EXPECT_NEAR((mb1 - mb0) / ib, 1.0, 1e-4);
+}
+
+// tanh_saturating is std::tanh bit for bit: +-1 from |x| = 22 on, libm's value below.
+TEST(TanhSaturating, IsStdTanhBitForBit) {
+  const auto same_bits = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (double x = -40.0; x <= 40.0; x += 1.0 / 1024.0) {
+    ASSERT_TRUE(same_bits(tanh_saturating(x), std::tanh(x))) << x;
+    const double y = std::nextafter(x, 0.0);
+    ASSERT_TRUE(same_bits(tanh_saturating(y), std::tanh(y))) << y;
+  }
+  for (double x : {0.0, -0.0, 1e-300, -1e-300, 19.0, 21.999999999999996, 22.0, -22.0, 1e300, -1e300,
+                   std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()})
+    EXPECT_TRUE(same_bits(tanh_saturating(x), std::tanh(x))) << x;
+  EXPECT_TRUE(std::isnan(tanh_saturating(std::numeric_limits<double>::quiet_NaN())));
 }

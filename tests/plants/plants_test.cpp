@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
+#include <vector>
 
 #include "harness.hpp"
 #include "plcrt/io/plants/angle_manipulator.hpp"
@@ -625,6 +627,52 @@ TEST(MusclePlatform, MuscleJacobianMatchesFiniteDifferences) {
     plant.muscle_geometry(X - 1e-6 * Eigen::Vector3d::Unit(k), Lm, tmp);
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(dL(i, k), (Lp[i] - Lm[i]) / 2e-6, 1e-8);
   }
+}
+
+// muscle_geometry() writes the rotation products out (their zeros dropped); the lengths and
+// dL/dX are the same bits as with the products taken by Eigen, as the geometry was first written.
+TEST(MusclePlatform, MuscleGeometryIsTheRotationProductsBitForBit) {
+  MusclePlatformConfig c;
+  MusclePlatformPlant plant("m", c, 0.001);
+  const auto reference = [&](const Eigen::Vector3d& X, Eigen::Vector3d& L, Eigen::Matrix3d& dLdX) {
+    const double cx = std::cos(X[0]), sx = std::sin(X[0]), cy = std::cos(X[1]), sy = std::sin(X[1]);
+    Eigen::Matrix3d Rx, Ry, dRx, dRy;
+    Rx << 1, 0, 0, 0, cx, -sx, 0, sx, cx;
+    Ry << cy, 0, sy, 0, 1, 0, -sy, 0, cy;
+    dRx << 0, 0, 0, 0, -sx, -cx, 0, cx, -sx;
+    dRy << -sy, 0, cy, 0, 0, 0, -cy, 0, -sy;
+    const Eigen::Matrix3d R = Rx * Ry, DX = dRx * Ry, DY = Rx * dRy;
+    for (int i = 0; i < 3; ++i) {
+      const double ang = static_cast<double>(i) * 2.0 * std::numbers::pi / 3.0;
+      const Eigen::Vector3d u(std::cos(ang), std::sin(ang), 0.0);
+      const Eigen::Vector3d r = c.plate_radius * u, A = c.base_radius * u;
+      const Eigen::Vector3d d = Eigen::Vector3d(0.0, 0.0, X[2]) + R * r - A;
+      L[i] = d.norm();
+      const Eigen::Vector3d n = d / L[i];
+      dLdX(i, 0) = n.dot(DX * r);
+      dLdX(i, 1) = n.dot(DY * r);
+      dLdX(i, 2) = n[2];
+    }
+  };
+  const auto same_bits = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  std::vector<double> angles = {0.0, -0.0, 1e-300, -1e-300, 1e-9, -1e-9, 0.5, -0.5, 1.5707963267948966, -1.5707963267948966};
+  for (int k = 0; k <= 200; ++k) angles.push_back(-1.5 + 3.0 * k / 200.0);
+  int n = 0;
+  for (double roll : angles)
+    for (double pitch : angles)
+      for (double z : {0.40, 0.52, 0.65}) {
+        const Eigen::Vector3d X(roll, pitch, z);
+        Eigen::Vector3d L, Lr;
+        Eigen::Matrix3d dL, dLr;
+        plant.muscle_geometry(X, L, dL);
+        reference(X, Lr, dLr);
+        for (int i = 0; i < 3; ++i) {
+          ASSERT_TRUE(same_bits(L[i], Lr[i])) << roll << " " << pitch << " " << z;
+          for (int j = 0; j < 3; ++j) ASSERT_TRUE(same_bits(dL(i, j), dLr(i, j))) << roll << " " << pitch << " " << z << " " << i << j;
+        }
+        ++n;
+      }
+  EXPECT_GT(n, 100000);
 }
 
 TEST(MusclePlatform, EnergyConservedWithoutDampingAndDissipatedWithIt) {

@@ -114,13 +114,22 @@ void MusclePlatformPlant::geometry(const Vector3d& X, Vector3d& L, Matrix3d& dLd
   const double cx = std::cos(X[0]), sx = std::sin(X[0]), cp = std::cos(X[1]), sp = std::sin(X[1]);
   cy = cp;
   sy = sp;
-  Matrix3d Rx, Ry, dRx, dRy;
-  Rx << 1, 0, 0, 0, cx, -sx, 0, sx, cx;
-  Ry << cp, 0, sp, 0, 1, 0, -sp, 0, cp;
-  dRx << 0, 0, 0, 0, -sx, -cx, 0, cx, -sx;
-  dRy << -sp, 0, cp, 0, 0, 0, -cp, 0, -sp;
-  // The rotation products are the same for the three muscles.
-  const Matrix3d R = Rx * Ry, dR_dx = dRx * Ry, dR_dy = Rx * dRy;
+  // R = Rx(roll) Ry(pitch) and its partial derivatives dRx Ry and Rx dRy, written out: each
+  // entry of the 3 x 3 products is one nonzero product plus products with the zeros of the
+  // factors, so it is that product, or that product + 0.0 where the sum holds a +0 (which turns
+  // a -0 into +0), or 0.0: the same bits as the matrix products (Eigen) for cos(roll),
+  // cos(pitch) >= 0, i.e. |roll|, |pitch| <= pi/2 (the workspace is 0.5 rad)
+  // (tests/plants: MuscleGeometryIsTheRotationProductsBitForBit).
+  Matrix3d R, dR_dx, dR_dy;
+  R << cp, 0.0, sp + 0.0,                 //
+      (-sx) * (-sp) + 0.0, cx, (-sx) * cp + 0.0,  //
+      cx * (-sp) + 0.0, sx + 0.0, cx * cp;
+  dR_dx << 0.0, 0.0, 0.0,                      //
+      (-cx) * (-sp) + 0.0, -sx + 0.0, (-cx) * cp,  //
+      (-sx) * (-sp) + 0.0, cx, (-sx) * cp + 0.0;
+  dR_dy << -sp + 0.0, 0.0, cp,                    //
+      (-sx) * (-cp) + 0.0, 0.0, (-sx) * (-sp) + 0.0,  //
+      cx * (-cp), 0.0, cx * (-sp) + 0.0;
   for (int i = 0; i < 3; ++i) {
     const Vector3d& r = k_.plate_attach[static_cast<std::size_t>(i)];
     const Vector3d& A = k_.base_attach[static_cast<std::size_t>(i)];
@@ -147,7 +156,7 @@ void MusclePlatformPlant::derivative(const State& x, State& dx) const {
     if (F > 0.0) {
       // Damping and braid friction (hysteresis) only while taut.
       const double fh = cfg_.hysteresis > 0.0
-                            ? k_.hysteresis_scale * std::max(x[6 + i], 0.0) * k_.a_minus_b * std::tanh(Ldot[i] / 1e-3)
+                            ? k_.hysteresis_scale * std::max(x[6 + i], 0.0) * k_.a_minus_b * phys::tanh_saturating(Ldot[i] / 1e-3)
                             : 0.0;
       F = std::max(0.0, F + cfg_.muscle_damping * Ldot[i] + fh);
     }
@@ -156,7 +165,7 @@ void MusclePlatformPlant::derivative(const State& x, State& dx) const {
   const double m = cfg_.plate_mass + cfg_.piston_mass;
   const double vz = V[2];
   const double FN = x[9] * cfg_.cylinder_area;
-  const double fric = cfg_.cylinder_friction * std::tanh(vz / 1e-3) + cfg_.cylinder_viscous * vz;
+  const double fric = cfg_.cylinder_friction * phys::tanh_saturating(vz / 1e-3) + cfg_.cylinder_viscous * vz;
   EndStops stops{cfg_.z_min, cfg_.z_max, 2e6, 2e4};
   Q[2] += FN - fric - m * cfg_.gravity + stops.force(X[2], vz);
   Q[0] -= cfg_.rotational_damping * V[0];

@@ -189,6 +189,13 @@ inline ChamberRates chamber_energy_rates(double p, double T, double V, double dV
 // plant's time.
 inline double stribeck_decay(double x2) { return x2 > 745.2 ? 0.0 : std::exp(-x2); }
 
+// tanh(x), the regularised sign of a friction law (tanh(v / 1 mm/s)): the same value as
+// std::tanh, returning its exact +-1 for |x| >= 22 without calling libm. There 1 - tanh(x) <
+// 2 e^-44 = 1.6e-19 is far below half an ulp of 1 (5.6e-17), so the double nearest tanh(x) is
+// +-1 (glibc branches at the same 22 and returns +-1 too). Half of the muscle platform's tanh
+// calls along its valve-driven seeds are beyond it (muscles moving faster than 22 mm/s).
+inline double tanh_saturating(double x) { return std::abs(x) >= 22.0 ? std::copysign(1.0, x) : std::tanh(x); }
+
 // Ideal-gas mass [kg] in a chamber (for mass-balance checks).
 inline double chamber_mass(double p, double V, double T) { return p * V / (kGasConstantAir * T); }
 
