@@ -21,22 +21,6 @@ MuscleModel::Coefficients MuscleModel::coefficients() const {
           ca};
 }
 
-double MuscleModel::force(double p, double L, const Coefficients& c) const {
-  const double eps = (length0 - L) / length0;
-  const double s = 1.0 - k * eps;
-  return std::max(0.0, c.area * std::max(p, 0.0) * (c.a * s * s - c.b));
-}
-
-double MuscleModel::volume(double L, const Coefficients& c) const {
-  const double ca = c.cos_alpha0, lam = L / length0;
-  return c.volume_scale * lam * (1.0 - lam * lam * ca * ca);
-}
-
-double MuscleModel::volume_rate(double L, const Coefficients& c) const {
-  const double ca = c.cos_alpha0, lam = L / length0;
-  return c.rate_scale * (1.0 - 3.0 * lam * lam * ca * ca);
-}
-
 double MuscleModel::potential(double p, double L) const {
   const double ta = std::tan(alpha0), sa = std::sin(alpha0);
   const double a = 3.0 / (ta * ta), b = 1.0 / (sa * sa);

@@ -17,7 +17,10 @@
 // A ModuleBase: `health` (1 + N elements), `fault_policy` on pressure_cmd (safe 0 = vented); a
 // non-finite state restarts from the initial state and marks pressure_cmd's device lost (health 4).
 #include <Eigen/Dense>
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <numbers>
 
 #include "plcrt/io/plants/pneumatic_axis.hpp"
 #include "plcrt/io/module_base.hpp"
@@ -53,6 +56,24 @@ struct MuscleModel {
   // Potential of the force at constant pressure, U(L) = integral of F dL (taut region only).
   double potential(double p_gauge, double length) const;
 };
+
+// Inline: the plant evaluates them three times per RK stage (and volume() and volume_rate()
+// share their L / L0).
+inline double MuscleModel::force(double p, double L, const Coefficients& c) const {
+  const double eps = (length0 - L) / length0;
+  const double s = 1.0 - k * eps;
+  return std::max(0.0, c.area * std::max(p, 0.0) * (c.a * s * s - c.b));
+}
+
+inline double MuscleModel::volume(double L, const Coefficients& c) const {
+  const double ca = c.cos_alpha0, lam = L / length0;
+  return c.volume_scale * lam * (1.0 - lam * lam * ca * ca);
+}
+
+inline double MuscleModel::volume_rate(double L, const Coefficients& c) const {
+  const double ca = c.cos_alpha0, lam = L / length0;
+  return c.rate_scale * (1.0 - 3.0 * lam * lam * ca * ca);
+}
 
 struct MusclePlatformConfig {
   MuscleModel muscle;
