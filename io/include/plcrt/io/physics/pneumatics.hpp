@@ -152,9 +152,9 @@ inline void add_port_flow_at(ChamberFlows& f, const Iso6358& o, double p_far, do
 
 // Heat exchange of the chamber gas with its wall: a convection coefficient h over the wall area
 // of a cylinder chamber of bore area A holding volume V (two end faces and the barrel of length
-// V / A; the dead volume is counted as barrel).
-// Wall: the area's constant parts for one bore, for a plant that evaluates it in every
-// derivative (its square root depends on the bore alone); the same value as wall_area() bit for bit.
+// V / A; the dead volume is counted as barrel). ChamberWall holds that area's constant parts for
+// one bore, for a plant that evaluates it in every derivative (its square root depends on the
+// bore alone); ChamberHeat::wall_area() is the same computation.
 struct ChamberWall {
   double two_area = 0.0, pi_d = 0.0, area = 1.0;
   explicit ChamberWall(double bore_area)
