@@ -17,7 +17,7 @@ PhLdrPlant::PhLdrPlant(std::string name, const PhLdrConfig& cfg, double base_per
     : PhLdrPlant(name, cfg, ParamSet{}, IoContext{name, {}, base_period, {}}, scratch(Diagnostics{})) {}
 
 PhLdrPlant::PhLdrPlant(std::string name, const PhLdrConfig& cfg, const ParamSet& p, const IoContext& ctx, Diagnostics& d)
-    : ModuleBase(std::move(name), p, ctx, d), cfg_(cfg), base_period_(ctx.base_period), rng_(cfg.seed) {
+    : ModuleBase(std::move(name), p, ctx, d), cfg_(cfg), base_period_(ctx.base_period), wall_(cfg.cylinder.area), rng_(cfg.seed) {
   ch_cmd_ = add_out("valve_cmd", 3, "V", "MPYE setpoints, 0..10 V, 5 V = closed centre (safe value)", 5.0);
   ch_q_ = add_in("q", 3, "m", "carriage positions from the 1 um encoders (quantized)");
   ch_temp_ = add_in("temperature", 1, "K", "ambient temperature reading (seeded noise)");
@@ -84,10 +84,15 @@ bool PhLdrPlant::generalized_force(const State& x, const Vec3& u, AxisRates& r) 
     if (cfg_.energy_chambers) {
       // Each flow at its upstream temperature: supply and atmosphere at ambient, the chamber's own.
       const double TA = x[18 + i], TB = x[21 + i];
-      const phys::ChamberFlows fa = chamber_port_flows(pt.pa, pt.ar, cfg_.supply_abs, cfg_.atmosphere, T, pA, TA);
-      const phys::ChamberFlows fb = chamber_port_flows(pt.pb, pt.br, cfg_.supply_abs, cfg_.atmosphere, T, pB, TB);
-      const double QA = cfg_.heat.h * cfg_.heat.wall_area(VA, c.area) * (T - TA);
-      const double QB = cfg_.heat.h * cfg_.heat.wall_area(VB, c.area) * (T - TB);
+      // sqrt(T0 / T) of the inflows (ambient) once per call, of each chamber's outflows once per
+      // chamber, the wall's constant part once (ChamberWall): the same values as
+      // chamber_port_flows and wall_area compute.
+      const phys::ChamberFlows fa = chamber_port_flows_at(pt.pa, pt.ar, cfg_.supply_abs, cfg_.atmosphere, T, sq, pA,
+                                                          std::sqrt(phys::kRefTemperature / TA));
+      const phys::ChamberFlows fb = chamber_port_flows_at(pt.pb, pt.br, cfg_.supply_abs, cfg_.atmosphere, T, sq, pB,
+                                                          std::sqrt(phys::kRefTemperature / TB));
+      const double QA = cfg_.heat.h * wall_.at(VA) * (T - TA);
+      const double QB = cfg_.heat.h * wall_.at(VB) * (T - TB);
       const phys::ChamberRates ra = phys::chamber_energy_rates(pA, TA, VA, c.area * v, fa, QA);
       const phys::ChamberRates rb = phys::chamber_energy_rates(pB, TB, VB, -c.area * v, fb, QB);
       r.mA[i] = fa.net();

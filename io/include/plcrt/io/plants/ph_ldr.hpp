@@ -132,6 +132,7 @@ class PhLdrPlant final : public ModuleBase {
 
   PhLdrConfig cfg_;
   double base_period_;
+  phys::ChamberWall wall_;  // the chambers' wall area for the heat exchange (energy chambers)
   double friction_scale_;
   State x_, x0_;
   Vec3 p_ = Vec3::Zero();  // platform position consistent with x_ (FK)
