@@ -20,7 +20,7 @@ AngleManipulatorPlant::AngleManipulatorPlant(std::string name, const AngleManipu
 
 AngleManipulatorPlant::AngleManipulatorPlant(std::string name, const AngleManipulatorConfig& cfg, const ParamSet& p,
                                              const IoContext& ctx, Diagnostics& d)
-    : ModuleBase(std::move(name), p, ctx, d), cfg_(cfg), base_period_(ctx.base_period) {
+    : ModuleBase(std::move(name), p, ctx, d), cfg_(cfg), base_period_(ctx.base_period), wall_(cfg.cylinder.area) {
   ch_cmd_ = add_out("valve_cmd", 2, "V", "MPYE setpoints of the two cylinders, 5 V = centre", 5.0);
   ch_angle_ = add_in("angle", 1, "rad", "arm angle from the encoder (quantized)");
   ch_pressure_ = add_in("pressure", 4, "Pa", "gauge pressures A1 B1 A2 B2");
@@ -60,12 +60,13 @@ void AngleManipulatorPlant::derivative(const State& x, State& dx, double* applie
     const double VA = c.volume_a(s), VB = c.volume_b(s);
     if (cfg_.energy_chambers) {
       const double TA = x[6 + 2 * j], TB = x[7 + 2 * j];
-      const phys::ChamberFlows fa = chamber_port_flows(pt.pa, pt.ar, cfg_.supply_abs, cfg_.atmosphere, T, pA, TA);
-      const phys::ChamberFlows fb = chamber_port_flows(pt.pb, pt.br, cfg_.supply_abs, cfg_.atmosphere, T, pB, TB);
-      const phys::ChamberRates ra =
-          phys::chamber_energy_rates(pA, TA, VA, c.area * sdot, fa, cfg_.heat.h * cfg_.heat.wall_area(VA, c.area) * (T - TA));
-      const phys::ChamberRates rb =
-          phys::chamber_energy_rates(pB, TB, VB, -c.area * sdot, fb, cfg_.heat.h * cfg_.heat.wall_area(VB, c.area) * (T - TB));
+      // As the PH-LDR: the inflows' sqrt(T0/T) once, each chamber's once, the wall's constant once.
+      const phys::ChamberFlows fa = chamber_port_flows_at(pt.pa, pt.ar, cfg_.supply_abs, cfg_.atmosphere, T, sq, pA,
+                                                          std::sqrt(phys::kRefTemperature / TA));
+      const phys::ChamberFlows fb = chamber_port_flows_at(pt.pb, pt.br, cfg_.supply_abs, cfg_.atmosphere, T, sq, pB,
+                                                          std::sqrt(phys::kRefTemperature / TB));
+      const phys::ChamberRates ra = phys::chamber_energy_rates(pA, TA, VA, c.area * sdot, fa, cfg_.heat.h * wall_.at(VA) * (T - TA));
+      const phys::ChamberRates rb = phys::chamber_energy_rates(pB, TB, VB, -c.area * sdot, fb, cfg_.heat.h * wall_.at(VB) * (T - TB));
       dx[2 + 2 * j] = ra.dp;
       dx[3 + 2 * j] = rb.dp;
       dx[6 + 2 * j] = ra.dT;

@@ -79,6 +79,7 @@ class AngleManipulatorPlant final : public ModuleBase {
   void derivative(const State& x, State& dx, double* applied = nullptr) const;
   AngleManipulatorConfig cfg_;
   double base_period_;
+  phys::ChamberWall wall_;  // the cylinders' wall area for the heat exchange (energy chambers)
   State x_, x0_;
   Eigen::Vector2d u_{5.0, 5.0};
   ValveBank<2> valves_;
