@@ -1088,6 +1088,20 @@ void Engine::walk_pieces(int o, const Implied& s, double* scratch, F&& emit) con
 }
 
 bool Engine::defuzz_exact(int o, const Implied& s, double* scratch, double& y) const {
+  if (defuzz_ == Defuzz::Centroid) {
+    // The centroid alone (what every shipped diagram asks for): twice the area and six times the
+    // moment of each linear piece, the factors cancelled once at the end instead of a division
+    // per piece, and no maximum tracked (5 % of the pid_gains base's evaluation).
+    double area2 = 0.0, moment6 = 0.0;
+    walk_pieces(o, s, scratch, [&](double x0, double x1, double f0, double f1) {
+      const double h = x1 - x0;
+      area2 += h * (f0 + f1);
+      moment6 += h * (x0 * (2.0 * f0 + f1) + x1 * (f0 + 2.0 * f1));  // 6 x integral of x f(x), f linear
+    });
+    if (!(area2 > 0.0)) return false;
+    y = moment6 / (3.0 * area2);
+    return true;
+  }
   double area = 0.0, moment = 0.0, fmax = 0.0;
   walk_pieces(o, s, scratch, [&](double x0, double x1, double f0, double f1) {
     const double h = x1 - x0;
@@ -1097,7 +1111,6 @@ bool Engine::defuzz_exact(int o, const Implied& s, double* scratch, double& y) c
   });
   if (!(area > 0.0)) return false;
   switch (defuzz_) {
-    case Defuzz::Centroid: y = moment / area; return true;
     case Defuzz::Bisector: {
       // The x splitting the area in halves: on the piece where the running area crosses A/2,
       // solve f0 t + (f1 - f0) t^2 / (2h) = r for t in [0, h] (stable form of the root).
