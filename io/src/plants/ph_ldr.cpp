@@ -120,9 +120,20 @@ bool PhLdrPlant::forces(const State& x, const Vec3& u, Forces& f) const {
 }
 
 bool PhLdrPlant::rates(const State& x, const Forces& f, State& dx) const {
+  const AxisRates& ar = f.ar;
+  if (all_stuck()) {
+    // Every axis held: the mechanics do not move (f.dyn is not read, see derivative()).
+    dx.segment<6>(0).setZero();
+    dx.segment<3>(6) = ar.dpA;
+    dx.segment<3>(9) = ar.dpB;
+    dx.segment<3>(12) = ar.mA;
+    dx.segment<3>(15) = ar.mB;
+    dx.segment<3>(18) = ar.dTA;
+    dx.segment<3>(21) = ar.dTB;
+    return dx.allFinite();
+  }
   const Vec3 qd = x.segment<3>(3);
   const LdrDynamics& dyn = f.dyn;
-  const AxisRates& ar = f.ar;
   Mat3 A = dyn.M;
   Vec3 rhs = ar.F - dyn.bias;
   for (int i = 0; i < 3; ++i) {
@@ -152,6 +163,10 @@ bool PhLdrPlant::rates(const State& x, const Forces& f, State& dx) const {
 
 bool PhLdrPlant::derivative(const State& x, const Vec3& u, State& dx) const {
   Forces f;
+  // With every axis held through the substep (half of the star's stages: the stick-slip limit
+  // cycle), q and qdot are those of the substep's start, where forces() succeeded: only the
+  // chambers' rates are needed, the kinematics and the mass matrix are not. The same numbers.
+  if (all_stuck()) return generalized_force(x, u, f.ar) && rates(x, f, dx);
   return forces(x, u, f) && rates(x, f, dx);
 }
 

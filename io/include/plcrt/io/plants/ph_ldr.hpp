@@ -124,6 +124,7 @@ class PhLdrPlant final : public ModuleBase {
   // The state's derivative from its Forces under the current stick/slip switch (stuck_).
   bool rates(const State& x, const Forces& f, State& dx) const;
   bool derivative(const State& x, const Vec3& u, State& dx) const;
+  bool all_stuck() const { return stuck_[0] && stuck_[1] && stuck_[2]; }
   bool generalized_force(const State& x, const Vec3& u, AxisRates& r) const;
   // The stick/slip decisions at the start of a substep, from the Forces at that state (nullptr:
   // they could not be evaluated; then only the moving axes are updated).
