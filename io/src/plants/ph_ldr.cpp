@@ -68,15 +68,16 @@ std::vector<std::pair<std::string, std::string>> PhLdrPlant::derived() const {
           {"substep", std::to_string(base_period_ / cfg_.substeps) + " s"}};
 }
 
-// Cylinder forces (pressure + end stop) and chamber rates, no friction.
-bool PhLdrPlant::generalized_force(const State& x, const Vec3& u, AxisRates& r) const {
+// Cylinder forces (pressure + end stop) and chamber rates, no friction, through the valves' ports
+// of the current substep (ports_).
+bool PhLdrPlant::generalized_force(const State& x, AxisRates& r) const {
   const CylinderGeometry& c = cfg_.cylinder;
   EndStops stops{cfg_.q_min, c.stroke, 2e6, 2e3};
   const double T = cfg_.temperature;
   const double sq = std::sqrt(phys::kRefTemperature / T);  // once, not in each of the 12 flows
   for (int i = 0; i < 3; ++i) {
     const double s = x[i], v = x[3 + i], pA = x[6 + i], pB = x[9 + i];
-    const phys::ValvePorts pt = valves_.ports(i, u[i]);
+    const phys::ValvePorts& pt = ports_[static_cast<std::size_t>(i)];
     // The slider may travel into the penalty zone of an end stop; the chamber volumes are kept
     // positive there (the dead volume is much larger than the penetration).
     const double VA = c.volume_a(s), VB = c.volume_b(s);
@@ -114,9 +115,9 @@ bool PhLdrPlant::generalized_force(const State& x, const Vec3& u, AxisRates& r) 
   return true;
 }
 
-bool PhLdrPlant::forces(const State& x, const Vec3& u, Forces& f) const {
+bool PhLdrPlant::forces(const State& x, Forces& f) const {
   return ldr_fk(cfg_.geometry, x.segment<3>(0), f.p) &&
-         ldr_dynamics(cfg_.geometry, cfg_.masses, x.segment<3>(0), f.p, x.segment<3>(3), f.dyn) && generalized_force(x, u, f.ar);
+         ldr_dynamics(cfg_.geometry, cfg_.masses, x.segment<3>(0), f.p, x.segment<3>(3), f.dyn) && generalized_force(x, f.ar);
 }
 
 bool PhLdrPlant::rates(const State& x, const Forces& f, State& dx) const {
@@ -161,13 +162,13 @@ bool PhLdrPlant::rates(const State& x, const Forces& f, State& dx) const {
   return dx.allFinite();
 }
 
-bool PhLdrPlant::derivative(const State& x, const Vec3& u, State& dx) const {
+bool PhLdrPlant::derivative(const State& x, State& dx) const {
   Forces f;
   // With every axis held through the substep (half of the star's stages: the stick-slip limit
   // cycle), q and qdot are those of the substep's start, where forces() succeeded: only the
   // chambers' rates are needed, the kinematics and the mass matrix are not. The same numbers.
-  if (all_stuck()) return generalized_force(x, u, f.ar) && rates(x, f, dx);
-  return forces(x, u, f) && rates(x, f, dx);
+  if (all_stuck()) return generalized_force(x, f.ar) && rates(x, f, dx);
+  return forces(x, f) && rates(x, f, dx);
 }
 
 // Stick/slip decisions at the start of a substep: a stuck axis breaks away when the friction
@@ -220,19 +221,20 @@ bool PhLdrPlant::advance(double dt) {
   Forces f0;
   for (int s = 0; s < n; ++s) {
     valves_.step(u_.data());  // the spools move (device valves); their ports hold over the substep
+    for (int i = 0; i < 3; ++i) ports_[static_cast<std::size_t>(i)] = valves_.ports(i, u_[i]);
     // One evaluation at the substep's start serves the stick/slip decision and the first stage.
-    const bool ok = forces(x_, u_, f0);
+    const bool ok = forces(x_, f0);
     update_stick(x_, ok ? &f0 : nullptr);
     if (!ok || !rates(x_, f0, k1)) return false;
     if (cfg_.order == 4) {
       // Classical RK4 on (q, qdot, pA, pB, mass counters), commands held over the period.
-      if (!derivative(x_ + 0.5 * h * k1, u_, k2)) return false;
-      if (!derivative(x_ + 0.5 * h * k2, u_, k3)) return false;
-      if (!derivative(x_ + h * k3, u_, k4)) return false;
+      if (!derivative(x_ + 0.5 * h * k1, k2)) return false;
+      if (!derivative(x_ + 0.5 * h * k2, k3)) return false;
+      if (!derivative(x_ + h * k3, k4)) return false;
       x_ += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     } else {
       // Heun's method (explicit trapezoidal rule, second order), the default: see PhLdrConfig.
-      if (!derivative(x_ + h * k1, u_, k2)) return false;
+      if (!derivative(x_ + h * k1, k2)) return false;
       x_ += (0.5 * h) * (k1 + k2);
     }
     for (int i = 0; i < 3; ++i) {

@@ -120,12 +120,12 @@ class PhLdrPlant final : public ModuleBase {
     LdrDynamics dyn;
     AxisRates ar;
   };
-  bool forces(const State& x, const Vec3& u, Forces& f) const;
+  bool forces(const State& x, Forces& f) const;
   // The state's derivative from its Forces under the current stick/slip switch (stuck_).
   bool rates(const State& x, const Forces& f, State& dx) const;
-  bool derivative(const State& x, const Vec3& u, State& dx) const;
+  bool derivative(const State& x, State& dx) const;
   bool all_stuck() const { return stuck_[0] && stuck_[1] && stuck_[2]; }
-  bool generalized_force(const State& x, const Vec3& u, AxisRates& r) const;
+  bool generalized_force(const State& x, AxisRates& r) const;
   // The stick/slip decisions at the start of a substep, from the Forces at that state (nullptr:
   // they could not be evaluated; then only the moving axes are updated).
   void update_stick(const State& x, const Forces* f);
@@ -142,6 +142,9 @@ class PhLdrPlant final : public ModuleBase {
   std::array<double, 3> slide_dir_{};  // sign of the sliding friction during a substep
   bool lost_ = false;
   ValveBank<3> valves_;
+  // The valves' ports over the current substep (the spools move once per substep), for every
+  // stage's generalized_force().
+  std::array<phys::ValvePorts, 3> ports_{};
   std::array<dev::PressureSensor, 6> sensors_{};  // A1 B1 A2 B2 A3 B3
   dev::Noise sensor_noise_;
   dev::Converter adc_ = dev::ni9215_adc();
