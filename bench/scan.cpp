@@ -3,6 +3,8 @@
 //   ./build/bench/bench_scan --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
+#include <sys/resource.h>
+
 #include <chrono>
 
 #include "plcrt/blocks/standard.hpp"
@@ -132,19 +134,65 @@ void BM_ScanTaskTransfer(benchmark::State& st) {
 }
 BENCHMARK(BM_ScanTaskTransfer)->ArgsProduct({{10, 100}, {0, 1, 2}})->UseManualTime();
 
+long minor_page_faults() {
+  rusage r{};
+  getrusage(RUSAGE_SELF, &r);
+  return r.ru_minflt;
+}
+
+// Two compiles before the timed ones, so that every size is timed on a heap already grown to it
+// (glibc's malloc settles its mmap and trim thresholds in the first frees of large arrays).
+// Without them the 100k chain, timed in one or two iterations a repetition, paid the kernel's
+// first touch of its fresh heap pages in its first repetitions (30,000 page faults, 5.3 us a
+// block against 1.2-1.6 in the next ones), which the 1k and 10k chains spread over hundreds of
+// iterations. The counter `page_faults` (per compile) shows that none are left in the time.
+void warm_up(const DiagramSpec& s) {
+  for (int i = 0; i < 2; ++i) {
+    Diagnostics diag;
+    benchmark::DoNotOptimize(Compiler(reg()).compile(s, diag).get());
+  }
+}
+
+// The compile alone: the previous iteration's diagram is freed outside the timed region (that
+// is BM_FreeChain's time; it was in this one's).
 void BM_CompileChain(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
   const DiagramSpec s = chain(n);
+  warm_up(s);
+  long faults = 0;
   for (auto _ : st) {
     Diagnostics diag;
+    const long f0 = minor_page_faults();
     auto d = Compiler(reg()).compile(s, diag);
+    faults += minor_page_faults() - f0;
     benchmark::DoNotOptimize(d.get());
+    st.PauseTiming();
+    d.reset();
+    st.ResumeTiming();
   }
   st.SetComplexityN(n);
+  st.counters["page_faults"] = static_cast<double>(faults) / static_cast<double>(st.iterations());
   st.counters["us_per_block"] = benchmark::Counter(static_cast<double>(st.iterations()) * n * 1e-6,
                                                    benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_CompileChain)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
+
+// Freeing a compiled diagram, the part of a compile's life BM_CompileChain leaves out.
+void BM_FreeChain(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  const DiagramSpec s = chain(n);
+  warm_up(s);
+  for (auto _ : st) {
+    st.PauseTiming();
+    Diagnostics diag;
+    auto d = Compiler(reg()).compile(s, diag);
+    st.ResumeTiming();
+    d.reset();
+  }
+  st.counters["us_per_block"] = benchmark::Counter(static_cast<double>(st.iterations()) * n * 1e-6,
+                                                   benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_FreeChain)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
