@@ -14,9 +14,52 @@
 
 namespace plcrt {
 
+namespace {
+// A slot of the name index: the hash's upper 32 bits beside the block index + 1, so that a probe
+// compares a name only when the tags agree.
+std::uint64_t name_hash(std::string_view name) { return std::hash<std::string_view>{}(name); }
+std::uint32_t name_tag(std::uint64_t h) { return static_cast<std::uint32_t>(h >> 32); }
+// Starts loading the slot of Diagram::name_slots_ where a lookup of `name` begins: the compiler
+// issues it a few blocks ahead of the lookup (kLookAhead), so that the cache miss of a random
+// slot in a large diagram's index overlaps the work on the blocks in between.
+void prefetch_name(const std::vector<std::uint64_t>& slots, const std::string& name) {
+  if (!slots.empty()) __builtin_prefetch(&slots[static_cast<std::size_t>(name_hash(name)) & (slots.size() - 1)]);
+}
+}  // namespace
+
 int Diagram::find_block(const std::string& name) const {
-  auto it = by_name_.find(name);
-  return it == by_name_.end() ? -1 : it->second;
+  if (name_slots_.empty()) return -1;
+  const std::uint64_t h = name_hash(name);
+  const std::size_t mask = name_slots_.size() - 1;
+  for (std::size_t i = static_cast<std::size_t>(h) & mask;; i = (i + 1) & mask) {
+    const std::uint64_t slot = name_slots_[i];
+    if (slot == 0) return -1;
+    if (static_cast<std::uint32_t>(slot >> 32) == name_tag(h)) {
+      const auto b = static_cast<std::size_t>(static_cast<std::uint32_t>(slot) - 1);
+      if (blocks_[b].name == name) return static_cast<int>(b);
+    }
+  }
+}
+
+void Diagram::reserve_names(std::size_t n) {
+  std::size_t size = 16;
+  while (size < 2 * n) size *= 2;
+  if (size <= name_slots_.size()) return;
+  std::vector<std::uint64_t> old = std::move(name_slots_);
+  name_slots_.assign(size, 0);
+  names_ = 0;
+  for (std::uint64_t slot : old)
+    if (slot != 0) index_name(static_cast<int>(static_cast<std::uint32_t>(slot) - 1));
+}
+
+void Diagram::index_name(int block) {
+  if (2 * (names_ + 1) > name_slots_.size()) reserve_names(std::max<std::size_t>(2 * names_, names_ + 1));
+  const std::uint64_t h = name_hash(blocks_[static_cast<std::size_t>(block)].name);
+  const std::size_t mask = name_slots_.size() - 1;
+  std::size_t i = static_cast<std::size_t>(h) & mask;
+  while (name_slots_[i] != 0) i = (i + 1) & mask;
+  name_slots_[i] = (static_cast<std::uint64_t>(name_tag(h)) << 32) | static_cast<std::uint32_t>(block + 1);
+  ++names_;
 }
 
 bool Diagram::resolve_signal(const std::string& ref_in, int& signal, int& element, std::string& error) const {
@@ -96,6 +139,10 @@ bool valid_name(const std::string& n) {
 }
 
 std::string describe(const CompiledBlock& b) { return "'" + b.name + "' (" + b.type + ")"; }
+
+// How many blocks ahead the name lookups are prefetched (prefetch_name): a block takes
+// well under a microsecond to compile, a slot of a large diagram's name index a DRAM latency.
+constexpr std::size_t kLookAhead = 8;
 
 // The port block of an I/O module: inputs = the module's output channels (driven by the
 // diagram), outputs = its input channels (written by the module in read()). It computes nothing
@@ -200,26 +247,26 @@ bool CompilePhases::blocks(CompileState& st) {
   const std::size_t n_all = spec.blocks.size() + spec.modules.size();
   d->blocks_.reserve(n_all);
   built_from.reserve(n_all);
-  d->by_name_.reserve(n_all);
+  d->reserve_names(n_all);
+  st.port_first.reserve(n_all);
+  d->signals_.reserve(n_all);   // a guess: most blocks have one output and one input
+  d->ports_.reserve(2 * n_all);
   std::vector<std::string> all_types;  // for "did you mean", listed on the first unknown type
   int& order_in_file = st.order_in_file;
-  for (const auto& bs : spec.blocks) {
+  for (std::size_t i = 0; i < spec.blocks.size(); ++i) {
+    const BlockSpec& bs = spec.blocks[i];
+    if (i + kLookAhead < spec.blocks.size()) prefetch_name(d->name_slots_, spec.blocks[i + kLookAhead].name);
     ++order_in_file;
     if (!valid_name(bs.name)) {
       diag.error(bs.mark, "invalid block name '" + bs.name + "'; expected letters, digits, '_' or '-', starting with a letter or '_'");
       continue;
     }
-    // One lookup for the check and the entry (its index is set once the block is built).
-    auto [slot, fresh] = d->by_name_.try_emplace(bs.name, -1);
-    if (!fresh || st.failed.count(bs.name)) {
-      if (fresh) d->by_name_.erase(slot);
+    // A name is indexed once its block is built; one that failed is in `failed`.
+    if (d->find_block(bs.name) >= 0 || st.failed.count(bs.name)) {
       diag.error(bs.mark, "block '" + bs.name + "' defined twice");
       continue;
     }
-    auto failed = [&] {
-      d->by_name_.erase(slot);
-      st.failed.insert(bs.name);
-    };
+    auto failed = [&] { st.failed.insert(bs.name); };
     const BlockType* bt = st.reg.find(bs.type);
     if (!bt) {
       if (all_types.empty()) all_types = st.reg.names();
@@ -275,9 +322,10 @@ bool CompilePhases::blocks(CompileState& st) {
     cb.task = task;
     cb.divisor = d->tasks_[static_cast<std::size_t>(task)].divisor;
     cb.file_order = order_in_file;
-    slot->second = static_cast<int>(d->blocks_.size());
     d->blocks_.push_back(std::move(cb));
     built_from.push_back(&bs);
+    d->index_name(static_cast<int>(d->blocks_.size() - 1));
+    add_signals(st);
   }
 
   return true;
@@ -299,7 +347,7 @@ bool CompilePhases::modules(CompileState& st) {
       diag.error(ms.mark, "invalid module name '" + ms.name + "'; expected letters, digits, '_' or '-'");
       continue;
     }
-    if (d->by_name_.count(ms.name) || st.failed.count(ms.name)) {
+    if (d->find_block(ms.name) >= 0 || st.failed.count(ms.name)) {
       diag.error(ms.mark, "'" + ms.name + "' names both a block and an I/O module (or two modules); names must be unique");
       continue;
     }
@@ -365,58 +413,85 @@ bool CompilePhases::modules(CompileState& st) {
     cb.module = static_cast<int>(d->modules_.size());
     d->by_module_[ms.name] = static_cast<int>(d->modules_.size());
     d->modules_.push_back(std::move(decl));
-    d->by_name_[ms.name] = static_cast<int>(d->blocks_.size());
     d->blocks_.push_back(std::move(cb));
     built_from.push_back(&ms);
+    d->index_name(static_cast<int>(d->blocks_.size() - 1));
+    add_signals(st);
   }
 
   return true;
 }
 
-// Signals (one per output port) and wiring: every input driven once, by a signal of its size and rate.
+// The signals (one per output port) of the block just appended, and its ports' place in ports_
+// (its outputs' signals, then its inputs, undriven until wiring): made while the block, its
+// spec and its Block object are at hand, not in a pass of their own over every block.
+void CompilePhases::add_signals(CompileState& st) {
+  Diagram* d = st.d.get();
+  const std::size_t b = d->blocks_.size() - 1;
+  auto& cb = d->blocks_[b];
+  const auto& outs = cb.block->outputs();
+  const std::size_t n_in = cb.block->inputs().size();
+  const std::size_t first = d->ports_.size(), need = first + outs.size() + n_in;
+  if (need > d->ports_.capacity()) {
+    // Moving the array moves what the views of the blocks before this one show: rebuilt over the
+    // new one (rarely: the array is reserved for a port in and a port out of every block).
+    std::vector<int> bigger;
+    bigger.reserve(std::max(need, 2 * d->ports_.capacity()));
+    bigger.assign(d->ports_.begin(), d->ports_.end());
+    for (std::size_t i = 0; i < b; ++i) {
+      auto& x = d->blocks_[i];
+      const auto f = static_cast<std::size_t>(st.port_first[i]);
+      x.output_signal = {bigger.data() + f, x.output_signal.size()};
+      x.input_signal = {bigger.data() + f + x.output_signal.size(), x.input_signal.size()};
+    }
+    d->ports_.swap(bigger);
+  }
+  st.port_first.push_back(static_cast<int>(first));
+  for (std::size_t p = 0; p < outs.size(); ++p) {
+    const auto& o = outs[p];
+    d->ports_.push_back(static_cast<int>(d->signals_.size()));
+    // A signal-agnostic block (signal.step, math.saturation) with one output takes the unit its
+    // values were written in (`final: 300 mm` -> m), so plots and `inspect` can show it.
+    std::string unit = o.unit;
+    if (unit.empty() && outs.size() == 1 && cb.module < 0) {
+      if (const BlockType* bt = cb.type_info)
+        for (const auto& ps : bt->params)
+          for (const auto& e : st.built_from[b]->params)
+            if (ps.unit == kSignalUnit && e.key == ps.name) {
+              if (unit.empty() && e.value.is_scalar()) unit = quantity_si_unit(e.value.text());
+              for (const auto& it : e.value.items())
+                if (unit.empty() && it.is_scalar()) unit = quantity_si_unit(it.text());
+            }
+    }
+    d->signals_.push_back({cb.name + "." + o.name, static_cast<int>(b), static_cast<int>(p), 0, o.size, unit});
+  }
+  d->ports_.resize(need, -1);
+  cb.output_signal = {d->ports_.data() + first, outs.size()};
+  cb.input_signal = {d->ports_.data() + first + outs.size(), n_in};
+}
+
+// Wiring: every input driven once, by a signal of its size and rate.
 bool CompilePhases::wiring(CompileState& st) {
   Diagram* d = st.d.get();
   Diagnostics& diag = st.diag;
   const DiagramSpec& spec = st.spec;
   std::vector<std::string> all_names;  // for "did you mean", filled on the first unknown source
-  // Signals, one per output port (arena offsets are assigned after ordering).
-  std::size_t n_signals = 0;
-  for (const auto& cb : d->blocks_) n_signals += cb.block->outputs().size();
-  d->signals_.reserve(n_signals);
-  for (std::size_t b = 0; b < d->blocks_.size(); ++b) {
-    auto& cb = d->blocks_[b];
-    for (std::size_t p = 0; p < cb.block->outputs().size(); ++p) {
-      const auto& o = cb.block->outputs()[p];
-      cb.output_signal.push_back(static_cast<int>(d->signals_.size()));
-      // A signal-agnostic block (signal.step, math.saturation) with one output takes the unit its
-      // values were written in (`final: 300 mm` -> m), so plots and `inspect` can show it.
-      std::string unit = o.unit;
-      if (unit.empty() && cb.block->outputs().size() == 1 && cb.module < 0) {
-        if (const BlockType* bt = cb.type_info)
-          for (const auto& ps : bt->params)
-            for (const auto& e : st.built_from[b]->params)
-              if (ps.unit == kSignalUnit && e.key == ps.name) {
-                if (unit.empty() && e.value.is_scalar()) unit = quantity_si_unit(e.value.text());
-                for (const auto& it : e.value.items())
-                  if (unit.empty() && it.is_scalar()) unit = quantity_si_unit(it.text());
-              }
-      }
-      d->signals_.push_back({cb.name + "." + o.name, static_cast<int>(b), static_cast<int>(p), 0, o.size, unit});
-    }
-    cb.input_signal.assign(cb.block->inputs().size(), -1);
-  }
-
+  st.edges.reserve(d->ports_.size() - d->signals_.size());
+  std::vector<const InputSpec*> driver;  // per input port of the block at hand: its first driver
   // Wiring.
   for (std::size_t b = 0; b < d->blocks_.size(); ++b) {
     auto& cb = d->blocks_[b];
     const BlockSpec& bs = *st.built_from[b];
+    if (b + kLookAhead < d->blocks_.size())
+      for (const auto& is : st.built_from[b + kLookAhead]->inputs) prefetch_name(d->name_slots_, is.source.block);
     const auto& ins = cb.block->inputs();
     std::vector<std::string> in_names;  // for the messages, listed on the first wrong input
     auto input_names = [&] {
       if (in_names.empty())
         for (const auto& i : ins) in_names.push_back(i.name);
     };
-    std::vector<const InputSpec*> driver(ins.size(), nullptr);
+    driver.assign(ins.size(), nullptr);
+    int* const in_signal = d->ports_.data() + st.port_first[b] + cb.output_signal.size();
     for (const auto& is : bs.inputs) {
       int port = -1;
       if (!is.port.empty()) {
@@ -449,7 +524,8 @@ bool CompilePhases::wiring(CompileState& st) {
       }
       driver[static_cast<std::size_t>(port)] = &is;
       // Resolve the source.
-      if (d->by_name_.find(is.source.block) == d->by_name_.end()) {
+      const int src_block = d->find_block(is.source.block);
+      if (src_block < 0) {
         if (st.failed.count(is.source.block)) continue;  // the source block failed; already reported
         // The candidate names, built once per compile: rebuilt per unknown source, thousands of
         // typos in a large file made this loop quadratic.
@@ -464,11 +540,22 @@ bool CompilePhases::wiring(CompileState& st) {
                                        (sug.empty() ? "" : "; did you mean '" + sug + "'?"));
         continue;
       }
-      std::string err;
       int sig = -1, elem = -1;
-      if (!d->resolve_signal(is.source.str(), sig, elem, err)) {
-        diag.error(is.source.mark, "input '" + ins[static_cast<std::size_t>(port)].name + "' of block '" + cb.name + "': " + err);
-        continue;
+      // `block.port` with a plain port name (the common case) is resolved here: resolve_signal
+      // would join the two, split them again and look the block up a second time. A block's name
+      // holds no '.' nor '[', so what resolve_signal finds is the same.
+      const auto& from = d->blocks_[static_cast<std::size_t>(src_block)];
+      const int from_port = is.source.port.empty() || is.source.port.find_first_of(".[") != std::string::npos
+                                ? -1
+                                : from.block->output_index(is.source.port);
+      if (from_port >= 0) {
+        sig = from.output_signal[static_cast<std::size_t>(from_port)];
+      } else {
+        std::string err;
+        if (!d->resolve_signal(is.source.str(), sig, elem, err)) {
+          diag.error(is.source.mark, "input '" + ins[static_cast<std::size_t>(port)].name + "' of block '" + cb.name + "': " + err);
+          continue;
+        }
       }
       const auto& si = d->signals_[static_cast<std::size_t>(sig)];
       int want = ins[static_cast<std::size_t>(port)].size;
@@ -497,12 +584,14 @@ bool CompilePhases::wiring(CompileState& st) {
                                        "'); put a rate.hold or rate.delay block between them");
         continue;
       }
-      cb.input_signal[static_cast<std::size_t>(port)] = sig;
+      in_signal[port] = sig;
     }
     for (std::size_t p = 0; p < ins.size(); ++p) {
       if (!driver[p]) {
         diag.error(cb.mark, "input '" + ins[p].name + "' of block " + describe(cb) + " is not connected" +
                                 " (size " + std::to_string(ins[p].size) + ")");
+      } else if (cb.input_signal[p] >= 0 && cb.block->any_feedthrough(static_cast<int>(p))) {
+        st.edges.emplace_back(d->signals_[static_cast<std::size_t>(cb.input_signal[p])].block, static_cast<int>(b));
       }
     }
   }
@@ -519,8 +608,9 @@ bool CompilePhases::ground_truth(CompileState& st) {
   // module, through all block inputs (feedthrough or not: a delayed copy is still a copy), and
   // stop at module port blocks, whose outputs are what the machine's sensors deliver. Reaching a
   // ground-truth channel (an emulator's true_*) is an error: the controller would use a signal
-  // the real machine does not have, and its results would be worth nothing.
-  {
+  // the real machine does not have, and its results would be worth nothing. Without a module
+  // there is no actuator, and no pass over every block to find one.
+  if (!d->modules_.empty()) {
     std::vector<int> seen(d->blocks_.size(), -1), via(d->blocks_.size(), -1);
     int root = 0;
     for (std::size_t m = 0; m < d->blocks_.size(); ++m) {
@@ -584,27 +674,18 @@ bool CompilePhases::order(CompileState& st) {
   const std::size_t n = d->blocks_.size();
   // The successors of every block in one array (compressed rows: those of block b are
   // succ[first[b] .. first[b + 1]), in the order a vector per block would hold them): one
-  // allocation, not one per block.
+  // allocation, not one per block. The edges are wiring's (CompileState::edges).
   std::vector<int> indeg(n, 0);
   std::vector<std::size_t> first(n + 1, 0);
-  auto each_edge = [&](auto&& f) {
-    for (std::size_t b = 0; b < n; ++b) {
-      const auto& cb = d->blocks_[b];
-      for (std::size_t p = 0; p < cb.input_signal.size(); ++p) {
-        if (!cb.block->any_feedthrough(static_cast<int>(p))) continue;
-        f(static_cast<std::size_t>(d->signals_[static_cast<std::size_t>(cb.input_signal[p])].block), b);
-      }
-    }
-  };
-  each_edge([&](std::size_t src, std::size_t b) {
-    ++first[src + 1];
-    ++indeg[b];
-  });
+  for (const auto& [src, b] : st.edges) {
+    ++first[static_cast<std::size_t>(src) + 1];
+    ++indeg[static_cast<std::size_t>(b)];
+  }
   for (std::size_t b = 0; b < n; ++b) first[b + 1] += first[b];
   std::vector<int> succ(first[n]);
   {
     std::vector<std::size_t> fill(first.begin(), first.end() - 1);
-    each_edge([&](std::size_t src, std::size_t b) { succ[fill[src]++] = static_cast<int>(b); });
+    for (const auto& [src, b] : st.edges) succ[fill[static_cast<std::size_t>(src)]++] = b;
   }
   // Blocks are stored in file order, so the index is the tie-breaker.
   std::priority_queue<int, std::vector<int>, std::greater<int>> ready;
@@ -701,8 +782,8 @@ bool CompilePhases::layout(CompileState& st) {
     xr += cb.block->state_reals();
     xw += cb.block->state_words();
     wk = std::max<long long>(wk, cb.block->work_reals());  // scratch is shared: blocks run one at a time
+    cb.work_offset = 0;  // the order holds every block
   }
-  for (auto& cb : d->blocks_) cb.work_offset = 0;
   constexpr long long kMaxReals = 1LL << 27;  // 1 GiB of doubles: far beyond any real machine
   if (static_cast<long long>(off) + xr + wk > kMaxReals || xw > kMaxReals) {
     diag.error(spec.mark, "the diagram needs " + std::to_string(off) + " signal values and " + std::to_string(xr + xw) +
@@ -724,6 +805,7 @@ bool CompilePhases::retain(CompileState& st) {
   Diagram* d = st.d.get();
   Diagnostics& diag = st.diag;
   const std::size_t before = diag.error_count();
+  if (st.spec.retain.empty()) return true;  // nothing retained; no pass over every block
   std::vector<unsigned char> keep(d->blocks_.size(), 0);
   auto has_state = [](const CompiledBlock& cb) { return cb.module < 0 && (cb.block->state_reals() + cb.block->state_words()) > 0; };
   std::vector<std::string> stateful;  // for the messages: at most a dozen names

@@ -69,6 +69,28 @@ blocks:
   EXPECT_EQ(seen, (std::vector<double>{0, 1, 0, 1}));
 }
 
+// Every block's ports are views of one array, reserved for a port in and a port out of each
+// block; blocks with more move it while they are added, and the views of those before must move
+// with it (here at t: 12 ports for 4 blocks).
+TEST(Compiler, BlocksWithMorePortsThanReservedAreWiredAsWritten) {
+  auto d = compile_ok(R"(
+blocks:
+  a: {type: math.constant, value: 1}
+  b: {type: math.constant, value: 2}
+  s: {type: math.sum, signs: "++++", in: [a.y, b.y, a.y, b.y]}
+  t: {type: math.sum, signs: "+-++", in: [s.y, a.y, b.y, s.y]}
+)");
+  ASSERT_TRUE(d);
+  std::vector<std::string> from;
+  for (const auto& cb : d->blocks())
+    for (int sig : cb.input_signal) from.push_back(cb.name + "<-" + d->signals()[static_cast<std::size_t>(sig)].name);
+  EXPECT_EQ(from, (std::vector<std::string>{"s<-a.y", "s<-b.y", "s<-a.y", "s<-b.y", "t<-s.y", "t<-a.y", "t<-b.y", "t<-s.y"}));
+  Executor ex(*d);
+  ex.scan();
+  const auto& t = d->blocks()[static_cast<std::size_t>(d->find_block("t"))];
+  EXPECT_EQ(ex.value(t.output_signal[0]), 6.0 - 1.0 + 2.0 + 6.0);
+}
+
 TEST(Compiler, StableOrderTiesBrokenByFileOrder) {
   auto d = compile_ok(R"(
 blocks:

@@ -7,6 +7,7 @@
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
+#include <utility>
 #include <vector>
 
 #include "plcrt/runtime/diagram.hpp"
@@ -22,9 +23,16 @@ struct CompileState {
   std::size_t errors_before = 0;
   std::unordered_map<std::string, int> task_index;  // task name -> index into tasks()
   // Names of blocks and modules that could not be built (already reported); those built are in
-  // the diagram's by_name_. One table of every name besides it was a second hash entry a block.
+  // the diagram's name index. One table of every name besides it was a second hash entry a block.
   std::unordered_set<std::string> failed;
   std::vector<const BlockSpec*> built_from;         // per compiled block: its spec
+  // Where each compiled block's ports start in the diagram's ports_ (its outputs, then its
+  // inputs), while blocks and modules append to it; wiring points the blocks' views there.
+  std::vector<int> port_first;
+  // The direct-feedthrough edges (source block, driven block), one per input port, found by
+  // wiring while each block is at hand, for the execution order: collecting them there spares
+  // the order two more passes over every block and its Block object.
+  std::vector<std::pair<int, int>> edges;
   ParamDefaults defaults;                           // converted once per compile, for every block
   int order_in_file = 0;
 };
@@ -39,6 +47,8 @@ struct CompilePhases {
   static bool order(CompileState& st);
   static bool layout(CompileState& st);
   static bool retain(CompileState& st);
+  // For blocks and modules: the signals and port views of the block they just appended.
+  static void add_signals(CompileState& st);
 };
 
 }  // namespace plcrt

@@ -37,9 +37,12 @@ struct CompiledBlock {
   ParamSet params;
   int task = 0;            // index into tasks()
   int divisor = 1;         // task period / base period
-  // Resolved wiring: for each input port, the signal index that drives it.
-  std::vector<int> input_signal;
-  std::vector<int> output_signal;
+  // Resolved wiring: for each input port, the signal index that drives it; for each output
+  // port, its signal. Views of one array the diagram owns (all blocks' ports, block after
+  // block) rather than two vectors a block: two heap objects less a block, and the passes over
+  // every block read them in order instead of chasing pointers across the heap.
+  std::span<const int> input_signal;
+  std::span<const int> output_signal;
   int state_real_offset = 0, state_word_offset = 0, work_offset = 0;
   int file_order = 0;
   int module = -1;         // >= 0: this is the port block of modules()[module]
@@ -103,7 +106,16 @@ class Diagram {
   std::vector<TaskInfo> tasks_;
   std::vector<SignalInfo> signals_;
   std::vector<int> order_;
-  std::unordered_map<std::string, int> by_name_, by_module_;
+  std::vector<int> ports_;  // what every block's input_signal and output_signal view
+  // Block names (module port blocks' included) -> indices into blocks_: open addressing in one
+  // array, a slot holding 32 bits of the name's hash and the index + 1 (0: empty), probed
+  // linearly, at most half full. A std::unordered_map allocated a node a name and chased two
+  // pointers a lookup, each a cache miss once a diagram of 100,000 blocks outgrows the caches.
+  std::vector<std::uint64_t> name_slots_;
+  std::size_t names_ = 0;
+  void reserve_names(std::size_t n);
+  void index_name(int block);  // blocks_[block].name, not yet indexed
+  std::unordered_map<std::string, int> by_module_;
   std::vector<ModuleDecl> modules_;
   std::vector<int> retained_;
   int arena_size_ = 0, state_reals_ = 0, state_words_ = 0, work_reals_ = 0;
