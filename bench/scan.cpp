@@ -6,6 +6,9 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "plcrt/blocks/standard.hpp"
 #include "plcrt/runtime/diagram.hpp"
@@ -153,11 +156,27 @@ void warm_up(const DiagramSpec& s) {
   }
 }
 
+// The chains compiled by BM_CompileChain and BM_FreeChain, built once, all three before any
+// compile, as a loader builds a file's spec on a heap that no diagram has used. Built anew for
+// every repetition, each spec was laid out in the holes the previous repetition's diagram had
+// left, scattered as no spec read from a file is, and the 100k compile, reading it from memory,
+// paid for that.
+const DiagramSpec& compiled_chain(int n) {
+  static const std::vector<std::pair<int, DiagramSpec>> specs = [] {
+    std::vector<std::pair<int, DiagramSpec>> v;
+    for (int k : {1000, 10000, 100000}) v.emplace_back(k, chain(k));
+    return v;
+  }();
+  for (const auto& [k, s] : specs)
+    if (k == n) return s;
+  throw std::logic_error("no chain of " + std::to_string(n) + " blocks built");
+}
+
 // The compile alone: the previous iteration's diagram is freed outside the timed region (that
 // is BM_FreeChain's time; it was in this one's).
 void BM_CompileChain(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
-  const DiagramSpec s = chain(n);
+  const DiagramSpec& s = compiled_chain(n);
   warm_up(s);
   long faults = 0;
   for (auto _ : st) {
@@ -180,7 +199,7 @@ BENCHMARK(BM_CompileChain)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::
 // Freeing a compiled diagram, the part of a compile's life BM_CompileChain leaves out.
 void BM_FreeChain(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
-  const DiagramSpec s = chain(n);
+  const DiagramSpec& s = compiled_chain(n);
   warm_up(s);
   for (auto _ : st) {
     st.PauseTiming();
