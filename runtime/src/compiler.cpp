@@ -1,6 +1,7 @@
 #include <fnmatch.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -249,6 +250,8 @@ bool CompilePhases::blocks(CompileState& st) {
   built_from.reserve(n_all);
   d->reserve_names(n_all);
   st.port_first.reserve(n_all);
+  st.prewired.reserve(n_all);
+  st.edges.reserve(n_all);  // a guess, as for the ports
   d->signals_.reserve(n_all);   // a guess: most blocks have one output and one input
   d->ports_.reserve(2 * n_all);
   std::vector<std::string> all_types;  // for "did you mean", listed on the first unknown type
@@ -326,6 +329,7 @@ bool CompilePhases::blocks(CompileState& st) {
     built_from.push_back(&bs);
     d->index_name(static_cast<int>(d->blocks_.size() - 1));
     add_signals(st);
+    st.prewired.push_back(prewire(st) ? 1 : 0);
   }
 
   return true;
@@ -417,6 +421,7 @@ bool CompilePhases::modules(CompileState& st) {
     built_from.push_back(&ms);
     d->index_name(static_cast<int>(d->blocks_.size() - 1));
     add_signals(st);
+    st.prewired.push_back(0);
   }
 
   return true;
@@ -470,19 +475,63 @@ void CompilePhases::add_signals(CompileState& st) {
   cb.input_signal = {d->ports_.data() + first + outs.size(), n_in};
 }
 
+// A block whose inputs name blocks built before it (a diagram written in the order its signals
+// flow: most of them) is wired as soon as it is built, while its spec, its Block object and its
+// sources are still in the caches; wiring, a pass over every block after all are built, read
+// them back from memory once a diagram outgrew the caches. Only when every input resolves
+// without a word to say (its port, by name or position, driven once; its source a block built
+// already, through a plain output name or its only output, of the input's size and task) and
+// every port is driven: anything else, wiring does as before, with its messages in their order.
+bool CompilePhases::prewire(CompileState& st) {
+  Diagram* d = st.d.get();
+  const std::size_t b = d->blocks_.size() - 1;
+  const auto& cb = d->blocks_[b];
+  const BlockSpec& bs = *st.built_from[b];
+  const auto& ins = cb.block->inputs();
+  constexpr std::size_t kMaxPorts = 16;  // more: left to wiring
+  if (bs.inputs.size() != ins.size() || ins.size() > kMaxPorts) return false;
+  std::array<int, kMaxPorts> sig_of{};
+  sig_of.fill(-1);
+  for (const auto& is : bs.inputs) {
+    int port = is.index;
+    if (!is.port.empty()) port = cb.block->input_index(is.port);
+    if (port < 0 || static_cast<std::size_t>(port) >= ins.size() || sig_of[static_cast<std::size_t>(port)] >= 0) return false;
+    const int src = d->find_block(is.source.block);
+    if (src < 0) return false;
+    const auto& from = d->blocks_[static_cast<std::size_t>(src)];
+    int from_port = -1;
+    if (is.source.port.empty()) from_port = from.output_signal.size() == 1 ? 0 : -1;
+    else if (is.source.port.find_first_of(".[") == std::string::npos) from_port = from.block->output_index(is.source.port);
+    if (from_port < 0) return false;
+    const int sig = from.output_signal[static_cast<std::size_t>(from_port)];
+    if (d->signals_[static_cast<std::size_t>(sig)].size != ins[static_cast<std::size_t>(port)].size) return false;
+    if (from.task != cb.task && !from.block->is_rate_transition() && !cb.block->is_rate_transition()) return false;
+    sig_of[static_cast<std::size_t>(port)] = sig;
+  }
+  // As many inputs as ports and none twice: every port is driven.
+  int* const in_signal = d->ports_.data() + st.port_first[b] + cb.output_signal.size();
+  for (std::size_t p = 0; p < ins.size(); ++p) {
+    in_signal[p] = sig_of[p];
+    if (cb.block->any_feedthrough(static_cast<int>(p)))
+      st.edges.emplace_back(d->signals_[static_cast<std::size_t>(sig_of[p])].block, static_cast<int>(b));
+  }
+  return true;
+}
+
 // Wiring: every input driven once, by a signal of its size and rate.
 bool CompilePhases::wiring(CompileState& st) {
   Diagram* d = st.d.get();
   Diagnostics& diag = st.diag;
   const DiagramSpec& spec = st.spec;
   std::vector<std::string> all_names;  // for "did you mean", filled on the first unknown source
-  st.edges.reserve(d->ports_.size() - d->signals_.size());
+  st.edges.reserve(d->ports_.size() - d->signals_.size());  // prewire's are in already
   std::vector<const InputSpec*> driver;  // per input port of the block at hand: its first driver
   // Wiring.
   for (std::size_t b = 0; b < d->blocks_.size(); ++b) {
+    if (b < st.prewired.size() && st.prewired[b]) continue;
     auto& cb = d->blocks_[b];
     const BlockSpec& bs = *st.built_from[b];
-    if (b + kLookAhead < d->blocks_.size())
+    if (b + kLookAhead < d->blocks_.size() && !(b + kLookAhead < st.prewired.size() && st.prewired[b + kLookAhead]))
       for (const auto& is : st.built_from[b + kLookAhead]->inputs) prefetch_name(d->name_slots_, is.source.block);
     const auto& ins = cb.block->inputs();
     std::vector<std::string> in_names;  // for the messages, listed on the first wrong input

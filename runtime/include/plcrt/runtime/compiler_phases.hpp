@@ -33,6 +33,8 @@ struct CompileState {
   // wiring while each block is at hand, for the execution order: collecting them there spares
   // the order two more passes over every block and its Block object.
   std::vector<std::pair<int, int>> edges;
+  // Per compiled block: wired already, by blocks (prewire), so that wiring passes it over.
+  std::vector<char> prewired;
   ParamDefaults defaults;                           // converted once per compile, for every block
   int order_in_file = 0;
 };
@@ -49,6 +51,9 @@ struct CompilePhases {
   static bool retain(CompileState& st);
   // For blocks and modules: the signals and port views of the block they just appended.
   static void add_signals(CompileState& st);
+  // For blocks: wires the block just appended when nothing is to be said about its inputs;
+  // returns false (nothing changed) when wiring must see it.
+  static bool prewire(CompileState& st);
 };
 
 }  // namespace plcrt
