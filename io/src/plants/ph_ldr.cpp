@@ -125,33 +125,27 @@ bool PhLdrPlant::rates(const State& x, const Forces& f, State& dx) const {
   if (all_stuck()) {
     // Every axis held: the mechanics do not move (f.dyn is not read, see derivative()).
     dx.segment<6>(0).setZero();
-    dx.segment<3>(6) = ar.dpA;
-    dx.segment<3>(9) = ar.dpB;
-    dx.segment<3>(12) = ar.mA;
-    dx.segment<3>(15) = ar.mB;
-    dx.segment<3>(18) = ar.dTA;
-    dx.segment<3>(21) = ar.dTB;
-    return dx.allFinite();
-  }
-  const Vec3 qd = x.segment<3>(3);
-  const LdrDynamics& dyn = f.dyn;
-  Mat3 A = dyn.M;
-  Vec3 rhs = ar.F - dyn.bias;
-  for (int i = 0; i < 3; ++i) {
-    if (stuck_[static_cast<std::size_t>(i)]) {
-      // Sticking (Karnopp): the axis is held, friction supplies whatever keeps qddot_i = 0.
-      A.row(i) = Vec3::Unit(i).transpose();
-      rhs[i] = 0.0;
-    } else {
-      const double dir = slide_dir_[static_cast<std::size_t>(i)];
-      rhs[i] -= dir * friction_scale_ * phys::sliding_friction(cfg_.friction, qd[i], dir);
+  } else {
+    const Vec3 qd = x.segment<3>(3);
+    const LdrDynamics& dyn = f.dyn;
+    Mat3 A = dyn.M;
+    Vec3 rhs = ar.F - dyn.bias;
+    for (int i = 0; i < 3; ++i) {
+      if (stuck_[static_cast<std::size_t>(i)]) {
+        // Sticking (Karnopp): the axis is held, friction supplies whatever keeps qddot_i = 0.
+        A.row(i) = Vec3::Unit(i).transpose();
+        rhs[i] = 0.0;
+      } else {
+        const double dir = slide_dir_[static_cast<std::size_t>(i)];
+        rhs[i] -= dir * friction_scale_ * phys::sliding_friction(cfg_.friction, qd[i], dir);
+      }
     }
-  }
-  const Vec3 qdd = A.inverse() * rhs;
-  for (int i = 0; i < 3; ++i) {
-    const bool st = stuck_[static_cast<std::size_t>(i)];
-    dx[i] = st ? 0.0 : qd[i];
-    dx[3 + i] = st ? 0.0 : qdd[i];
+    const Vec3 qdd = A.inverse() * rhs;
+    for (int i = 0; i < 3; ++i) {
+      const bool st = stuck_[static_cast<std::size_t>(i)];
+      dx[i] = st ? 0.0 : qd[i];
+      dx[3 + i] = st ? 0.0 : qdd[i];
+    }
   }
   dx.segment<3>(6) = ar.dpA;
   dx.segment<3>(9) = ar.dpB;
