@@ -153,6 +153,11 @@ void Executor::build() {
     const auto& cb = d.blocks()[b];
     active_[b] = cb.block.get();
     Slot& s = slots_[b];
+    s.task = cb.task;
+    s.state_real_offset = cb.state_real_offset;
+    s.state_reals = cb.block->state_reals();
+    s.state_word_offset = cb.state_word_offset;
+    s.state_words = cb.block->state_words();
     s.in_begin = static_cast<int>(in_spans_.size());
     s.in_count = static_cast<int>(cb.input_signal.size());
     for (int sig : cb.input_signal) {
@@ -602,22 +607,20 @@ Executor::Frame Executor::main_frame() {
 
 int Executor::run_blocks(const Frame& f, const std::vector<int>& order, const unsigned char* run, ScanInfo si, Clock* pc,
                          std::int64_t& t_prev, BlockStatus& status) {
-  const auto& blocks = d_.blocks();
   for (int b : order) {
     const auto bi = static_cast<std::size_t>(b);
-    const auto& cb = blocks[bi];
-    const auto task = static_cast<std::size_t>(cb.task);
+    const Slot& s = slots_[bi];
+    const auto task = static_cast<std::size_t>(s.task);
     if (!run[task]) {
       if (pc && job_of_task_[task] < 0) f.block_ns[bi] = 0;
       continue;
     }
     const Block& blk = *f.active[bi];
-    const Slot& s = slots_[bi];
     si.dt = task_dt_[task];
     In u(f.in + s.in_begin, static_cast<std::size_t>(s.in_count));
     Out y(f.out + s.out_begin, static_cast<std::size_t>(s.out_count));
-    ConstState x{std::span<const double>(f.xs + cb.state_real_offset, static_cast<std::size_t>(blk.state_reals())),
-                 std::span<const std::uint64_t>(f.xw + cb.state_word_offset, static_cast<std::size_t>(blk.state_words()))};
+    ConstState x{std::span<const double>(f.xs + s.state_real_offset, static_cast<std::size_t>(s.state_reals)),
+                 std::span<const std::uint64_t>(f.xw + s.state_word_offset, static_cast<std::size_t>(s.state_words))};
     BlockStatus st = blk.output(si, u, x, y, std::span<double>(work_[task].data(), work_[task].size()));
     if (st == BlockStatus::Ok) {
       // Safety net for every block: a non-finite value never leaves a block.
@@ -644,16 +647,15 @@ int Executor::run_blocks(const Frame& f, const std::vector<int>& order, const un
   }
   for (int b : order) {
     const auto bi = static_cast<std::size_t>(b);
-    const auto& cb = blocks[bi];
-    const auto task = static_cast<std::size_t>(cb.task);
+    const Slot& s = slots_[bi];
+    if (s.state_reals == 0 && s.state_words == 0) continue;  // nothing to update (block.hpp)
+    const auto task = static_cast<std::size_t>(s.task);
     if (!run[task]) continue;
     const Block& blk = *f.active[bi];
-    if (blk.state_reals() == 0 && blk.state_words() == 0) continue;  // nothing to update (block.hpp)
-    const Slot& s = slots_[bi];
     si.dt = task_dt_[task];
     In u(f.in + s.in_begin, static_cast<std::size_t>(s.in_count));
-    State x{std::span<double>(f.xs + cb.state_real_offset, static_cast<std::size_t>(blk.state_reals())),
-            std::span<std::uint64_t>(f.xw + cb.state_word_offset, static_cast<std::size_t>(blk.state_words()))};
+    State x{std::span<double>(f.xs + s.state_real_offset, static_cast<std::size_t>(s.state_reals)),
+            std::span<std::uint64_t>(f.xw + s.state_word_offset, static_cast<std::size_t>(s.state_words))};
     In y(f.outc + s.out_begin, static_cast<std::size_t>(s.out_count));
     blk.update_with_outputs(si, u, y, x);
     if (pc) {

@@ -198,9 +198,14 @@ class Executor {
   std::vector<std::span<const double>> in_spans_;
   std::vector<std::span<double>> out_spans_;
   std::vector<std::span<const double>> out_cspans_;  // the same, read-only, for update_with_outputs
+  // What run_blocks() reads of a block, in one compact record: its ports' spans, its outputs'
+  // arena range, its task and its state (whose sizes a tuning swap keeps: tuning.cpp), so that
+  // the scan does not reach into the compiled block or the Block object for them.
   struct Slot {
     int in_begin, in_count, out_begin, out_count;
     int out_offset, out_size;  // contiguous arena range of its outputs
+    int task;
+    int state_real_offset, state_reals, state_word_offset, state_words;
   };
   std::vector<Slot> slots_;
   std::vector<const Block*> active_;                 // per block: the instance that runs
