@@ -120,6 +120,23 @@ bool PhLdrPlant::forces(const State& x, Forces& f) const {
          ldr_dynamics(cfg_.geometry, cfg_.masses, x.segment<3>(0), f.p, x.segment<3>(3), f.dyn) && generalized_force(x, f.ar);
 }
 
+// The carriages' accelerations under the current stick/slip switch: M qddot = F - bias - friction,
+// a held axis's row replaced by qddot_i = 0 (Karnopp: friction supplies whatever keeps it held).
+Vec3 PhLdrPlant::accelerations(const Vec3& qd, const Forces& f) const {
+  Mat3 A = f.dyn.M;
+  Vec3 rhs = f.ar.F - f.dyn.bias;
+  for (int i = 0; i < 3; ++i) {
+    if (stuck_[static_cast<std::size_t>(i)]) {
+      A.row(i) = Vec3::Unit(i).transpose();
+      rhs[i] = 0.0;
+    } else {
+      const double dir = slide_dir_[static_cast<std::size_t>(i)];
+      rhs[i] -= dir * friction_scale_ * phys::sliding_friction(cfg_.friction, qd[i], dir);
+    }
+  }
+  return A.inverse() * rhs;
+}
+
 bool PhLdrPlant::rates(const State& x, const Forces& f, State& dx) const {
   const AxisRates& ar = f.ar;
   if (all_stuck()) {
@@ -127,20 +144,7 @@ bool PhLdrPlant::rates(const State& x, const Forces& f, State& dx) const {
     dx.segment<6>(0).setZero();
   } else {
     const Vec3 qd = x.segment<3>(3);
-    const LdrDynamics& dyn = f.dyn;
-    Mat3 A = dyn.M;
-    Vec3 rhs = ar.F - dyn.bias;
-    for (int i = 0; i < 3; ++i) {
-      if (stuck_[static_cast<std::size_t>(i)]) {
-        // Sticking (Karnopp): the axis is held, friction supplies whatever keeps qddot_i = 0.
-        A.row(i) = Vec3::Unit(i).transpose();
-        rhs[i] = 0.0;
-      } else {
-        const double dir = slide_dir_[static_cast<std::size_t>(i)];
-        rhs[i] -= dir * friction_scale_ * phys::sliding_friction(cfg_.friction, qd[i], dir);
-      }
-    }
-    const Vec3 qdd = A.inverse() * rhs;
+    const Vec3 qdd = accelerations(qd, f);
     for (int i = 0; i < 3; ++i) {
       const bool st = stuck_[static_cast<std::size_t>(i)];
       dx[i] = st ? 0.0 : qd[i];
@@ -182,21 +186,9 @@ void PhLdrPlant::update_stick(const State& x, const Forces* f) {
   bool any = false;
   for (bool s : stuck_) any = any || s;
   if (!any || f == nullptr) return;
-  const Vec3 qd = x.segment<3>(3);
   const LdrDynamics& dyn = f->dyn;
   const Vec3& F = f->ar.F;
-  Mat3 A = dyn.M;
-  Vec3 rhs = F - dyn.bias;
-  for (int i = 0; i < 3; ++i) {
-    if (stuck_[static_cast<std::size_t>(i)]) {
-      A.row(i) = Vec3::Unit(i).transpose();
-      rhs[i] = 0.0;
-    } else {
-      const double dir = slide_dir_[static_cast<std::size_t>(i)];
-      rhs[i] -= dir * friction_scale_ * phys::sliding_friction(cfg_.friction, qd[i], dir);
-    }
-  }
-  const Vec3 qdd = A.inverse() * rhs;
+  const Vec3 qdd = accelerations(x.segment<3>(3), *f);
   const Vec3 drive = (F - dyn.bias) - (dyn.M * qdd - dyn.M.diagonal().cwiseProduct(qdd));
   for (int i = 0; i < 3; ++i) {
     auto& st = stuck_[static_cast<std::size_t>(i)];

@@ -123,6 +123,7 @@ class PhLdrPlant final : public ModuleBase {
   bool forces(const State& x, Forces& f) const;
   // The state's derivative from its Forces under the current stick/slip switch (stuck_).
   bool rates(const State& x, const Forces& f, State& dx) const;
+  Vec3 accelerations(const Vec3& qd, const Forces& f) const;
   bool derivative(const State& x, State& dx) const;
   bool all_stuck() const { return stuck_[0] && stuck_[1] && stuck_[2]; }
   bool generalized_force(const State& x, AxisRates& r) const;
