@@ -163,6 +163,13 @@ foreach(seed ph_ldr_star angle_manipulator_lqr rodless_stage_fuzzy parallel_plat
   set_tests_properties("envelope:${seed}" PROPERTIES LABELS diagram TIMEOUT 300
                        ENVIRONMENT "PLCRT=$<TARGET_FILE:plcrt>" PASS_REGULAR_EXPRESSION "2 ran to the end, 0 did not")
 endforeach()
+# A valve-driven platform (drive: valves, the module's default, not named in the diagram) sweeps
+# its valves' conductance and the temperature, not the pressure lags' time constants it ignores.
+add_test(NAME "envelope:parallel_platform_cciarc_flowinv:valve_ranges"
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tools/sweep_envelope.sh diagrams/seeds/parallel_platform_cciarc_flowinv.yaml
+                 --samples 1 --jobs 1)
+set_tests_properties("envelope:parallel_platform_cciarc_flowinv:valve_ranges" PROPERTIES LABELS diagram TIMEOUT 300
+                     ENVIRONMENT "PLCRT=$<TARGET_FILE:plcrt>" PASS_REGULAR_EXPRESSION "valve: 0.85 .. 1.15 times the diagram's \\(2.75e-08\\)")
 
 # The README's five-minute tour runs as written (tools/check_readme_tour.sh).
 add_test(NAME readme:tour COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_readme_tour.sh $<TARGET_FILE:plcrt>

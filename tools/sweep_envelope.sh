@@ -38,21 +38,23 @@ case "$(basename "$d")" in
           --scale-range "valve=stage.valve_conductance=0.85:1.15$n"
           --set-range "stage.$temp") ;;
   parallel_platform_*)
-    if grep -qE '^\s*drive:\s*valves' "$d"; then
-      # The muscles on their valves (drive: valves): the valve flow is the valves' conductance,
-      # and the gas has a temperature.
-      args=(--scale-range "friction=plant.cylinder_friction,plant.cylinder_viscous=0.7:1.3$n"
-            --scale-range "mass=plant.plate_mass,plant.piston_mass,plant.plate_inertia=1:1.2$n"
-            --set-range "plant.$supply"
-            --scale-range "valve=plant.valve_conductance=0.85:1.15$n"
-            --set-range "plant.$temp")
-    else
+    # drive: valves is the module's default, so a diagram that does not name drive: pressure has
+    # its muscles on valves (a diagram's own `drive:` line is the only other way to set it).
+    if grep -qE '^\s*drive:\s*pressure' "$d"; then
       # The muscles' pressures follow first-order lags, so the valve flow is their time constants
       # (a 15 % larger valve fills 1/1.15 as long); the model has no temperature.
       args=(--scale-range "friction=plant.cylinder_friction,plant.cylinder_viscous=0.7:1.3$n"
             --scale-range "mass=plant.plate_mass,plant.piston_mass,plant.plate_inertia=1:1.2$n"
             --set-range "plant.$supply"
             --scale-range "valve=plant.tau_muscle,plant.tau_cylinder=0.87:1.18$n")
+    else
+      # The muscles on their valves: the valve flow is the valves' conductance, and the gas has a
+      # temperature.
+      args=(--scale-range "friction=plant.cylinder_friction,plant.cylinder_viscous=0.7:1.3$n"
+            --scale-range "mass=plant.plate_mass,plant.piston_mass,plant.plate_inertia=1:1.2$n"
+            --set-range "plant.$supply"
+            --scale-range "valve=plant.valve_conductance=0.85:1.15$n"
+            --set-range "plant.$temp")
     fi ;;
   *) echo "sweep_envelope.sh: no envelope for $d (expected a diagram under diagrams/seeds/)" >&2; exit 2 ;;
 esac
