@@ -95,11 +95,13 @@ void BM_AngleManipulator(benchmark::State& state) {
 BENCHMARK(BM_AngleManipulator);
 
 // valves = 1: the muscles on their MPYE valves with 5 % braid friction (emulator.muscle_platform's
-// parameter defaults); 0: pressure-lag muscles (drive: pressure).
+// parameter defaults); 0: pressure-lag muscles (drive: pressure). ros2 = 1: the ROS2 scheme
+// (the module's default with braid friction: 3 substeps), 0: RK4.
 void BM_MusclePlatform(benchmark::State& state) {
   MusclePlatformConfig cfg;
   cfg.substeps = static_cast<int>(state.range(0));
   cfg.valve_drive = state.range(1) != 0;
+  cfg.integrator = state.range(2) != 0 ? MusclePlatformConfig::Integrator::Ros2 : MusclePlatformConfig::Integrator::Rk4;
   if (cfg.valve_drive) cfg.hysteresis = 0.05;
   MusclePlatformPlant plant("mp", cfg, 1e-3);
   auto buf = bind_all(plant);
@@ -116,7 +118,12 @@ void BM_MusclePlatform(benchmark::State& state) {
   state.counters["rt_factor"] = benchmark::Counter(1e-3 * static_cast<double>(state.iterations()),
                                                    benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_MusclePlatform)->Args({5, 0})->Args({10, 0})->Args({5, 1})->ArgNames({"substeps", "valves"});
+BENCHMARK(BM_MusclePlatform)
+    ->Args({5, 0, 0})
+    ->Args({10, 0, 0})
+    ->Args({5, 1, 0})
+    ->Args({3, 1, 1})
+    ->ArgNames({"substeps", "valves", "ros2"});
 
 }  // namespace
 

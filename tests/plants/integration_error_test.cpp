@@ -144,6 +144,60 @@ Eigen::Vector3d angle_period_error(const std::vector<std::vector<double>>& rows,
   return e;
 }
 
+// The valve-driven platform with braid friction (the module's defaults), where the braid's tanh
+// over 1 mm/s is a stiff damper: the flow-inverting seed's valve commands (its first 10 s)
+// replayed open loop on a reference, RK4 at 100 substeps (10 us; its own one-period errors
+// against RK4 at 400 are under a three-hundredth of the default's). From every period's reference state, one
+// period with the candidate (its own spools, stepped per substep as it runs them): the largest
+// pose [rad, rad, m] and rate [rad/s, rad/s, m/s] errors. And the replay run by the candidate on
+// its own: the global pose error (stick/slip turns local errors into drift; first order in the
+// step, as the ports are held over a substep).
+struct PlatformErrors {
+  Eigen::Vector3d pose = Eigen::Vector3d::Zero(), rate = Eigen::Vector3d::Zero(), global = Eigen::Vector3d::Zero();
+};
+
+MusclePlatformConfig valve_platform(MusclePlatformConfig::Integrator scheme, int substeps) {
+  MusclePlatformConfig cfg;  // the module's valve drive with its default parameters
+  cfg.initial_pose = {0.0, 0.13962634, 0.55};
+  cfg.valve_drive = true;
+  cfg.hysteresis = 0.05;
+  cfg.heat.h = 30;
+  cfg.muscle_valve.flow.C_max = 2.75e-8;
+  cfg.integrator = scheme;
+  cfg.substeps = substeps;
+  return cfg;
+}
+
+std::vector<PlatformErrors> valve_replay_errors(const std::vector<std::vector<double>>& rows,
+                                                const std::vector<std::pair<MusclePlatformConfig::Integrator, int>>& cands) {
+  using I = MusclePlatformConfig::Integrator;
+  MusclePlatformPlant ref("r", valve_platform(I::Rk4, 100), 1e-3);
+  std::vector<std::unique_ptr<MusclePlatformPlant>> run, step;
+  for (const auto& [scheme, n] : cands) {
+    run.push_back(std::make_unique<MusclePlatformPlant>("g", valve_platform(scheme, n), 1e-3));
+    step.push_back(std::make_unique<MusclePlatformPlant>("l", valve_platform(scheme, n), 1e-3));
+  }
+  std::vector<PlatformErrors> e(cands.size());
+  for (const auto& r : rows) {
+    const Eigen::Vector4d u(r[1], r[2], r[3], r[4]);
+    const MusclePlatformPlant::State x0 = ref.state();
+    ref.set_commands(u);
+    EXPECT_TRUE(ref.advance(1e-3));
+    for (std::size_t c = 0; c < cands.size(); ++c) {
+      run[c]->set_commands(u);
+      EXPECT_TRUE(run[c]->advance(1e-3));
+      e[c].global = e[c].global.cwiseMax((run[c]->state().head<3>() - ref.state().head<3>()).cwiseAbs());
+      step[c]->mutable_state() = x0;
+      step[c]->set_commands(u);
+      EXPECT_TRUE(step[c]->advance(1e-3));
+      const MusclePlatformPlant::State d = step[c]->state() - ref.state();
+      e[c].pose = e[c].pose.cwiseMax(d.head<3>().cwiseAbs());
+      e[c].rate = e[c].rate.cwiseMax(d.segment<3>(3).cwiseAbs());
+    }
+  }
+  return e;
+}
+
 }  // namespace
 
 TEST(PhLdrIntegration, DefaultStepIsWithinTheEncoderResolutionOfTheReference) {
@@ -211,5 +265,34 @@ TEST(AngleManipulatorIntegration, DefaultStepIsWellWithinTheEncoderResolutionOfT
     if (n == def.substeps) {
       EXPECT_LT(e[0], 1e-3 * encoder_step);
     }
+  }
+}
+
+TEST(MusclePlatformIntegration, ValveDefaultBeatsRk4AtFiveSubstepsAtAThirdOfTheEvaluations) {
+  auto rows = seed_trace("parallel_platform_cciarc_flowinv", "v_cmd.y,p_cyl.y");
+  ASSERT_EQ(rows.size(), 50000u);
+  ASSERT_EQ(rows[0].size(), 5u);
+  rows.resize(10000);
+  using I = MusclePlatformConfig::Integrator;
+  const int n = MusclePlatformConfig::kRos2Substeps;
+  const auto e = valve_replay_errors(rows, {{I::Ros2, n}, {I::Rk4, 5}, {I::Ros2, 2 * n}});
+  for (std::size_t c = 0; c < e.size(); ++c)
+    std::cout << (c == 1 ? "RK4, 5" : "ROS2, " + std::to_string(c == 0 ? n : 2 * n)) << " substeps: one period pose "
+              << e[c].pose.transpose() << ", rate " << e[c].rate.transpose() << "; replay pose " << e[c].global.transpose() << "\n";
+  const PlatformErrors &ros2 = e[0], &rk4 = e[1], &half = e[2];
+  const MusclePlatformConfig def;
+  // Measured (docs/plants.md), ROS2 at 3: one period 0.35 / 0.88 urad, 0.56 um (the sensors
+  // quantize to 100 urad and 10 um); rates 0.31 / 0.96 mrad/s, 0.50 mm/s, where RK4 at 5, on
+  // its stability bound in the stick band, is off by 12.4 / 7.1 mrad/s, 1.1 mm/s.
+  EXPECT_LT(ros2.pose[0], 0.02 * def.angle_resolution);
+  EXPECT_LT(ros2.pose[1], 0.02 * def.angle_resolution);
+  EXPECT_LT(ros2.pose[2], 0.1 * def.height_resolution);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(ros2.rate[i], (i < 2 ? 0.2 : 1.0) * rk4.rate[i]) << i;
+  // Over the replay, every pose coordinate drifts less than RK4's at 5 substeps.
+  for (int i = 0; i < 3; ++i) EXPECT_LT(ros2.global[i], rk4.global[i]) << i;
+  // And the step matters: half of it lowers every one-period error.
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(half.pose[i], ros2.pose[i]) << i;
+    EXPECT_LT(half.rate[i], ros2.rate[i]) << i;
   }
 }

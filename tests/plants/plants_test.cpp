@@ -712,7 +712,7 @@ TEST(MusclePlatform, PressuresFollowCommandsFirstOrderAndPlateRises) {
   ASSERT_TRUE(m);
   auto* plant = dynamic_cast<MusclePlatformPlant*>(m.get());
   plant->set_commands(Eigen::Vector4d(1e5, 1e5, 1e5, 3.5e5));
-  plant->advance(0.05);  // one muscle time constant
+  for (int k = 0; k < 50; ++k) plant->advance(0.001);  // one muscle time constant, at the base period
   EXPECT_NEAR(plant->state()[6], 1e5 * (1 - std::exp(-1.0)), 50.0);
   for (int k = 0; k < 3000; ++k) plant->advance(0.001);
   EXPECT_GT(plant->state()[2], 0.45);  // lifted off the lower stop to an equilibrium
@@ -787,4 +787,73 @@ TEST(MusclePlatform, BraidFrictionMakesTheForceDependOnTheDirection) {
   const double up0 = rate_at(0.0, 0.05), up = rate_at(0.1, 0.05), down0 = rate_at(0.0, -0.05), down = rate_at(0.1, -0.05);
   EXPECT_LT(up, up0 - 1.0);
   EXPECT_GT(down, down0 + 1.0);
+}
+
+// ROS2's W is made of the velocities' damping D = -dQ/dV and the generalized mass: against central
+// differences of the derivative's accelerations, M dV'/dV = -D, at states inside and outside the
+// braid friction's 1 mm/s band, on pressure lags and on valves. The pitch is 0 so that the
+// Coriolis terms, which D leaves out, have no velocity derivative there.
+TEST(MusclePlatform, Ros2DampingIsTheAccelerationsVelocityJacobian) {
+  for (const bool valves : {false, true}) {
+    for (const double v : {2e-4, 3e-3}) {
+      MusclePlatformConfig c;
+      c.valve_drive = valves;
+      c.hysteresis = 0.05;
+      MusclePlatformPlant plant("m", c, 0.001);
+      if (valves) {
+        plant.set_commands(Eigen::Vector4d(6.0, 4.0, 5.5, 3e5));
+        ASSERT_TRUE(plant.advance(0.001));  // ports of a substep
+      }
+      MusclePlatformPlant::State x = plant.state();
+      x.head<3>() = Eigen::Vector3d(0.05, 0.0, 0.52);
+      x.segment<3>(3) = Eigen::Vector3d(v, -0.5 * v, 0.3 * v);
+      x.segment<4>(6) = Eigen::Vector4d(3e5, 2.5e5, 3.5e5, 3e5);
+      MusclePlatformPlant::Damping d;
+      plant.rate_at(x, &d);
+      for (int j = 0; j < 3; ++j) {
+        const double step = 1e-8;
+        MusclePlatformPlant::State xp = x, xm = x;
+        xp[3 + j] += step;
+        xm[3 + j] -= step;
+        const Eigen::Vector3d fd = (plant.rate_at(xp).segment<3>(3) - plant.rate_at(xm).segment<3>(3)) / (2.0 * step);
+        for (int i = 0; i < 3; ++i) {
+          const double expected = -d.mass[i] * fd[i];
+          EXPECT_NEAR(d.D(i, j), expected, 1e-5 * d.D.cwiseAbs().maxCoeff() + 1e-6)
+              << "valves " << valves << " v " << v << " row " << i << " col " << j;
+        }
+      }
+      EXPECT_GT(d.D.maxCoeff(), 0.0);
+      EXPECT_LT((d.D - d.D.transpose()).cwiseAbs().maxCoeff(), 1e-9 * d.D.cwiseAbs().maxCoeff());  // symmetric
+    }
+  }
+}
+
+// Where RK4 at 0.2 ms sits on its stability bound (a muscle held in the braid friction's band),
+// ROS2 at the module's default step holds the plate: started in the band with the pressures at
+// equilibrium, its rates stay at the size of the band, as they do with RK4 at 5 us.
+TEST(MusclePlatform, Ros2HoldsTheStiffBraidFrictionWhereRk4AtTheSameCostDoesNot) {
+  auto run = [](MusclePlatformConfig::Integrator scheme, int substeps) {
+    MusclePlatformConfig c;
+    c.hysteresis = 0.1;
+    c.integrator = scheme;
+    c.substeps = substeps;
+    MusclePlatformPlant plant("m", c, 0.001);
+    auto& x = plant.mutable_state();
+    x.head<3>() = Eigen::Vector3d(0.0, 0.0, 0.5);
+    x.segment<4>(6) = Eigen::Vector4d(3e5, 3e5, 3e5, 3.2e5);
+    plant.set_commands(x.segment<4>(6));
+    double vmax = 0.0;
+    for (int k = 0; k < 2000; ++k) {
+      EXPECT_TRUE(plant.advance(0.001));
+      if (k >= 1000) vmax = std::max(vmax, plant.state().segment<3>(3).cwiseAbs().maxCoeff());
+    }
+    return vmax;
+  };
+  using I = MusclePlatformConfig::Integrator;
+  const double ref = run(I::Rk4, 200), ros2 = run(I::Ros2, MusclePlatformConfig::kRos2Substeps), rk4 = run(I::Rk4, 2);
+  std::cout << "largest rate over the second second: RK4 at 200 substeps " << ref << ", ROS2 at "
+            << MusclePlatformConfig::kRos2Substeps << " " << ros2 << ", RK4 at 2 " << rk4 << "\n";
+  // Measured: 1.35 mm/s for both; RK4 at 2 substeps (8 derivatives a period, ROS2's 6) 0.11 m/s.
+  EXPECT_NEAR(ros2, ref, 0.1 * ref + 1e-6);
+  EXPECT_GT(rk4, 10.0 * ref);
 }

@@ -126,7 +126,7 @@ void MusclePlatformPlant::geometry(const Vector3d& X, Vector3d& L, Matrix3d& dLd
   }
 }
 
-void MusclePlatformPlant::derivative(const State& x, State& dx) const {
+void MusclePlatformPlant::derivative(const State& x, State& dx, Damping* damping) const {
   const Vector3d X = x.head<3>(), V = x.segment<3>(3);
   Vector3d L;
   Matrix3d dL;
@@ -135,26 +135,41 @@ void MusclePlatformPlant::derivative(const State& x, State& dx) const {
   const Vector3d Ldot = dL * V;
   Vector3d Q = Vector3d::Zero();
   const MuscleModel::Coefficients& mc = k_.muscle;
+  if (damping) damping->D.setZero();
   for (int i = 0; i < 3; ++i) {
     double F = cfg_.muscle.force(x[6 + i], L[i], mc);
     if (F > 0.0) {
       // Damping and braid friction (hysteresis) only while taut.
-      const double fh = cfg_.hysteresis > 0.0
-                            ? k_.hysteresis_scale * std::max(x[6 + i], 0.0) * k_.a_minus_b * phys::tanh_saturating(Ldot[i] / 1e-3)
-                            : 0.0;
+      const double ch = k_.hysteresis_scale * std::max(x[6 + i], 0.0) * k_.a_minus_b;
+      const double th = cfg_.hysteresis > 0.0 ? phys::tanh_saturating(Ldot[i] / 1e-3) : 0.0;
+      const double fh = cfg_.hysteresis > 0.0 ? ch * th : 0.0;
       F = std::max(0.0, F + cfg_.muscle_damping * Ldot[i] + fh);
+      // dF/dLdot = d + ch sech^2(Ldot / 1 mm/s) / 1 mm/s while the sum stays positive; its force
+      // acts along dL_i, so it damps V by (dF/dLdot) dL_i^T dL_i.
+      if (damping && F > 0.0) {
+        const double dFdv = cfg_.muscle_damping + (cfg_.hysteresis > 0.0 ? ch * (1.0 - th * th) / 1e-3 : 0.0);
+        damping->D.noalias() += dFdv * dL.row(i).transpose() * dL.row(i);
+      }
     }
     Q -= F * dL.row(i).transpose();
   }
   const double m = cfg_.plate_mass + cfg_.piston_mass;
   const double vz = V[2];
   const double FN = x[9] * cfg_.cylinder_area;
-  const double fric = cfg_.cylinder_friction * phys::tanh_saturating(vz / 1e-3) + cfg_.cylinder_viscous * vz;
+  const double tz = phys::tanh_saturating(vz / 1e-3);
+  const double fric = cfg_.cylinder_friction * tz + cfg_.cylinder_viscous * vz;
   EndStops stops{cfg_.z_min, cfg_.z_max, 2e6, 2e4};
   Q[2] += FN - fric - m * cfg_.gravity + stops.force(X[2], vz);
   Q[0] -= cfg_.rotational_damping * V[0];
   Q[1] -= cfg_.rotational_damping * V[1];
   const double I = cfg_.plate_inertia, Iz = cfg_.plate_inertia_z;
+  if (damping) {
+    damping->D(0, 0) += cfg_.rotational_damping;
+    damping->D(1, 1) += cfg_.rotational_damping;
+    const bool on_stop = X[2] < cfg_.z_min || X[2] > cfg_.z_max;
+    damping->D(2, 2) += cfg_.cylinder_friction * (1.0 - tz * tz) / 1e-3 + cfg_.cylinder_viscous + (on_stop ? stops.damping : 0.0);
+    damping->mass = Vector3d(I * c * c + Iz * s * s, I, m);
+  }
   dx.head<3>() = V;
   dx[3] = (Q[0] - 2.0 * (Iz - I) * s * c * V[0] * V[1]) / (I * c * c + Iz * s * s);
   dx[4] = (Q[1] + (Iz - I) * s * c * V[0] * V[0]) / I;
@@ -186,18 +201,45 @@ void MusclePlatformPlant::derivative(const State& x, State& dx) const {
 bool MusclePlatformPlant::advance(double dt) {
   const int n = std::max(1, cfg_.substeps);
   const double h = dt / n;
-  State k1, k2, k3, k4;
   for (int i = 0; i < n; ++i) {
     valves_.step(cmd_.data());  // drive: valves: the spools move; their ports hold over the substep
     if (cfg_.valve_drive)
       for (int j = 0; j < 3; ++j) ports_[static_cast<std::size_t>(j)] = valves_.ports(j, cmd_[j]);
-    derivative(x_, k1);
-    derivative(x_ + 0.5 * h * k1, k2);
-    derivative(x_ + 0.5 * h * k2, k3);
-    derivative(x_ + h * k3, k4);
-    x_ += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    if (cfg_.integrator == MusclePlatformConfig::Integrator::Ros2)
+      ros2_substep(h);
+    else
+      rk4_substep(h);
   }
   return x_.allFinite();
+}
+
+void MusclePlatformPlant::rk4_substep(double h) {
+  State k1, k2, k3, k4;
+  derivative(x_, k1);
+  derivative(x_ + 0.5 * h * k1, k2);
+  derivative(x_ + 0.5 * h * k2, k3);
+  derivative(x_ + h * k3, k4);
+  x_ += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+// ROS2 (Verwer et al. 1999, eq. 2.2), gamma = 1 + 1/sqrt(2):
+//   W k1 = f(y),  W k2 = f(y + h k1) - 2 k1,  y+ = y + 3/2 h k1 + 1/2 h k2,  W = I - gamma h J.
+// J is the velocities' block alone, J_VV = -M^-1 D (Damping), so W is the identity except there:
+// W_VV^-1 r = (M + gamma h D)^-1 M r, a 3 x 3 symmetric positive definite solve (D >= 0), and the
+// other rows of k are the derivative's. W is formed once per substep, at its start.
+void MusclePlatformPlant::ros2_substep(double h) {
+  constexpr double gamma = 1.0 + 0.70710678118654752440;  // 1 + 1/sqrt(2)
+  State k1, k2;
+  Damping dmp;
+  derivative(x_, k1, &dmp);
+  const Matrix3d A = Matrix3d(dmp.mass.asDiagonal()) + (gamma * h) * dmp.D;
+  const Eigen::LLT<Matrix3d> llt(A);
+  const auto solve_v = [&](State& k) { k.segment<3>(3) = llt.solve(dmp.mass.cwiseProduct(k.segment<3>(3))); };
+  solve_v(k1);
+  derivative(x_ + h * k1, k2);
+  k2 -= 2.0 * k1;
+  solve_v(k2);
+  x_ += (1.5 * h) * k1 + (0.5 * h) * k2;
 }
 
 double MusclePlatformPlant::total_energy() const {
@@ -299,7 +341,11 @@ IoModuleType muscle_platform_type() {
           .range(0.0, 0.5),
       real_param("supply_pressure_gauge", "Pa(g)", "supply pressure, gauge (muscles rated 0-6 bar [S40])").def("6 bar").range(1e5, 1e6),
       vector_param("initial_pose", "1", "initial roll [rad], pitch [rad], height [m]").def("[0, 0, 0.40]"),
-      int_param("substeps", "fixed RK4 substeps per base period (docs/plants.md: error of the default)").def("5").range(1, 1000),
+      enum_param("integrator", {"auto", "rk4", "ros2"},
+                 "the substeps' scheme: rk4 (classical RK4), ros2 (Rosenbrock-W, linearly implicit in the stiff friction); auto: "
+                 "ros2 with braid friction (hysteresis > 0), else rk4 (docs/plants.md: the error and cost of each)")
+          .def("auto"),
+      int_param("substeps", "fixed substeps per base period; 0: the scheme's default, rk4 5 (0.2 ms), ros2 3 (0.33 ms)").def("0").range(0, 1000),
   };
   // Default "fault": a plant whose state became non-finite cannot be continued meaningfully.
   for (auto& c : ModuleBase::common_params("fault")) t.params.push_back(std::move(c));
@@ -323,7 +369,13 @@ IoModuleType muscle_platform_type() {
     cfg.heat.h = p.real("heat_transfer");
     cfg.hysteresis = p.real("hysteresis");
     cfg.supply_gauge = p.real("supply_pressure_gauge");
+    // auto: the braid friction is the stiff term (docs/plants.md), so it gets the scheme made for
+    // it; without it the model is smooth and RK4's order pays.
+    const std::string scheme = p.text("integrator");
+    const bool ros2 = scheme == "ros2" || (scheme == "auto" && cfg.hysteresis > 0.0);
+    cfg.integrator = ros2 ? MusclePlatformConfig::Integrator::Ros2 : MusclePlatformConfig::Integrator::Rk4;
     cfg.substeps = static_cast<int>(p.integer("substeps"));
+    if (cfg.substeps == 0) cfg.substeps = ros2 ? MusclePlatformConfig::kRos2Substeps : MusclePlatformConfig::kRk4Substeps;
     bool ok = true;
     const auto& ip = p.vec("initial_pose");
     if (ip.size() != 3) {

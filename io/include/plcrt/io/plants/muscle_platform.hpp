@@ -106,13 +106,27 @@ struct MusclePlatformConfig {
   double hysteresis = 0.0;  // (the surveys [S38] report it for braided muscles; no DMSP-40 number found)
   double gravity = 9.80665;
   Eigen::Vector3d initial_pose{0.0, 0.0, 0.40};
-  // RK4 steps per base period. The model is smooth, so RK4's order pays (its error falls as h^4):
-  // replaying the parallel platform seed's commands, the largest pose error against RK4 at 50 us
+  // Integration steps per base period. Without braid friction the model is smooth, and RK4's
+  // order pays (its error falls as h^4): replaying the parallel platform seed's pressure
+  // commands, the largest pose error against RK4 at 50 us
   // is 3e-3 / 0.027 urad (roll / pitch) and 0.019 um (height) at 5 substeps (0.2 ms), below a
   // thousandth of the quantization (tests/plants/integration_error_test.cpp, docs/plants.md).
   // 2 substeps would still be 0.9 urad and 0.57 um, but that is enough to flip a quantized pose
   // reading somewhere in the 50 s and move the seed's metrics by 2 urad; at 5 they move by 1e-14.
-  int substeps = 5;
+  // With braid friction, ROS2 (below) at 3 substeps (0.33 ms): on the valve-driven seed's commands
+  // it is more accurate than RK4 at 5 on every pose coordinate, at a third of RK4's derivative
+  // evaluations (docs/plants.md). The module's `substeps: 0` takes the scheme's default.
+  static constexpr int kRk4Substeps = 5, kRos2Substeps = 3;
+  int substeps = kRk4Substeps;
+  // The scheme of those substeps. Rk4: classical RK4. Ros2: the two-stage linearly implicit
+  // Rosenbrock-W method ROS2 (Verwer, Spee, Blom, Hundsdorfer, SIAM J. Sci. Comput. 20(4), 1999,
+  // eq. 2.2), whose matrix W = I - gamma h J takes only the stiff part J of the Jacobian: the
+  // velocities' damping by the braid friction, the muscles' and cylinder's viscous and Coulomb
+  // friction and the joints (Damping below). ROS2 is second order for any W (a W-method) and
+  // L-stable with the exact J; the braid friction's tanh over 1 mm/s is a damper of ~1.5e5 N s/m
+  // per muscle, which puts RK4 at 0.2 ms on its stability bound (docs/plants.md: the study).
+  enum class Integrator { Rk4, Ros2 };
+  Integrator integrator = Integrator::Rk4;
   double angle_resolution = 1e-4, height_resolution = 1e-5;  // sensor quantization (assumed)
 };
 
@@ -140,6 +154,19 @@ class MusclePlatformPlant final : public ModuleBase {
   double total_energy() const;
   // The state became non-finite (latched until reset()).
   bool state_lost() const { return lost_; }
+  // The generalized mass (diagonal: the dynamics' inertia terms without their Coriolis parts)
+  // and the damping D = -dQ/dV of the velocities at a state: what ROS2's W is made of.
+  struct Damping {
+    Eigen::Vector3d mass;
+    Eigen::Matrix3d D;
+  };
+  // For tests: the state's derivative, and its Damping, at x under the current commands (drive:
+  // valves: the valves' ports of the last substep).
+  State rate_at(const State& x, Damping* damping = nullptr) const {
+    State dx;
+    derivative(x, dx, damping);
+    return dx;
+  }
 
  protected:
   void sample(const ScanInfo& si) override;
@@ -147,7 +174,10 @@ class MusclePlatformPlant final : public ModuleBase {
   void on_reset() override;
 
  private:
-  void derivative(const State& x, State& dx) const;
+  // With `damping`, also D and the mass at x (the RK4 path passes none and keeps its bits).
+  void derivative(const State& x, State& dx, Damping* damping = nullptr) const;
+  void rk4_substep(double h);
+  void ros2_substep(double h);
   // muscle_geometry(), also returning cos and sin of the pitch (the dynamics need them too).
   void geometry(const Eigen::Vector3d& X, Eigen::Vector3d& L, Eigen::Matrix3d& dLdX, double& cy, double& sy) const;
   MusclePlatformConfig cfg_;
