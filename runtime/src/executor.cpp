@@ -39,14 +39,35 @@ struct Executor::Frame {
   double* arena;
   double* xs;
   std::uint64_t* xw;
-  const std::span<const double>* in;
-  const std::span<double>* out;
-  const std::span<const double>* outc;
   const unsigned char* forced;
   const double* force_value;
-  const int* forced_count;
-  const Block* const* active;
   std::int64_t* block_ns;
+};
+
+// One block of an order list as run_blocks() reads it, with every pointer into the frame's
+// arrays resolved when the executor is built (none of those arrays moves after): the scan loads
+// a block's arguments from here as they are passed, and derives nothing.
+struct Executor::Step {
+  const Block* const* block;  // the frame's active instance of it (a tuning swap changes that)
+  In in;
+  Out out;
+  ConstState cx;              // its state, as output() reads it
+  std::span<double> work;     // its task's scratch
+  double* y;                  // its outputs' contiguous range in the frame's arena
+  const int* forced_count;    // the frame's count of its forced elements
+  std::uint32_t y_size;
+  int y_offset;               // of y in the arena (and in the forcing arrays)
+  int task;
+  int index;                  // into the diagram's blocks
+  // For update_with_outputs.
+  In outc;
+  State x;
+};
+
+// An order list as steps: every block, and the same order with only the blocks that have state,
+// so that the update pass touches none of the others (block.hpp: update() is for those only).
+struct Executor::Steps {
+  std::vector<Step> all, stateful;
 };
 
 // A threaded task's job: full-size private copies (offsets as in the executor's arrays, so the
@@ -58,6 +79,7 @@ struct Executor::Job {
   };
   int task = -1;
   std::vector<int> order;           // the task's blocks, in execution order
+  Steps steps;                      // the same, on the job's own arrays
   std::vector<unsigned char> mask;  // per task: 1 for this one
   std::vector<double> arena, xs;
   std::vector<std::uint64_t> xw;
@@ -195,7 +217,65 @@ void Executor::build() {
     }
   }
   build_jobs();
+  main_steps_ = std::make_unique<Steps>();
+  build_steps(*main_steps_, d.order(), -1, main_frame(), in_spans_, out_spans_, out_cspans_, active_.data(),
+              forced_count_.data());
   init_state();
+}
+
+namespace {
+
+// The executor's safety net: true when a value of y[0 .. n) is not finite. x - x is +0 for a
+// finite x and NaN for an infinite or NaN one, so the sum is NaN exactly when a value is not
+// finite, whatever the order of the sum: one test a block rather than a branch a value, and for
+// the usual few outputs no loop either.
+inline bool any_non_finite(const double* y, std::uint32_t n) {
+  double z = 0.0;
+  switch (n) {
+    case 4: z += y[3] - y[3]; [[fallthrough]];
+    case 3: z += y[2] - y[2]; [[fallthrough]];
+    case 2: z += y[1] - y[1]; [[fallthrough]];
+    case 1: z += y[0] - y[0]; [[fallthrough]];
+    case 0: break;
+    default:
+      for (std::uint32_t e = 0; e < n; ++e) z += y[e] - y[e];
+  }
+  return z != z;
+}
+
+}  // namespace
+
+void Executor::build_steps(Steps& out, const std::vector<int>& order, int task, const Frame& f,
+                           const std::vector<std::span<const double>>& in, const std::vector<std::span<double>>& outs,
+                           const std::vector<std::span<const double>>& outc, const Block* const* active,
+                           const int* forced_count) {
+  out.all.clear();
+  out.stateful.clear();
+  for (int b : order) {
+    const auto bi = static_cast<std::size_t>(b);
+    const Slot& s = slots_[bi];
+    // The main order leaves out the threaded tasks' blocks: their jobs run them.
+    if (task >= 0 ? s.task != task : job_of_task_[static_cast<std::size_t>(s.task)] >= 0) continue;
+    auto& work = work_[static_cast<std::size_t>(s.task)];
+    const auto nx = static_cast<std::size_t>(s.state_reals), nw = static_cast<std::size_t>(s.state_words);
+    Step st{};
+    st.block = active + b;
+    st.in = In(in.data() + s.in_begin, static_cast<std::size_t>(s.in_count));
+    st.out = Out(outs.data() + s.out_begin, static_cast<std::size_t>(s.out_count));
+    st.cx = ConstState{std::span<const double>(f.xs + s.state_real_offset, nx),
+                       std::span<const std::uint64_t>(f.xw + s.state_word_offset, nw)};
+    st.work = std::span<double>(work.data(), work.size());
+    st.y = f.arena + s.out_offset;
+    st.y_offset = s.out_offset;
+    st.y_size = static_cast<std::uint32_t>(s.out_size);
+    st.forced_count = forced_count + b;
+    st.task = s.task;
+    st.index = b;
+    st.outc = In(outc.data() + s.out_begin, static_cast<std::size_t>(s.out_count));
+    st.x = State{std::span<double>(f.xs + s.state_real_offset, nx), std::span<std::uint64_t>(f.xw + s.state_word_offset, nw)};
+    out.all.push_back(st);
+    if (nx > 0 || nw > 0) out.stateful.push_back(st);
+  }
 }
 
 void Executor::build_jobs() {
@@ -247,8 +327,9 @@ void Executor::build_jobs() {
       }
       *v = std::move(merged);
     }
-    j->frame = Frame{j->arena.data(), j->xs.data(), j->xw.data(), j->in.data(), j->out.data(), j->outc.data(),
-                     j->forced.data(), j->force_value.data(), j->forced_count.data(), j->active.data(), j->block_ns.data()};
+    j->frame = Frame{j->arena.data(), j->xs.data(), j->xw.data(), j->forced.data(), j->force_value.data(), j->block_ns.data()};
+    build_steps(j->steps, d.order(), static_cast<int>(t), j->frame, j->in, j->out, j->outc, j->active.data(),
+                j->forced_count.data());
     jobs_.push_back(std::move(j));
   }
   deferred_.reserve(Mailboxes::kCapacity);
@@ -331,7 +412,7 @@ void Executor::run_job(Executor& ex, Job& j) {
   std::int64_t t_prev = j.pc ? j.pc->now_ns() : 0;
   const std::int64_t t0 = t_prev;
   BlockStatus st = BlockStatus::Ok;
-  j.fault_block = ex.run_blocks(j.frame, j.order, j.mask.data(), j.si, j.pc, t_prev, st);
+  j.fault_block = ex.run_blocks(j.frame, j.steps, j.mask.data(), j.si, j.pc, t_prev, st);
   j.fault_status = st;
   j.ns = j.pc ? t_prev - t0 : 0;
 }
@@ -601,66 +682,52 @@ ScanResult Executor::scan() {
 ScanResult Executor::scan(std::int64_t t_ns) { return run_scan(t_ns); }
 
 Executor::Frame Executor::main_frame() {
-  return Frame{arena_.data(), xs_.data(), xw_.data(), in_spans_.data(), out_spans_.data(), out_cspans_.data(),
-               forced_.data(), force_value_.data(), forced_count_.data(), active_.data(), block_ns_.data()};
+  return Frame{arena_.data(), xs_.data(), xw_.data(), forced_.data(), force_value_.data(), block_ns_.data()};
 }
 
-int Executor::run_blocks(const Frame& f, const std::vector<int>& order, const unsigned char* run, ScanInfo si, Clock* pc,
+int Executor::run_blocks(const Frame& f, const Steps& steps, const unsigned char* run, ScanInfo si, Clock* pc,
                          std::int64_t& t_prev, BlockStatus& status) {
-  for (int b : order) {
-    const auto bi = static_cast<std::size_t>(b);
-    const Slot& s = slots_[bi];
-    const auto task = static_cast<std::size_t>(s.task);
+  // Profiling is its own instantiation, so that the common loop tests no clock.
+  return pc ? run_steps<true>(f, steps, run, si, pc, t_prev, status) : run_steps<false>(f, steps, run, si, pc, t_prev, status);
+}
+
+template <bool Profile>
+int Executor::run_steps(const Frame& f, const Steps& steps, const unsigned char* run, ScanInfo si,
+                        [[maybe_unused]] Clock* pc, std::int64_t& t_prev, BlockStatus& status) {
+  const double* const dt = task_dt_.data();
+  for (const Step *s = steps.all.data(), *end = s + steps.all.size(); s != end; ++s) {
+    const int task = s->task;
     if (!run[task]) {
-      if (pc && job_of_task_[task] < 0) f.block_ns[bi] = 0;
+      if constexpr (Profile) f.block_ns[s->index] = 0;
       continue;
     }
-    const Block& blk = *f.active[bi];
-    si.dt = task_dt_[task];
-    In u(f.in + s.in_begin, static_cast<std::size_t>(s.in_count));
-    Out y(f.out + s.out_begin, static_cast<std::size_t>(s.out_count));
-    ConstState x{std::span<const double>(f.xs + s.state_real_offset, static_cast<std::size_t>(s.state_reals)),
-                 std::span<const std::uint64_t>(f.xw + s.state_word_offset, static_cast<std::size_t>(s.state_words))};
-    BlockStatus st = blk.output(si, u, x, y, std::span<double>(work_[task].data(), work_[task].size()));
-    if (st == BlockStatus::Ok) {
-      // Safety net for every block: a non-finite value never leaves a block.
-      const double* o = f.arena + s.out_offset;
-      for (int e = 0; e < s.out_size; ++e) {
-        if (!std::isfinite(o[e])) { st = BlockStatus::NonFiniteOutput; break; }
+    si.dt = dt[task];
+    const BlockStatus st = (*s->block)->output(si, s->in, s->cx, s->out, s->work);
+    // Safety net for every block: a non-finite value never leaves a block.
+    if (st != BlockStatus::Ok || any_non_finite(s->y, s->y_size)) [[unlikely]] {
+      status = st != BlockStatus::Ok ? st : BlockStatus::NonFiniteOutput;
+      return s->index;
+    }
+    if (*s->forced_count > 0) [[unlikely]] {
+      for (std::uint32_t e = 0; e < s->y_size; ++e) {
+        const auto idx = static_cast<std::size_t>(s->y_offset) + e;
+        if (f.forced[idx]) s->y[e] = f.force_value[idx];
       }
     }
-    if (st != BlockStatus::Ok) {
-      status = st;
-      return b;
-    }
-    if (f.forced_count[bi] > 0) {
-      for (int e = 0; e < s.out_size; ++e) {
-        auto idx = static_cast<std::size_t>(s.out_offset + e);
-        if (f.forced[idx]) f.arena[idx] = f.force_value[idx];
-      }
-    }
-    if (pc) {
+    if constexpr (Profile) {
       const std::int64_t t = pc->now_ns();
-      f.block_ns[bi] = t - t_prev;
+      f.block_ns[s->index] = t - t_prev;
       t_prev = t;
     }
   }
-  for (int b : order) {
-    const auto bi = static_cast<std::size_t>(b);
-    const Slot& s = slots_[bi];
-    if (s.state_reals == 0 && s.state_words == 0) continue;  // nothing to update (block.hpp)
-    const auto task = static_cast<std::size_t>(s.task);
+  for (const Step *s = steps.stateful.data(), *end = s + steps.stateful.size(); s != end; ++s) {
+    const int task = s->task;
     if (!run[task]) continue;
-    const Block& blk = *f.active[bi];
-    si.dt = task_dt_[task];
-    In u(f.in + s.in_begin, static_cast<std::size_t>(s.in_count));
-    State x{std::span<double>(f.xs + s.state_real_offset, static_cast<std::size_t>(s.state_reals)),
-            std::span<std::uint64_t>(f.xw + s.state_word_offset, static_cast<std::size_t>(s.state_words))};
-    In y(f.outc + s.out_begin, static_cast<std::size_t>(s.out_count));
-    blk.update_with_outputs(si, u, y, x);
-    if (pc) {
+    si.dt = dt[task];
+    (*s->block)->update_with_outputs(si, s->in, s->outc, s->x);
+    if constexpr (Profile) {
       const std::int64_t t = pc->now_ns();
-      f.block_ns[bi] += t - t_prev;
+      f.block_ns[s->index] += t - t_prev;
       t_prev = t;
     }
   }
@@ -735,7 +802,7 @@ ScanResult Executor::run_scan(std::int64_t t_ns) {
     if (result == ScanResult::Ok) result = ScanResult::Halted;
   } else {
     BlockStatus st = BlockStatus::Ok;
-    const int failed = run_blocks(main_frame(), d_.order(), run_now_.data(), si, pc, t_prev, st);
+    const int failed = run_blocks(main_frame(), *main_steps_, run_now_.data(), si, pc, t_prev, st);
     if (failed >= 0) {
       raise(failed, st);
       result = ScanResult::Faulted;

@@ -175,11 +175,21 @@ class Executor {
   bool is_due(std::size_t task, std::int64_t k) const;
   struct Frame;
   struct Job;
+  struct Step;
+  struct Steps;
   Frame main_frame();
-  // Runs the outputs of the blocks in `order` whose task `run` marks, then their updates.
+  // Builds the steps of the blocks in `order` (those of `task` only, when >= 0; those of the
+  // unthreaded tasks, when -1) on the given frame's arrays.
+  void build_steps(Steps& out, const std::vector<int>& order, int task, const Frame& f,
+                   const std::vector<std::span<const double>>& in, const std::vector<std::span<double>>& outs,
+                   const std::vector<std::span<const double>>& outc, const Block* const* active, const int* forced_count);
+  // Runs the outputs of the steps whose task `run` marks, then the updates of those with state.
   // Returns the block that failed (-1: none) and its status.
-  int run_blocks(const Frame& f, const std::vector<int>& order, const unsigned char* run, ScanInfo si, Clock* pc,
+  int run_blocks(const Frame& f, const Steps& steps, const unsigned char* run, ScanInfo si, Clock* pc,
                  std::int64_t& t_prev, BlockStatus& status);
+  template <bool Profile>
+  int run_steps(const Frame& f, const Steps& steps, const unsigned char* run, ScanInfo si, Clock* pc,
+                std::int64_t& t_prev, BlockStatus& status);
   void build_jobs();
   void release(Job& j, const ScanInfo& si);
   bool publish(Job& j);  // true when it raised the fault the job met
@@ -208,6 +218,9 @@ class Executor {
     int state_real_offset, state_reals, state_word_offset, state_words;
   };
   std::vector<Slot> slots_;
+  // The scan's order of the blocks of the unthreaded tasks, as steps (a threaded task's job has
+  // its own): everything run_blocks() reads of a block, with the pointers resolved at build.
+  std::unique_ptr<Steps> main_steps_;
   std::vector<const Block*> active_;                 // per block: the instance that runs
   std::vector<std::unique_ptr<TunedBlock>> tuned_;   // per block: the swapped-in one, if any
   std::vector<unsigned char> forced_;
