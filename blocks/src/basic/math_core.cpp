@@ -12,7 +12,9 @@ class Constant final : public Block {
     add_output("y", static_cast<int>(value_.size()));
   }
   BlockStatus output(const ScanInfo&, In, ConstState, Out y, std::span<double>) const override {
-    for (std::size_t i = 0; i < value_.size(); ++i) y[0][i] = value_[i];
+    double* out = y[0].data();
+    const double* v = value_.data();
+    for (std::size_t i = 0, n = value_.size(); i < n; ++i) out[i] = v[i];
     return BlockStatus::Ok;
   }
 
@@ -43,20 +45,37 @@ class Gain final : public Block {
     add_output("y", n_out_);
   }
   BlockStatus output(const ScanInfo&, In u, ConstState, Out y, std::span<double>) const override {
-    const auto& in = u[0];
-    auto& out = y[0];
+    const double* in = u[0].data();
+    double* out = y[0].data();
+    const double* k = k_.data.data();
+    const auto n_in = static_cast<std::size_t>(n_in_), n_out = static_cast<std::size_t>(n_out_);
     switch (mode_) {
-      case Mode::Scalar:
-        for (int i = 0; i < n_in_; ++i) out[static_cast<std::size_t>(i)] = k_.data[0] * in[static_cast<std::size_t>(i)];
+      case Mode::Scalar: {
+        const double k0 = k[0];
+        for (std::size_t i = 0; i < n_in; ++i) out[i] = k0 * in[i];
         break;
+      }
       case Mode::Elementwise:
-        for (int i = 0; i < n_in_; ++i) out[static_cast<std::size_t>(i)] = k_.data[static_cast<std::size_t>(i)] * in[static_cast<std::size_t>(i)];
+        for (std::size_t i = 0; i < n_in; ++i) out[i] = k[i] * in[i];
         break;
       case Mode::Matrix:
-        for (int r = 0; r < n_out_; ++r) {
+        // Each row summed from 0 in column order, as ever; three columns (the 3-axis
+        // transforms) read u once for all rows.
+        if (n_in == 3) {
+          const double u0 = in[0], u1 = in[1], u2 = in[2];
+          for (std::size_t r = 0; r < n_out; ++r, k += 3) {
+            double s = 0;
+            s += k[0] * u0;
+            s += k[1] * u1;
+            s += k[2] * u2;
+            out[r] = s;
+          }
+          break;
+        }
+        for (std::size_t r = 0; r < n_out; ++r, k += n_in) {
           double s = 0;
-          for (int cc = 0; cc < n_in_; ++cc) s += k_(r, cc) * in[static_cast<std::size_t>(cc)];
-          out[static_cast<std::size_t>(r)] = s;
+          for (std::size_t cc = 0; cc < n_in; ++cc) s += k[cc] * in[cc];
+          out[r] = s;
         }
         break;
     }
@@ -88,10 +107,41 @@ class Sum final : public Block {
     add_output("y", width_);
   }
   BlockStatus output(const ScanInfo&, In u, ConstState, Out y, std::span<double>) const override {
-    for (int e = 0; e < width_; ++e) {
-      double acc = 0;
-      for (std::size_t i = 0; i < signs_.size(); ++i) acc += signs_[i] * u[i][static_cast<std::size_t>(e)];
-      y[0][static_cast<std::size_t>(e)] = acc;
+    // Each element summed from 0 in input order (so that -0 - +0 still gives +0). Two and three
+    // inputs, the usual counts, without the loop over the inputs.
+    double* out = y[0].data();
+    const double* sg = signs_.data();
+    const auto w = static_cast<std::size_t>(width_);
+    switch (signs_.size()) {
+      case 2: {
+        const double s0 = sg[0], s1 = sg[1];
+        const double *a = u[0].data(), *b = u[1].data();
+        for (std::size_t e = 0; e < w; ++e) {
+          double acc = 0;
+          acc += s0 * a[e];
+          acc += s1 * b[e];
+          out[e] = acc;
+        }
+        break;
+      }
+      case 3: {
+        const double s0 = sg[0], s1 = sg[1], s2 = sg[2];
+        const double *a = u[0].data(), *b = u[1].data(), *c = u[2].data();
+        for (std::size_t e = 0; e < w; ++e) {
+          double acc = 0;
+          acc += s0 * a[e];
+          acc += s1 * b[e];
+          acc += s2 * c[e];
+          out[e] = acc;
+        }
+        break;
+      }
+      default:
+        for (std::size_t e = 0; e < w; ++e) {
+          double acc = 0;
+          for (std::size_t i = 0; i < signs_.size(); ++i) acc += sg[i] * u[i][e];
+          out[e] = acc;
+        }
     }
     return BlockStatus::Ok;
   }

@@ -25,32 +25,35 @@ class Product final : public Block {
                                    "' at position " + std::to_string(i));
         return;
       }
-      divide_.push_back(s[i] == '/');
+      divide_.push_back(s[i] == '/' ? 1 : 0);
     }
     for (size_t i = 0; i < divide_.size(); ++i) add_input("u" + std::to_string(i + 1), width_);
     add_output("y", width_);
   }
   BlockStatus output(const ScanInfo&, In u, ConstState, Out y, std::span<double>) const override {
     if (!all_finite(u)) return BlockStatus::NonFiniteInput;
-    for (int e = 0; e < width_; ++e) {
+    double* out = y[0].data();
+    const unsigned char* dv = divide_.data();
+    const size_t n = divide_.size();
+    for (size_t e = 0, w = us(width_); e < w; ++e) {
       double acc = 1.0;
-      for (size_t i = 0; i < divide_.size(); ++i) {
-        const double v = u[i][us(e)];
-        if (divide_[i]) {
+      for (size_t i = 0; i < n; ++i) {
+        const double v = u[i].data()[e];
+        if (dv[i]) {
           if (v == 0.0) return BlockStatus::DomainError;
           acc /= v;
         } else {
           acc *= v;
         }
       }
-      y[0][us(e)] = acc;
+      out[e] = acc;
     }
     return BlockStatus::Ok;
   }
 
  private:
   int width_;
-  std::vector<bool> divide_;
+  std::vector<unsigned char> divide_;  // per input: 1 to divide by it (bytes, not vector<bool>'s bits)
 };
 
 // Shared checks of a lower/upper pair; reports at the lower mark.

@@ -41,9 +41,11 @@ class Mux final : public Block {
   }
   BlockStatus output(const ScanInfo&, In u, ConstState, Out y, std::span<double>) const override {
     if (!all_finite(u)) return BlockStatus::NonFiniteInput;
-    size_t o = 0;
-    for (size_t i = 0; i < sizes_.size(); ++i)
-      for (int e = 0; e < sizes_[i]; ++e) y[0][o++] = u[i][us(e)];
+    double* out = y[0].data();
+    for (size_t i = 0, n = sizes_.size(); i < n; ++i) {
+      const double* in = u[i].data();
+      for (size_t e = 0, m = us(sizes_[i]); e < m; ++e) *out++ = in[e];
+    }
     return BlockStatus::Ok;
   }
 
@@ -65,9 +67,11 @@ class Demux final : public Block {
   }
   BlockStatus output(const ScanInfo&, In u, ConstState, Out y, std::span<double>) const override {
     if (!all_finite(u)) return BlockStatus::NonFiniteInput;
-    size_t o = 0;
-    for (size_t i = 0; i < sizes_.size(); ++i)
-      for (int e = 0; e < sizes_[i]; ++e) y[i][us(e)] = u[0][o++];
+    const double* in = u[0].data();
+    for (size_t i = 0, n = sizes_.size(); i < n; ++i) {
+      double* out = y[i].data();
+      for (size_t e = 0, m = us(sizes_[i]); e < m; ++e) out[e] = *in++;
+    }
     return BlockStatus::Ok;
   }
 
@@ -91,7 +95,10 @@ class Selector final : public Block {
   }
   BlockStatus output(const ScanInfo&, In u, ConstState, Out y, std::span<double>) const override {
     if (!all_finite(u)) return BlockStatus::NonFiniteInput;
-    for (size_t j = 0; j < idx_.size(); ++j) y[0][j] = u[0][us(idx_[j])];
+    const double* in = u[0].data();
+    double* out = y[0].data();
+    const int* idx = idx_.data();
+    for (size_t j = 0, n = idx_.size(); j < n; ++j) out[j] = in[us(idx[j])];
     return BlockStatus::Ok;
   }
 
