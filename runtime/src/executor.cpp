@@ -80,7 +80,6 @@ struct Executor::Job {
   int task = -1;
   std::vector<int> order;           // the task's blocks, in execution order
   Steps steps;                      // the same, on the job's own arrays
-  std::vector<unsigned char> mask;  // per task: 1 for this one
   std::vector<double> arena, xs;
   std::vector<std::uint64_t> xw;
   std::vector<std::span<const double>> in, outc;
@@ -286,8 +285,6 @@ void Executor::build_jobs() {
     job_of_task_[t] = static_cast<int>(jobs_.size());
     auto j = std::make_unique<Job>();
     j->task = static_cast<int>(t);
-    j->mask.assign(d.tasks().size(), 0);
-    j->mask[t] = 1;
     j->arena.assign(arena_.size(), 0.0);
     j->xs.assign(xs_.size(), 0.0);
     j->xw.assign(xw_.size(), 0);
@@ -412,7 +409,7 @@ void Executor::run_job(Executor& ex, Job& j) {
   std::int64_t t_prev = j.pc ? j.pc->now_ns() : 0;
   const std::int64_t t0 = t_prev;
   BlockStatus st = BlockStatus::Ok;
-  j.fault_block = ex.run_blocks(j.frame, j.steps, j.mask.data(), j.si, j.pc, t_prev, st);
+  j.fault_block = ex.run_blocks(j.frame, j.steps, nullptr, j.si, j.pc, t_prev, st);  // its steps are its task's
   j.fault_status = st;
   j.ns = j.pc ? t_prev - t0 : 0;
 }
@@ -687,19 +684,23 @@ Executor::Frame Executor::main_frame() {
 
 int Executor::run_blocks(const Frame& f, const Steps& steps, const unsigned char* run, ScanInfo si, Clock* pc,
                          std::int64_t& t_prev, BlockStatus& status) {
-  // Profiling is its own instantiation, so that the common loop tests no clock.
-  return pc ? run_steps<true>(f, steps, run, si, pc, t_prev, status) : run_steps<false>(f, steps, run, si, pc, t_prev, status);
+  // Profiling is its own instantiation, so that the common loop tests no clock; so is the usual
+  // scan that runs every task (a job's always does), so that it tests no task.
+  if (pc) return run ? run_steps<true, false>(f, steps, run, si, pc, t_prev, status) : run_steps<true, true>(f, steps, run, si, pc, t_prev, status);
+  return run ? run_steps<false, false>(f, steps, run, si, pc, t_prev, status) : run_steps<false, true>(f, steps, run, si, pc, t_prev, status);
 }
 
-template <bool Profile>
-int Executor::run_steps(const Frame& f, const Steps& steps, const unsigned char* run, ScanInfo si,
+template <bool Profile, bool All>
+int Executor::run_steps(const Frame& f, const Steps& steps, [[maybe_unused]] const unsigned char* run, ScanInfo si,
                         [[maybe_unused]] Clock* pc, std::int64_t& t_prev, BlockStatus& status) {
   const double* const dt = task_dt_.data();
   for (const Step *s = steps.all.data(), *end = s + steps.all.size(); s != end; ++s) {
     const int task = s->task;
-    if (!run[task]) {
-      if constexpr (Profile) f.block_ns[s->index] = 0;
-      continue;
+    if constexpr (!All) {
+      if (!run[task]) {
+        if constexpr (Profile) f.block_ns[s->index] = 0;
+        continue;
+      }
     }
     si.dt = dt[task];
     const BlockStatus st = (*s->block)->output(si, s->in, s->cx, s->out, s->work);
@@ -722,7 +723,9 @@ int Executor::run_steps(const Frame& f, const Steps& steps, const unsigned char*
   }
   for (const Step *s = steps.stateful.data(), *end = s + steps.stateful.size(); s != end; ++s) {
     const int task = s->task;
-    if (!run[task]) continue;
+    if constexpr (!All) {
+      if (!run[task]) continue;
+    }
     si.dt = dt[task];
     (*s->block)->update_with_outputs(si, s->in, s->outc, s->x);
     if constexpr (Profile) {
@@ -765,6 +768,7 @@ ScanResult Executor::run_scan(std::int64_t t_ns) {
   // at once, so overruns can delay a slow task but never starve it. dt is the time since it
   // last ran (its period, except after skipped deadlines).
   ScanResult result = ScanResult::Ok;
+  bool all_run = true;  // every unthreaded task runs in this scan
   for (std::size_t t = 0; t < due_.size(); ++t) {
     due_[t] = is_due(t, k_);
     if (const int ji = job_of_task_[t]; ji >= 0) {
@@ -792,6 +796,7 @@ ScanResult Executor::run_scan(std::int64_t t_ns) {
       }
     }
     run_now_[t] = due_[t] && job_of_task_[t] < 0;
+    if (job_of_task_[t] < 0 && !due_[t]) all_run = false;
     if (!due_[t]) continue;
     const std::int64_t last = last_run_[t];
     const std::int64_t elapsed = last < 0 ? d_.tasks()[t].divisor : k_ - last;
@@ -802,7 +807,7 @@ ScanResult Executor::run_scan(std::int64_t t_ns) {
     if (result == ScanResult::Ok) result = ScanResult::Halted;
   } else {
     BlockStatus st = BlockStatus::Ok;
-    const int failed = run_blocks(main_frame(), *main_steps_, run_now_.data(), si, pc, t_prev, st);
+    const int failed = run_blocks(main_frame(), *main_steps_, all_run ? nullptr : run_now_.data(), si, pc, t_prev, st);
     if (failed >= 0) {
       raise(failed, st);
       result = ScanResult::Faulted;

@@ -183,11 +183,11 @@ class Executor {
   void build_steps(Steps& out, const std::vector<int>& order, int task, const Frame& f,
                    const std::vector<std::span<const double>>& in, const std::vector<std::span<double>>& outs,
                    const std::vector<std::span<const double>>& outc, const Block* const* active, const int* forced_count);
-  // Runs the outputs of the steps whose task `run` marks, then the updates of those with state.
-  // Returns the block that failed (-1: none) and its status.
+  // Runs the outputs of the steps whose task `run` marks (nullptr: every step's task runs), then
+  // the updates of those with state. Returns the block that failed (-1: none) and its status.
   int run_blocks(const Frame& f, const Steps& steps, const unsigned char* run, ScanInfo si, Clock* pc,
                  std::int64_t& t_prev, BlockStatus& status);
-  template <bool Profile>
+  template <bool Profile, bool All>
   int run_steps(const Frame& f, const Steps& steps, const unsigned char* run, ScanInfo si, Clock* pc,
                 std::int64_t& t_prev, BlockStatus& status);
   void build_jobs();
