@@ -345,7 +345,7 @@ IoModuleType muscle_platform_type() {
                  "the substeps' scheme: rk4 (classical RK4), ros2 (Rosenbrock-W, linearly implicit in the stiff friction); auto: "
                  "ros2 with braid friction (hysteresis > 0), else rk4 (docs/plants.md: the error and cost of each)")
           .def("auto"),
-      int_param("substeps", "fixed substeps per base period; 0: the scheme's default, rk4 5 (0.2 ms), ros2 3 (0.33 ms)").def("0").range(0, 1000),
+      int_param("substeps", "fixed substeps per base period; 0: the scheme's default, rk4 5, ros2 3 (0.2 and 0.33 ms at 1 kHz)").def("0").range(0, 1000),
   };
   // Default "fault": a plant whose state became non-finite cannot be continued meaningfully.
   for (auto& c : ModuleBase::common_params("fault")) t.params.push_back(std::move(c));
