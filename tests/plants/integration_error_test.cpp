@@ -9,7 +9,8 @@
 // does instead is diverge from any other run by the sensitivity of stick-slip to the 1 um
 // quantization (docs/plants.md).
 // emulator.angle_manipulator: as the PH-LDR, one period from the states of its seed run.
-// emulator.muscle_platform: see replay_error().
+// emulator.muscle_platform: see replay_error() and valve_replay_errors().
+// emulator.cylinder: see cylinder_period_error().
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -20,6 +21,9 @@
 #include <unistd.h>
 
 #include "harness.hpp"
+#include "plcrt/io/devices/valve_ports.hpp"
+#include "plcrt/io/physics/cylinder.hpp"
+#include "plcrt/io/physics/cylinder_presets.hpp"
 #include "plcrt/io/plants/angle_manipulator.hpp"
 #include "plcrt/io/plants/muscle_platform.hpp"
 #include "plcrt/io/plants/ph_ldr.hpp"
@@ -198,6 +202,42 @@ std::vector<PlatformErrors> valve_replay_errors(const std::vector<std::vector<do
   return e;
 }
 
+// emulator.cylinder (the rod-less stage): one base period from every `every`-th traced state of
+// a seed run, `substeps` RK4 steps (with the stiction projection after each, physics/cylinder.hpp)
+// against `ref_substeps`, the valve's ports held at the traced spool position over the period (the
+// module moves its spool once per substep; held here, the comparison is the integrator's alone).
+// The module's defaults as the rod-less seeds run them: the Origa P210 preset, seed 002's
+// current valve at the module's conductance 6.2e-9, 6 bar, 20 degC, energy chambers at h = 30
+// (their gas temperatures are not traced: taken at the wall's 20 degC). Rows: t, true_position,
+// true_velocity, true_p_a, true_p_b (absolute), true_spool. Largest error of position [m],
+// velocity [m/s], pressure [Pa].
+Eigen::Vector3d cylinder_period_error(const std::vector<std::vector<double>>& rows, int substeps, int ref_substeps, std::size_t every) {
+  phys::CylinderParams c = phys::origa_p210_1200();
+  c.energy = true;
+  c.heat.h = 30.0;
+  dev::CurrentValveParams valve = phys::current5_valve();
+  valve.flow.C_max = 6.2e-9;
+  phys::CylinderInputs in;
+  in.p_supply = 6e5 + phys::kAtmosphere;
+  in.p_exhaust = phys::kAtmosphere;
+  in.temperature = 293.15;
+  Eigen::Vector3d e = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < rows.size(); k += every) {
+    const auto& r = rows[k];
+    phys::CylinderState x;
+    x.x = r[1];
+    x.v = r[2];
+    x.pa = r[3];
+    x.pb = r[4];
+    x.ta = x.tb = in.temperature;
+    in.ports = dev::valve_ports(valve.flow, r[5]);
+    const phys::CylinderState a = phys::cylinder_advance(c, in, x, 1e-3, substeps);
+    const phys::CylinderState b = phys::cylinder_advance(c, in, x, 1e-3, ref_substeps);
+    e = e.cwiseMax(Eigen::Vector3d(std::abs(a.x - b.x), std::abs(a.v - b.v), std::max(std::abs(a.pa - b.pa), std::abs(a.pb - b.pb))));
+  }
+  return e;
+}
+
 }  // namespace
 
 TEST(PhLdrIntegration, DefaultStepIsWithinTheEncoderResolutionOfTheReference) {
@@ -295,4 +335,27 @@ TEST(MusclePlatformIntegration, ValveDefaultBeatsRk4AtFiveSubstepsAtAThirdOfTheE
     EXPECT_LT(half.pose[i], ros2.pose[i]) << i;
     EXPECT_LT(half.rate[i], ros2.rate[i]) << i;
   }
+}
+
+TEST(CylinderIntegration, DefaultStepIsWellWithinTheEncoderResolutionOfTheReference) {
+  std::vector<std::vector<double>> rows;
+  for (const char* seed : {"rodless_stage_three_phase", "rodless_stage_fuzzy"}) {
+    const auto r = seed_trace(seed, "stage.true_position,stage.true_velocity,stage.true_p_a,stage.true_p_b,stage.true_spool");
+    ASSERT_FALSE(r.empty());
+    ASSERT_EQ(r[0].size(), 6u);
+    rows.insert(rows.end(), r.begin(), r.end());
+  }
+  const double encoder = 20e-6;  // the seeds' encoder_resolution
+  // Measured (docs/plants.md), every 4th state against 1,000 substeps: 10 substeps (the
+  // module's default) 0.023 um, 0.039 mm/s, 0.31 Pa; 20 substeps 0.015 um, 0.029 mm/s, 0.11 Pa
+  // (first order: the stiction projection after each step). The reference here is 250 substeps,
+  // which differs from 2,000 by 1 nm, 2 um/s, 0.007 Pa: a twentieth of the default's error.
+  const Eigen::Vector3d def = cylinder_period_error(rows, 10, 250, 8), half = cylinder_period_error(rows, 20, 250, 8);
+  for (const auto& [n, e] : {std::pair{10, def}, std::pair{20, half}})
+    std::cout << "RK4, " << n << " substeps: one-period error position " << e[0] << " m, velocity " << e[1] << " m/s, pressure "
+              << e[2] << " Pa\n";
+  EXPECT_LT(def[0], 5e-3 * encoder);
+  EXPECT_LT(def[2], 1.0);  // Pa, of chamber pressures around 1-7 bar
+  EXPECT_LT(half[0], def[0]);
+  EXPECT_LT(half[1], def[1]);
 }
