@@ -10,24 +10,13 @@
 #include <string>
 
 #include "harness.hpp"
-#include "plcrt/diagrams/loader.hpp"
-#include "plcrt/diagrams/yaml_reader.hpp"
 #include "plcrt/runtime/executor.hpp"
 
 using namespace plcrt;
 
 namespace {
 
-std::unique_ptr<Diagram> compile_text(const std::string& yaml) {
-  Diagnostics diag;
-  Node root;
-  DiagramDoc doc;
-  EXPECT_TRUE(read_yaml_text(yaml, "d.yaml", root, diag)) << diag.str();
-  EXPECT_TRUE(load_diagram_node(root, "d.yaml", plcrt::testing::standard_registry(), doc, diag)) << diag.str();
-  auto d = build_diagram(doc, plcrt::testing::standard_registry(), nullptr, diag);
-  EXPECT_TRUE(d) << diag.str();
-  return d;
-}
+using plcrt::testing::compile_yaml;
 
 int sig(const Diagram& d, const std::string& ref) {
   int s, e;
@@ -50,7 +39,7 @@ TEST(ExecutorSteps, ANonFiniteValueInAnyOutputElementFaultsItsBlock) {
   const double bad[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
                         -std::numeric_limits<double>::infinity()};
   for (int w = 1; w <= 7; ++w) {
-    auto d = compile_text("blocks:\n  a: {type: math.constant, value: " + vec(w, 1) +
+    auto d = compile_yaml("blocks:\n  a: {type: math.constant, value: " + vec(w, 1) +
                           "}\n  g: {type: math.gain, k: 2, width: " + std::to_string(w) +
                           ", in: a.y}\n  h: {type: math.gain, k: 3, width: " + std::to_string(w) + ", in: g.y}\n");
     ASSERT_TRUE(d);
@@ -71,7 +60,7 @@ TEST(ExecutorSteps, ANonFiniteValueInAnyOutputElementFaultsItsBlock) {
 
 TEST(ExecutorSteps, ExtremeFiniteOutputsPass) {
   for (int w : {1, 2, 3, 4, 5, 8}) {
-    auto d = compile_text("blocks:\n  a: {type: math.constant, value: " + vec(w, 0) + "}\n  g: {type: math.gain, k: 1, width: " +
+    auto d = compile_yaml("blocks:\n  a: {type: math.constant, value: " + vec(w, 0) + "}\n  g: {type: math.gain, k: 1, width: " +
                           std::to_string(w) + ", in: a.y}\n");
     ASSERT_TRUE(d);
     Executor ex(*d);
@@ -84,7 +73,7 @@ TEST(ExecutorSteps, ExtremeFiniteOutputsPass) {
 }
 
 TEST(ExecutorSteps, SumsAddFromZeroInInputOrder) {
-  auto d = compile_text(R"(
+  auto d = compile_yaml(R"(
 blocks:
   a: {type: math.constant, value: [0, 0]}
   b: {type: math.constant, value: [0, 0]}
@@ -124,7 +113,7 @@ blocks:
 }
 
 TEST(ExecutorSteps, MatrixGainRowsAddFromZeroInColumnOrder) {
-  auto d = compile_text(R"(
+  auto d = compile_yaml(R"(
 blocks:
   a: {type: math.constant, value: [1, 1, 1]}
   g3: {type: math.gain, in: a.y, k: [[1e16, 1, -1e16], [1, 1e16, -1e16], [-0.0, -0.0, -0.0]]}
