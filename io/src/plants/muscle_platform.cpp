@@ -163,15 +163,16 @@ void MusclePlatformPlant::derivative(const State& x, State& dx, Damping* damping
   Q[0] -= cfg_.rotational_damping * V[0];
   Q[1] -= cfg_.rotational_damping * V[1];
   const double I = cfg_.plate_inertia, Iz = cfg_.plate_inertia_z;
+  const double m_roll = I * c * c + Iz * s * s;  // the roll's inertia at this pitch
   if (damping) {
     damping->D(0, 0) += cfg_.rotational_damping;
     damping->D(1, 1) += cfg_.rotational_damping;
     const bool on_stop = X[2] < cfg_.z_min || X[2] > cfg_.z_max;
     damping->D(2, 2) += cfg_.cylinder_friction * (1.0 - tz * tz) / 1e-3 + cfg_.cylinder_viscous + (on_stop ? stops.damping : 0.0);
-    damping->mass = Vector3d(I * c * c + Iz * s * s, I, m);
+    damping->mass = Vector3d(m_roll, I, m);
   }
   dx.head<3>() = V;
-  dx[3] = (Q[0] - 2.0 * (Iz - I) * s * c * V[0] * V[1]) / (I * c * c + Iz * s * s);
+  dx[3] = (Q[0] - 2.0 * (Iz - I) * s * c * V[0] * V[1]) / m_roll;
   dx[4] = (Q[1] + (Iz - I) * s * c * V[0] * V[0]) / I;
   dx[5] = Q[2] / m;
   if (cfg_.valve_drive) {
